@@ -1,0 +1,14 @@
+// The subcommands of the `selfmotion` CLI. Each takes the arguments after its own name and
+// returns the process exit code: 0 success, 1 runtime failure, 2 bad input (graph, arguments).
+#pragma once
+
+namespace selfmotion::cli {
+
+int run_command(int argc, char** argv);       // selfmotion run GRAPH ...
+int validate_command(int argc, char** argv);  // selfmotion validate GRAPH ...
+int plugins_command(int argc, char** argv);   // selfmotion plugins [--describe NAME]
+int graph_command(int argc, char** argv);     // selfmotion graph GRAPH  (Graphviz DOT)
+int echo_command(int argc, char** argv);      // selfmotion echo TOPIC   (JSON lines)
+int robot_command(int argc, char** argv);     // selfmotion robot URDF ... (arm inspection)
+
+}  // namespace selfmotion::cli

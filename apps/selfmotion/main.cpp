@@ -1,0 +1,47 @@
+// selfmotion: the command-line entry point. Each subcommand lives in its own function
+// (commands.hpp); this file only dispatches.
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "commands.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(selfmotion - a dataflow runtime for redundant-arm control
+
+usage: selfmotion COMMAND [ARGS...]
+
+commands:
+  run GRAPH [--host H] [--set NODE.PARAM=V]... [--duration S] [--summary FILE]
+            [--log-level [NODE=]LEVEL]... [--domain N]
+                         run a graph (all nodes, or those of host H)
+  validate GRAPH [--set ...]   check a graph without running it
+  graph GRAPH                  print the graph as Graphviz DOT
+  plugins [--describe NAME]    list plugins, or print one's ports and parameters
+  echo TOPIC [--count N] [--timeout S] [--domain N]
+                               print a topic's samples as JSON lines
+  robot URDF [--tip FRAME] [--q Q1,...,Q7] [--json]
+                               inspect a robot description
+
+Every command takes --help. Exit codes: 0 ok, 1 runtime failure, 2 bad input.
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  using namespace selfmotion::cli;
+  if (command == "run") return run_command(argc - 1, argv + 1);
+  if (command == "validate") return validate_command(argc - 1, argv + 1);
+  if (command == "graph") return graph_command(argc - 1, argv + 1);
+  if (command == "plugins") return plugins_command(argc - 1, argv + 1);
+  if (command == "echo") return echo_command(argc - 1, argv + 1);
+  if (command == "robot") return robot_command(argc - 1, argv + 1);
+  std::fprintf(stderr, "selfmotion: unknown command '%s'\n\n%s", command.c_str(), kUsage);
+  return 2;
+}

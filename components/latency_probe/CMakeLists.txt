@@ -1,0 +1,1 @@
+selfmotion_add_plugin(latency_probe SOURCES latency_probe.cpp)

@@ -1,0 +1,1 @@
+selfmotion_add_plugin(ping SOURCES ping.cpp)

@@ -1,0 +1,81 @@
+// The component contract: what a node of the graph implements.
+//
+// Lifecycle, driven by the runtime, each hook on one thread at a time:
+//   configure(ctx) -> activate() -> step()* -> deactivate() -> cleanup()
+// configure() reads parameters and binds ports; activate() starts the work (the first step
+// follows it); deactivate() stops it (no step after it returns); cleanup() releases what
+// configure() took. Hooks return Status::Ok() or Status::Error(reason); an exception thrown by a
+// hook is caught and becomes its reason.
+//
+// step() is the node's activity: called at the node's `rate` (absolute deadlines) or when an
+// input listed in its `trigger` receives a sample (coalesced: at most one step runs at a time,
+// and arrivals during a step cause exactly one more). It must not throw; a periodic step at
+// 1 kHz should also not allocate, lock or log unthrottled.
+//
+// on_request() answers runtime requests (`selfmotion switch NODE LAW` sends verb "switch").
+// It runs on the runtime's service thread, concurrently with step(): hand the request over to
+// the step through an atomic or a lock-free slot.
+#pragma once
+
+#include <spdlog/logger.h>
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "selfmotion/runtime/manifest.hpp"
+#include "selfmotion/runtime/ports.hpp"
+#include "selfmotion/runtime/status.hpp"
+
+namespace selfmotion {
+
+struct StepInfo {
+  std::int64_t time_ns = 0;    // the runtime clock at this step (monotonic, or simulated)
+  std::uint64_t cycle = 0;     // step counter of this node, from 0
+  std::int64_t period_ns = 0;  // periodic nodes: the period; triggered nodes: 0
+};
+
+// What the runtime hands a component in configure(). Port getters check the requested C++ type
+// against the manifest and throw std::invalid_argument on a mismatch or an unknown name.
+class Context {
+ public:
+  virtual ~Context() = default;
+  virtual const std::string& node_name() const = 0;
+  virtual const Parameters& params() const = 0;
+  virtual std::shared_ptr<spdlog::logger> logger() const = 0;
+  virtual std::int64_t now_ns() const = 0;
+  // Asks the runtime to stop the whole graph (e.g. a finished task); returns at once.
+  virtual void request_stop() = 0;
+
+  template <class T>
+  InputPort<T>* input(const std::string& name) {
+    return static_cast<InputPort<T>*>(find_input(name, MessageTraits<T>::type()));
+  }
+  template <class T>
+  OutputPort<T>* output(const std::string& name) {
+    return static_cast<OutputPort<T>*>(find_output(name, MessageTraits<T>::type()));
+  }
+
+ protected:
+  virtual InputPortBase* find_input(const std::string& name, const MessageType& type) = 0;
+  virtual OutputPortBase* find_output(const std::string& name, const MessageType& type) = 0;
+};
+
+class Component {
+ public:
+  virtual ~Component() = default;
+  virtual Status configure(Context& ctx) = 0;
+  virtual Status activate() { return Status::Ok(); }
+  virtual StepResult step(const StepInfo& info) = 0;
+  virtual Status deactivate() { return Status::Ok(); }
+  virtual Status cleanup() { return Status::Ok(); }
+  virtual Status on_request(const std::string& verb, const std::string& argument) {
+    return Status::Error("this node takes no request '" + verb + "'");
+  }
+};
+
+}  // namespace selfmotion
+
+// In exactly one source file of a component plugin:  SELFMOTION_COMPONENT(MyComponent);
+#define SELFMOTION_COMPONENT(Class) SELFMOTION_PLUGIN_ENTRY_POINTS(selfmotion::Component, Class)

@@ -1,0 +1,147 @@
+// The graph file: loading (with includes and overrides) and validation.
+//
+//   graph: name                      # optional, default: the file's stem
+//   include: [base.yaml, ...]        # loaded first; this file's entries override theirs
+//   clock: realtime | lockstep
+//   domain: 0                        # DDS domain id
+//   hosts: {arm: {}, perception: {}} # optional; default one host "local"
+//   nodes:
+//     NAME: {plugin: P, host: H, rate: HZ | trigger: [inputs], dispatch: thread | inline,
+//            log_level: info, realtime: {priority: 80, cpu: 1}, params: {...}}
+//   connections:
+//     - a.out -> b.in
+//     - {from: a.out, to: b.in, qos: {reliability: reliable | best_effort, depth: 1,
+//                                      deadline_ms: 5, liveliness_ms: 100}}
+//
+// Every problem is collected as a Diagnostic with FILE:LINE:COL before anything starts.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "selfmotion/runtime/dds.hpp"
+#include "selfmotion/runtime/parameters.hpp"
+#include "selfmotion/runtime/plugin_loader.hpp"
+
+namespace selfmotion {
+
+struct SourceLocation {
+  std::string file;
+  int line = 0;    // 1-based
+  int column = 0;  // 1-based
+  std::string str() const;
+};
+
+struct Diagnostic {
+  SourceLocation where;
+  std::string message;
+  std::string str() const { return where.str() + ": error: " + message; }
+};
+
+class Diagnostics {
+ public:
+  void error(const SourceLocation& where, std::string message);
+  bool empty() const { return list_.empty(); }
+  const std::vector<Diagnostic>& list() const { return list_; }
+  std::string str() const;  // one line per diagnostic
+
+ private:
+  std::vector<Diagnostic> list_;
+};
+
+enum class ClockMode { kRealtime, kLockstep };
+enum class Dispatch { kThread, kInline };
+
+struct ParamEntry {
+  YAML::Node value;
+  SourceLocation where;
+};
+
+struct RealtimeSpec {
+  std::optional<int> priority;  // SCHED_FIFO priority 1..99
+  std::optional<int> cpu;       // pin to this CPU
+};
+
+struct NodeSpec {
+  std::string name;
+  std::string plugin;
+  std::string host;  // empty: the first host
+  double rate_hz = 0;
+  std::vector<std::string> trigger;
+  Dispatch dispatch = Dispatch::kThread;
+  std::string log_level;
+  RealtimeSpec realtime;
+  std::map<std::string, ParamEntry> params;
+  SourceLocation where, plugin_where, host_where, rate_where, trigger_where;
+};
+
+struct QosSpec {
+  dds::Qos qos;
+  SourceLocation where;
+};
+
+struct Endpoint {
+  std::string node;
+  std::string port;
+};
+
+struct ConnectionSpec {
+  Endpoint from, to;
+  QosSpec qos;
+  SourceLocation where, from_where, to_where;
+};
+
+struct HostSpec {
+  std::string name;
+  YAML::Node settings;  // network settings, read by the runtime's DDS configuration
+  SourceLocation where;
+};
+
+struct GraphSpec {
+  std::string name;
+  std::string file;
+  ClockMode clock = ClockMode::kRealtime;
+  int domain = 0;
+  bool lock_memory = false;
+  std::vector<HostSpec> hosts;
+  std::vector<NodeSpec> nodes;
+  std::vector<ConnectionSpec> connections;
+
+  const NodeSpec* find_node(const std::string& name) const;
+  NodeSpec* find_node(const std::string& name);
+  const HostSpec* find_host(const std::string& name) const;
+  const std::string& host_of(const NodeSpec& node) const;
+};
+
+// Reads `file` and its includes. Syntax and structure errors go to `diag`; the returned spec
+// holds whatever could be read.
+GraphSpec load_graph_file(const std::string& file, Diagnostics& diag);
+
+// Applies one "node.param=value" override (value parsed as YAML).
+void apply_override(GraphSpec& graph, const std::string& assignment, Diagnostics& diag);
+
+// A node whose plugin and parameters passed validation.
+struct ResolvedNode {
+  const NodeSpec* spec = nullptr;
+  std::shared_ptr<PluginLibrary> library;
+  Parameters params;
+};
+
+struct ResolvedGraph {
+  const GraphSpec* spec = nullptr;
+  std::vector<ResolvedNode> nodes;  // in file order
+  const ResolvedNode* find(const std::string& name) const;
+};
+
+// Checks plugins, ports, types, wiring, parameters, hosts and QoS; every problem goes to `diag`.
+ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugins, Diagnostics& diag);
+
+// Graphviz DOT of the graph (nodes clustered by host, edges labelled with message types).
+std::string to_dot(const GraphSpec& graph, const ResolvedGraph& resolved);
+
+}  // namespace selfmotion

@@ -1,0 +1,123 @@
+// What a plugin library says about itself, readable without instantiating anything:
+// name, kind, ports with their message types, and parameters with their schema.
+//
+// A plugin library exports four C symbols (see SELFMOTION_COMPONENT in component.hpp):
+//   selfmotion_plugin_abi_version  uint32_t(void)                 read first, never changes shape
+//   selfmotion_plugin_manifest     const PluginManifest*(void)    only read when the ABI matches
+//   selfmotion_plugin_create       void*(void)                    a new instance of the plugin
+//   selfmotion_plugin_destroy      void(void*)                    deletes one
+// The loader refuses a library whose ABI version differs from kPluginAbiVersion.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "selfmotion/runtime/messages.hpp"
+#include "selfmotion/runtime/parameters.hpp"
+
+#ifndef SELFMOTION_PLUGIN_ABI_VERSION
+#define SELFMOTION_PLUGIN_ABI_VERSION 1
+#endif
+
+namespace selfmotion {
+
+// Bumped whenever PluginManifest, Component or ControlLaw change layout or virtuals.
+inline constexpr std::uint32_t kPluginAbiVersion = SELFMOTION_PLUGIN_ABI_VERSION;
+
+enum class PluginKind { kComponent, kControlLaw };
+const char* to_string(PluginKind kind);
+
+struct PortSpec {
+  std::string name;
+  const MessageType* type = nullptr;
+  std::string description;
+  bool required = true;  // inputs only: an unconnected required input is a graph error
+};
+
+struct PluginManifest {
+  std::string name;
+  PluginKind kind = PluginKind::kComponent;
+  std::string description;
+  std::vector<PortSpec> inputs;
+  std::vector<PortSpec> outputs;
+  std::vector<ParamSpec> params;
+
+  const PortSpec* find_input(const std::string& port) const;
+  const PortSpec* find_output(const std::string& port) const;
+  const ParamSpec* find_param(const std::string& param) const;
+};
+
+// Fluent construction of a manifest in a plugin's source file.
+class ManifestBuilder {
+ public:
+  ManifestBuilder(std::string name, PluginKind kind, std::string description);
+
+  template <class T>
+  ManifestBuilder& input(std::string name, std::string description, bool required = true) {
+    m_.inputs.push_back({std::move(name), &MessageTraits<T>::type(), std::move(description), required});
+    return *this;
+  }
+  template <class T>
+  ManifestBuilder& output(std::string name, std::string description) {
+    m_.outputs.push_back({std::move(name), &MessageTraits<T>::type(), std::move(description), false});
+    return *this;
+  }
+  ManifestBuilder& param(ParamSpec spec);
+  // Shorthands for the common cases; a range of [min, max] applies to numbers and list elements.
+  ManifestBuilder& param_double(std::string name, std::optional<double> def, double min, double max,
+                                std::string unit, std::string description);
+  ManifestBuilder& param_int(std::string name, std::optional<std::int64_t> def, std::int64_t min,
+                             std::int64_t max, std::string description);
+  ManifestBuilder& param_bool(std::string name, std::optional<bool> def, std::string description);
+  ManifestBuilder& param_string(std::string name, std::optional<std::string> def,
+                                std::vector<std::string> choices, std::string description);
+  ManifestBuilder& param_doubles(std::string name, std::optional<std::vector<double>> def,
+                                 std::optional<std::size_t> size, double min, double max,
+                                 std::string unit, std::string description);
+
+  PluginManifest build() const { return m_; }
+
+ private:
+  PluginManifest m_;
+};
+
+}  // namespace selfmotion
+
+// Entry-point signatures; the export macros check each definition against these at compile time.
+extern "C" {
+using selfmotion_plugin_abi_version_fn = std::uint32_t (*)();
+using selfmotion_plugin_manifest_fn = const selfmotion::PluginManifest* (*)();
+using selfmotion_plugin_create_fn = void* (*)();
+using selfmotion_plugin_destroy_fn = void (*)(void*);
+}
+
+// Exports the four entry points for plugin class Class deriving from Base. Class must have a
+// static `selfmotion::PluginManifest manifest()`.
+#define SELFMOTION_PLUGIN_ENTRY_POINTS(Base, Class)                                           \
+  extern "C" __attribute__((visibility("default"))) std::uint32_t                              \
+  selfmotion_plugin_abi_version() {                                                          \
+    return SELFMOTION_PLUGIN_ABI_VERSION;                                                    \
+  }                                                                                          \
+  extern "C" __attribute__((visibility("default"))) const selfmotion::PluginManifest*         \
+  selfmotion_plugin_manifest() {                                                             \
+    static const selfmotion::PluginManifest manifest = Class::manifest();                    \
+    return &manifest;                                                                        \
+  }                                                                                          \
+  extern "C" __attribute__((visibility("default"))) void* selfmotion_plugin_create() {        \
+    return static_cast<Base*>(new Class());                                                  \
+  }                                                                                          \
+  extern "C" __attribute__((visibility("default"))) void selfmotion_plugin_destroy(void* p) { \
+    delete static_cast<Base*>(p);                                                            \
+  }                                                                                          \
+  static_assert(std::is_same_v<decltype(&selfmotion_plugin_abi_version),                     \
+                               selfmotion_plugin_abi_version_fn> &&                          \
+                std::is_same_v<decltype(&selfmotion_plugin_manifest),                        \
+                               selfmotion_plugin_manifest_fn> &&                             \
+                std::is_same_v<decltype(&selfmotion_plugin_create),                          \
+                               selfmotion_plugin_create_fn> &&                               \
+                std::is_same_v<decltype(&selfmotion_plugin_destroy),                         \
+                               selfmotion_plugin_destroy_fn>,                                \
+                "plugin entry points do not match their declared signatures")

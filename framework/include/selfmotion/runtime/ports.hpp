@@ -1,0 +1,83 @@
+// Typed ports. A component gets its ports from its Context in configure() and keeps the
+// pointers; the runtime owns the ports and keeps them alive until after cleanup().
+//
+// take() and write() are safe in the real-time step for fixed-size message types: they copy
+// into or out of caller-owned memory and allocate nothing (Cyclone's own locks apart).
+#pragma once
+
+#include <dds/dds.h>
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "selfmotion/runtime/manifest.hpp"
+
+namespace selfmotion {
+
+class InputPortBase {
+ public:
+  InputPortBase(const PortSpec& spec, dds_entity_t reader) : spec_(spec), reader_(reader) {}
+  virtual ~InputPortBase() = default;
+  const PortSpec& spec() const { return spec_; }
+  bool connected() const { return reader_ > 0; }
+  dds_entity_t reader() const { return reader_; }
+  std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
+
+ protected:
+  // Takes every waiting sample into `sample` in arrival order, leaving the newest; returns how
+  // many valid samples it took.
+  int take_newest(void* sample);
+  const PortSpec& spec_;
+  dds_entity_t reader_;
+  std::atomic<std::uint64_t> received_{0};
+};
+
+template <class T>
+class InputPort : public InputPortBase {
+ public:
+  using InputPortBase::InputPortBase;
+  // The newest sample that arrived since the last take; false when none did.
+  bool take(T& out) { return take_newest(&out) > 0; }
+  // Calls f(const T&) for every waiting sample, oldest first, taking each into `scratch`;
+  // returns how many.
+  template <class F>
+  int take_each(T& scratch, F&& f) {
+    int n = 0;
+    void* ptr = &scratch;
+    dds_sample_info_t info;
+    while (reader_ > 0 && dds_take(reader_, &ptr, &info, 1, 1) > 0) {
+      if (!info.valid_data) continue;
+      received_.fetch_add(1, std::memory_order_relaxed);
+      f(static_cast<const T&>(scratch));
+      ++n;
+    }
+    return n;
+  }
+};
+
+class OutputPortBase {
+ public:
+  OutputPortBase(const PortSpec& spec, dds_entity_t writer) : spec_(spec), writer_(writer) {}
+  virtual ~OutputPortBase() = default;
+  const PortSpec& spec() const { return spec_; }
+  std::uint64_t sent() const { return sent_.load(std::memory_order_relaxed); }
+  std::uint64_t failed() const { return failed_.load(std::memory_order_relaxed); }
+
+ protected:
+  bool write_raw(const void* sample);
+  const PortSpec& spec_;
+  dds_entity_t writer_;
+  std::atomic<std::uint64_t> sent_{0};
+  std::atomic<std::uint64_t> failed_{0};
+};
+
+template <class T>
+class OutputPort : public OutputPortBase {
+ public:
+  using OutputPortBase::OutputPortBase;
+  // Publishes one sample; false (and counted) when DDS refused it.
+  bool write(const T& sample) { return write_raw(&sample); }
+};
+
+}  // namespace selfmotion

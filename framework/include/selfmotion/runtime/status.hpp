@@ -1,0 +1,36 @@
+// Result types of the runtime's hooks.
+//
+// Lifecycle hooks (configure, activate, deactivate, cleanup) run outside the real-time path and
+// return a Status: success, or a reason in words. The periodic step returns a StepResult, a tiny
+// enum, so the real-time path never builds a string.
+#pragma once
+
+#include <string>
+#include <utility>
+
+namespace selfmotion {
+
+class Status {
+ public:
+  static Status Ok() { return Status(); }
+  static Status Error(std::string reason) { return Status(std::move(reason)); }
+
+  bool ok() const { return ok_; }
+  explicit operator bool() const { return ok_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  Status() = default;
+  explicit Status(std::string reason) : ok_(false), reason_(std::move(reason)) {}
+  bool ok_ = true;
+  std::string reason_;
+};
+
+// What a step reports to the executor.
+enum class StepResult {
+  kOk,     // cycle done
+  kHold,   // the node put its outputs into a safe hold this cycle (counted, the node keeps running)
+  kFault,  // unrecoverable: the executor stops the graph
+};
+
+}  // namespace selfmotion

@@ -1,0 +1,208 @@
+// Checks a GraphSpec against the plugins' manifests before anything starts.
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "selfmotion/runtime/graph.hpp"
+
+namespace selfmotion {
+
+const ResolvedNode* ResolvedGraph::find(const std::string& name) const {
+  for (const auto& n : nodes) {
+    if (n.spec->name == name) return &n;
+  }
+  return nullptr;
+}
+
+namespace {
+
+std::string describe(const YAML::Node& n) {
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a mapping";
+  return "nothing";
+}
+
+// Converts a YAML value to the spec's type; an empty optional and `error` on a mismatch.
+std::optional<ParamValue> convert(const ParamSpec& spec, const YAML::Node& n, std::string& error) {
+  const std::string expected = std::string("expected ") + to_string(spec.type) + ", got " + describe(n);
+  try {
+    switch (spec.type) {
+      case ParamType::kBool:
+        if (n.IsScalar()) return ParamValue(n.as<bool>());
+        break;
+      case ParamType::kInt:
+        if (n.IsScalar()) return ParamValue(n.as<std::int64_t>());
+        break;
+      case ParamType::kDouble:
+        if (n.IsScalar()) return ParamValue(n.as<double>());
+        break;
+      case ParamType::kString:
+        if (n.IsScalar()) return ParamValue(n.Scalar());
+        break;
+      case ParamType::kDoubleList:
+        if (n.IsSequence()) {
+          std::vector<double> v;
+          for (const auto& e : n) v.push_back(e.as<double>());
+          return ParamValue(std::move(v));
+        }
+        break;
+      case ParamType::kStringList:
+        if (n.IsSequence()) {
+          std::vector<std::string> v;
+          for (const auto& e : n) {
+            if (!e.IsScalar()) throw YAML::Exception(e.Mark(), "element");
+            v.push_back(e.Scalar());
+          }
+          return ParamValue(std::move(v));
+        }
+        break;
+    }
+  } catch (const YAML::Exception&) {
+  }
+  error = expected;
+  return std::nullopt;
+}
+
+void resolve_params(const NodeSpec& node, const PluginManifest& m, ResolvedNode& out, Diagnostics& diag) {
+  std::map<std::string, ParamValue> values;
+  for (const auto& [name, entry] : node.params) {
+    const ParamSpec* spec = m.find_param(name);
+    if (!spec) {
+      std::string known;
+      for (const auto& p : m.params) known += (known.empty() ? "" : ", ") + p.name;
+      diag.error(entry.where, "node '" + node.name + "': unknown parameter '" + name + "' of plugin '" + m.name +
+                                  "' (known: " + (known.empty() ? "none" : known) + ")");
+      continue;
+    }
+    std::string error;
+    auto value = convert(*spec, entry.value, error);
+    if (value) error = check_param(*spec, *value);
+    if (!error.empty()) {
+      diag.error(entry.where, "node '" + node.name + "' parameter '" + name + "': " + error);
+      continue;
+    }
+    values[name] = std::move(*value);
+  }
+  for (const auto& spec : m.params) {
+    if (values.count(spec.name) || node.params.count(spec.name)) continue;
+    if (spec.required()) {
+      diag.error(node.where, "node '" + node.name + "': missing required parameter '" + spec.name + "' (" +
+                                 to_string(spec.type) + ": " + spec.description + ")");
+    } else {
+      values[spec.name] = *spec.default_value;
+    }
+  }
+  out.params = Parameters(std::move(values));
+}
+
+}  // namespace
+
+ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugins, Diagnostics& diag) {
+  ResolvedGraph resolved;
+  resolved.spec = &graph;
+  if (graph.nodes.empty()) diag.error({graph.file, 1, 1}, "the graph has no nodes");
+
+  for (const auto& node : graph.nodes) {
+    if (!node.host.empty() && !graph.find_host(node.host)) {
+      diag.error(node.host_where, "node '" + node.name + "': unknown host '" + node.host + "'" +
+                                      (graph.hosts.empty() ? " (the graph has no hosts: section)" : ""));
+    }
+    if (node.plugin.empty()) {
+      diag.error(node.where, "node '" + node.name + "': missing plugin:");
+      continue;
+    }
+    std::string error;
+    auto lib = plugins.find(node.plugin, PluginKind::kComponent, error);
+    if (!lib) {
+      diag.error(node.plugin_where, "node '" + node.name + "': " + error);
+      continue;
+    }
+    const PluginManifest& m = lib->manifest();
+    if (node.rate_hz > 0 && !node.trigger.empty()) {
+      diag.error(node.rate_where, "node '" + node.name + "': give either rate: or trigger:, not both");
+    } else if (node.rate_hz <= 0 && node.trigger.empty()) {
+      diag.error(node.where, "node '" + node.name + "': needs rate: (periodic) or trigger: (input-driven)");
+    }
+    for (const auto& t : node.trigger) {
+      if (!m.find_input(t)) {
+        diag.error(node.trigger_where, "node '" + node.name + "': trigger '" + t + "' is not an input of plugin '" +
+                                           m.name + "'");
+      }
+    }
+    ResolvedNode r;
+    r.spec = &node;
+    r.library = lib;
+    resolve_params(node, m, r, diag);
+    resolved.nodes.push_back(std::move(r));
+  }
+
+  std::map<std::string, SourceLocation> wired;  // "node.port" of inputs -> first connection
+  for (const auto& c : graph.connections) {
+    const ResolvedNode* from = resolved.find(c.from.node);
+    const ResolvedNode* to = resolved.find(c.to.node);
+    if (!graph.find_node(c.from.node)) diag.error(c.from_where, "connection: unknown node '" + c.from.node + "'");
+    if (!graph.find_node(c.to.node)) diag.error(c.to_where, "connection: unknown node '" + c.to.node + "'");
+    const PortSpec* out = from ? from->library->manifest().find_output(c.from.port) : nullptr;
+    const PortSpec* in = to ? to->library->manifest().find_input(c.to.port) : nullptr;
+    if (from && !out) {
+      diag.error(c.from_where, "connection: node '" + c.from.node + "' (plugin '" + from->spec->plugin +
+                                   "') has no output port '" + c.from.port + "'");
+    }
+    if (to && !in) {
+      diag.error(c.to_where, "connection: node '" + c.to.node + "' (plugin '" + to->spec->plugin +
+                                 "') has no input port '" + c.to.port + "'");
+    }
+    if (out && in && out->type != in->type) {
+      diag.error(c.where, "connection " + c.from.node + "." + c.from.port + " -> " + c.to.node + "." + c.to.port +
+                              ": type mismatch: output is " + out->type->name + ", input expects " + in->type->name);
+    }
+    const std::string key = c.to.node + "." + c.to.port;
+    if (auto seen = wired.find(key); seen != wired.end()) {
+      diag.error(c.where, "input " + key + " is wired twice (first at " + seen->second.str() + ")");
+    } else {
+      wired[key] = c.where;
+    }
+  }
+
+  for (const auto& r : resolved.nodes) {
+    for (const auto& in : r.library->manifest().inputs) {
+      if (in.required && !wired.count(r.spec->name + "." + in.name)) {
+        diag.error(r.spec->where, "node '" + r.spec->name + "': required input '" + in.name + "' (" + in.type->name +
+                                      ") is not connected");
+      }
+    }
+  }
+  return resolved;
+}
+
+std::string to_dot(const GraphSpec& graph, const ResolvedGraph& resolved) {
+  std::ostringstream s;
+  s << "digraph \"" << graph.name << "\" {\n  rankdir=LR;\n  node [shape=box, style=rounded];\n";
+  std::map<std::string, std::vector<const NodeSpec*>> by_host;
+  for (const auto& n : graph.nodes) by_host[graph.host_of(n)].push_back(&n);
+  int cluster = 0;
+  for (const auto& [host, nodes] : by_host) {
+    s << "  subgraph cluster_" << cluster++ << " {\n    label=\"host: " << host << "\";\n";
+    for (const auto* n : nodes) {
+      const std::string activation =
+          n->rate_hz > 0 ? std::to_string(static_cast<int>(n->rate_hz)) + " Hz" : "triggered";
+      s << "    \"" << n->name << "\" [label=\"" << n->name << "\\n(" << n->plugin << ", " << activation << ")\"];\n";
+    }
+    s << "  }\n";
+  }
+  for (const auto& c : graph.connections) {
+    std::string type;
+    if (const auto* from = resolved.find(c.from.node)) {
+      if (const auto* p = from->library->manifest().find_output(c.from.port)) type = p->type->name;
+    }
+    const auto pos = type.rfind("::");
+    if (pos != std::string::npos) type = type.substr(pos + 2);
+    s << "  \"" << c.from.node << "\" -> \"" << c.to.node << "\" [label=\"" << c.from.port << " -> " << c.to.port
+      << (type.empty() ? "" : "\\n" + type) << "\"];\n";
+  }
+  s << "}\n";
+  return s.str();
+}
+
+}  // namespace selfmotion

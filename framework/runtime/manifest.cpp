@@ -1,0 +1,94 @@
+#include "selfmotion/runtime/manifest.hpp"
+
+namespace selfmotion {
+
+const char* to_string(PluginKind kind) {
+  return kind == PluginKind::kComponent ? "component" : "control_law";
+}
+
+namespace {
+template <class List>
+auto* find_named(const List& list, const std::string& name) {
+  for (const auto& item : list) {
+    if (item.name == name) return &item;
+  }
+  return static_cast<decltype(&list.front())>(nullptr);
+}
+}  // namespace
+
+const PortSpec* PluginManifest::find_input(const std::string& port) const { return find_named(inputs, port); }
+const PortSpec* PluginManifest::find_output(const std::string& port) const { return find_named(outputs, port); }
+const ParamSpec* PluginManifest::find_param(const std::string& param) const { return find_named(params, param); }
+
+ManifestBuilder::ManifestBuilder(std::string name, PluginKind kind, std::string description) {
+  m_.name = std::move(name);
+  m_.kind = kind;
+  m_.description = std::move(description);
+}
+
+ManifestBuilder& ManifestBuilder::param(ParamSpec spec) {
+  m_.params.push_back(std::move(spec));
+  return *this;
+}
+
+ManifestBuilder& ManifestBuilder::param_double(std::string name, std::optional<double> def, double min,
+                                               double max, std::string unit, std::string description) {
+  ParamSpec s;
+  s.name = std::move(name);
+  s.type = ParamType::kDouble;
+  if (def) s.default_value = *def;
+  s.min = min;
+  s.max = max;
+  s.unit = std::move(unit);
+  s.description = std::move(description);
+  return param(std::move(s));
+}
+
+ManifestBuilder& ManifestBuilder::param_int(std::string name, std::optional<std::int64_t> def,
+                                            std::int64_t min, std::int64_t max, std::string description) {
+  ParamSpec s;
+  s.name = std::move(name);
+  s.type = ParamType::kInt;
+  if (def) s.default_value = *def;
+  s.min = static_cast<double>(min);
+  s.max = static_cast<double>(max);
+  s.description = std::move(description);
+  return param(std::move(s));
+}
+
+ManifestBuilder& ManifestBuilder::param_bool(std::string name, std::optional<bool> def, std::string description) {
+  ParamSpec s;
+  s.name = std::move(name);
+  s.type = ParamType::kBool;
+  if (def) s.default_value = *def;
+  s.description = std::move(description);
+  return param(std::move(s));
+}
+
+ManifestBuilder& ManifestBuilder::param_string(std::string name, std::optional<std::string> def,
+                                               std::vector<std::string> choices, std::string description) {
+  ParamSpec s;
+  s.name = std::move(name);
+  s.type = ParamType::kString;
+  if (def) s.default_value = *def;
+  s.choices = std::move(choices);
+  s.description = std::move(description);
+  return param(std::move(s));
+}
+
+ManifestBuilder& ManifestBuilder::param_doubles(std::string name, std::optional<std::vector<double>> def,
+                                                std::optional<std::size_t> size, double min, double max,
+                                                std::string unit, std::string description) {
+  ParamSpec s;
+  s.name = std::move(name);
+  s.type = ParamType::kDoubleList;
+  if (def) s.default_value = *def;
+  s.list_size = size;
+  s.min = min;
+  s.max = max;
+  s.unit = std::move(unit);
+  s.description = std::move(description);
+  return param(std::move(s));
+}
+
+}  // namespace selfmotion

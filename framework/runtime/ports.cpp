@@ -1,0 +1,27 @@
+#include "selfmotion/runtime/ports.hpp"
+
+namespace selfmotion {
+
+int InputPortBase::take_newest(void* sample) {
+  if (reader_ <= 0) return 0;
+  int taken = 0;
+  void* ptr = sample;
+  dds_sample_info_t info;
+  // KEEP_LAST history holds at most `depth` samples; draining leaves the newest in `sample`.
+  while (dds_take(reader_, &ptr, &info, 1, 1) > 0) {
+    if (info.valid_data) ++taken;
+  }
+  if (taken) received_.fetch_add(static_cast<std::uint64_t>(taken), std::memory_order_relaxed);
+  return taken;
+}
+
+bool OutputPortBase::write_raw(const void* sample) {
+  if (writer_ <= 0 || dds_write(writer_, sample) < 0) {
+    failed_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  sent_.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+}  // namespace selfmotion
