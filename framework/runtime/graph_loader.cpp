@@ -241,7 +241,8 @@ void FileReader::read_nodes(const YAML::Node& nodes) {
 
 void FileReader::read_node(NodeSpec& node, const YAML::Node& body) {
   const std::string what = "node '" + node.name + "'";
-  check_keys(body, what, {"plugin", "host", "rate", "trigger", "dispatch", "log_level", "realtime", "params"});
+  check_keys(body, what,
+             {"plugin", "host", "rate", "trigger", "timeout_ms", "dispatch", "log_level", "realtime", "params"});
   if (const auto n = body["plugin"]) {
     if (scalar_string(n, what + " plugin", node.plugin)) node.plugin_where = at(n);
   }
@@ -268,6 +269,14 @@ void FileReader::read_node(NodeSpec& node, const YAML::Node& body) {
       }
     } else {
       error(n, what + " trigger: expected an input port name or a list of them");
+    }
+  }
+  if (const auto n = body["timeout_ms"]) {
+    double t = 0;
+    if (number(n, what + " timeout_ms", t)) {
+      if (!(t > 0)) error(n, what + " timeout_ms: expected a positive duration");
+      else node.timeout_s = t * 1e-3;
+      node.timeout_where = at(n);
     }
   }
   if (const auto n = body["dispatch"]) {

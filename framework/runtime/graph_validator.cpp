@@ -124,6 +124,9 @@ ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugi
     } else if (node.rate_hz <= 0 && node.trigger.empty()) {
       diag.error(node.where, "node '" + node.name + "': needs rate: (periodic) or trigger: (input-driven)");
     }
+    if (node.timeout_s > 0 && (node.trigger.empty() || node.dispatch == Dispatch::kInline)) {
+      diag.error(node.timeout_where, "node '" + node.name + "': timeout_ms needs trigger: with dispatch: thread");
+    }
     for (const auto& t : node.trigger) {
       if (!m.find_input(t)) {
         diag.error(node.trigger_where, "node '" + node.name + "': trigger '" + t + "' is not an input of plugin '" +

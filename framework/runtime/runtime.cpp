@@ -91,6 +91,7 @@ class NodeContext final : public Context {
   const Parameters& params() const override;
   std::shared_ptr<spdlog::logger> logger() const override;
   std::int64_t now_ns() const override { return monotonic_ns(); }
+  ClockMode clock_mode() const override;
   void request_stop() override;
 
  protected:
@@ -126,7 +127,7 @@ struct NodeRunner {
   const NodeSpec& spec() const { return *resolved->spec; }
   bool periodic() const { return spec().rate_hz > 0; }
   void notify();
-  void run_step(std::int64_t period_ns);
+  void run_step(std::int64_t period_ns, bool timed_out = false);
   void periodic_loop();
   void triggered_loop();
 };
@@ -161,6 +162,7 @@ const std::string& NodeContext::node_name() const { return runner_.spec().name; 
 const Parameters& NodeContext::params() const { return runner_.resolved->params; }
 std::shared_ptr<spdlog::logger> NodeContext::logger() const { return runner_.logger; }
 void NodeContext::request_stop() { runner_.runtime->stop_requested = true; }
+ClockMode NodeContext::clock_mode() const { return runner_.runtime->graph.spec->clock; }
 
 InputPortBase* NodeContext::find_input(const std::string& name, const MessageType& type) {
   for (auto& p : runner_.inputs) {
@@ -184,9 +186,9 @@ OutputPortBase* NodeContext::find_output(const std::string& name, const MessageT
   throw std::invalid_argument("plugin '" + runner_.spec().plugin + "' declares no output '" + name + "'");
 }
 
-void NodeRunner::run_step(std::int64_t period_ns) {
+void NodeRunner::run_step(std::int64_t period_ns, bool timed_out) {
   const std::int64_t t0 = monotonic_ns();
-  StepInfo info{t0, steps.load(std::memory_order_relaxed), period_ns};
+  StepInfo info{t0, steps.load(std::memory_order_relaxed), period_ns, timed_out};
   StepResult result;
   try {
     result = instance->step(info);
@@ -248,11 +250,19 @@ void NodeRunner::periodic_loop() {
 
 void NodeRunner::triggered_loop() {
   if (auto w = apply_realtime(spec().realtime); !w.empty()) logger->warn("{}", w);
+  // Without timeout_ms the thread still wakes every 100 ms to notice stop().
+  const auto timeout = spec().timeout_s > 0 ? std::chrono::duration<double>(spec().timeout_s)
+                                             : std::chrono::duration<double>(0.1);
+  const auto wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout);
   while (runtime->running.load(std::memory_order_acquire)) {
-    if (!wake.try_acquire_for(std::chrono::milliseconds(100))) continue;
-    signalled.store(false, std::memory_order_release);
+    const bool woken = wake.try_acquire_for(wait);
     if (!runtime->running.load(std::memory_order_acquire) || !active.load(std::memory_order_acquire)) break;
-    run_step(0);
+    if (woken) {
+      signalled.store(false, std::memory_order_release);
+      run_step(0);
+    } else if (spec().timeout_s > 0) {
+      run_step(0, true);
+    }
   }
 }
 

@@ -31,10 +31,16 @@
 namespace selfmotion {
 
 struct StepInfo {
-  std::int64_t time_ns = 0;    // the runtime clock at this step (monotonic, or simulated)
+  std::int64_t time_ns = 0;    // CLOCK_MONOTONIC at this step
   std::uint64_t cycle = 0;     // step counter of this node, from 0
   std::int64_t period_ns = 0;  // periodic nodes: the period; triggered nodes: 0
+  bool timed_out = false;      // triggered nodes with timeout_ms: no trigger arrived in time
 };
+
+// How the graph keeps time (graph key `clock:`). In lockstep the arm simulator owns time: the
+// loop sim -> driver -> controller -> driver -> sim advances one cycle when every stage has
+// answered, and components take time from the samples' stamps, not from the wall clock.
+enum class ClockMode { kRealtime, kLockstep };
 
 // What the runtime hands a component in configure(). Port getters check the requested C++ type
 // against the manifest and throw std::invalid_argument on a mismatch or an unknown name.
@@ -45,6 +51,7 @@ class Context {
   virtual const Parameters& params() const = 0;
   virtual std::shared_ptr<spdlog::logger> logger() const = 0;
   virtual std::int64_t now_ns() const = 0;
+  virtual ClockMode clock_mode() const = 0;
   // Asks the runtime to stop the whole graph (e.g. a finished task); returns at once.
   virtual void request_stop() = 0;
 

@@ -6,7 +6,8 @@
 //   domain: 0                        # DDS domain id
 //   hosts: {arm: {}, perception: {}} # optional; default one host "local"
 //   nodes:
-//     NAME: {plugin: P, host: H, rate: HZ | trigger: [inputs], dispatch: thread | inline,
+//     NAME: {plugin: P, host: H, rate: HZ | trigger: [inputs], timeout_ms: T,
+//            dispatch: thread | inline,
 //            log_level: info, realtime: {priority: 80, cpu: 1}, params: {...}}
 //   connections:
 //     - a.out -> b.in
@@ -24,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "selfmotion/runtime/component.hpp"
 #include "selfmotion/runtime/dds.hpp"
 #include "selfmotion/runtime/parameters.hpp"
 #include "selfmotion/runtime/plugin_loader.hpp"
@@ -54,7 +56,6 @@ class Diagnostics {
   std::vector<Diagnostic> list_;
 };
 
-enum class ClockMode { kRealtime, kLockstep };
 enum class Dispatch { kThread, kInline };
 
 struct ParamEntry {
@@ -73,11 +74,12 @@ struct NodeSpec {
   std::string host;  // empty: the first host
   double rate_hz = 0;
   std::vector<std::string> trigger;
+  double timeout_s = 0;  // triggered nodes (dispatch: thread): step with timed_out after this
   Dispatch dispatch = Dispatch::kThread;
   std::string log_level;
   RealtimeSpec realtime;
   std::map<std::string, ParamEntry> params;
-  SourceLocation where, plugin_where, host_where, rate_where, trigger_where;
+  SourceLocation where, plugin_where, host_where, rate_where, trigger_where, timeout_where;
 };
 
 struct QosSpec {
