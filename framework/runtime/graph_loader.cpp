@@ -242,7 +242,7 @@ void FileReader::read_nodes(const YAML::Node& nodes) {
 void FileReader::read_node(NodeSpec& node, const YAML::Node& body) {
   const std::string what = "node '" + node.name + "'";
   check_keys(body, what,
-             {"plugin", "host", "rate", "trigger", "timeout_ms", "dispatch", "log_level", "realtime", "params"});
+             {"plugin", "host", "rate", "trigger", "timeout_ms", "dispatch", "log_level", "realtime", "params", "laws"});
   if (const auto n = body["plugin"]) {
     if (scalar_string(n, what + " plugin", node.plugin)) node.plugin_where = at(n);
   }
@@ -308,6 +308,30 @@ void FileReader::read_node(NodeSpec& node, const YAML::Node& body) {
       if (const auto c = n["cpu"]; c && number(c, what + " realtime cpu", v)) {
         if (v < 0 || v > 1023 || v != static_cast<int>(v)) error(c, what + " realtime cpu: expected a CPU index >= 0");
         else node.realtime.cpu = static_cast<int>(v);
+      }
+    }
+  }
+  if (const auto n = body["laws"]) {
+    if (!n.IsMap()) {
+      error(n, what + " laws: expected a mapping of control-law plugin names to their parameters");
+    } else {
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        const std::string law = it->first.Scalar();
+        if (!it->second.IsNull() && !it->second.IsMap()) {
+          error(it->second, what + " law '" + law + "': expected a mapping of parameters");
+          continue;
+        }
+        HostedSpec* spec = nullptr;
+        for (auto& h : node.laws) {
+          if (h.plugin == law) spec = &h;
+        }
+        if (!spec) {
+          node.laws.push_back({law, {}, at(it->first)});
+          spec = &node.laws.back();
+        }
+        for (auto p = it->second.begin(); p != it->second.end(); ++p) {
+          spec->params[p->first.Scalar()] = ParamEntry{p->second, at(p->second)};
+        }
       }
     }
   }
@@ -429,14 +453,27 @@ void apply_override(GraphSpec& graph, const std::string& assignment, Diagnostics
     return;
   }
   const std::string node_name = assignment.substr(0, dot);
-  const std::string param = assignment.substr(dot + 1, eq - dot - 1);
+  std::string param = assignment.substr(dot + 1, eq - dot - 1);
   NodeSpec* node = graph.find_node(node_name);
   if (!node) {
     diag.error(where, "unknown node '" + node_name + "'");
     return;
   }
+  auto* params = &node->params;
+  if (const auto second = param.find('.'); second != std::string::npos) {
+    const std::string law = param.substr(0, second);
+    params = nullptr;
+    for (auto& h : node->laws) {
+      if (h.plugin == law) params = &h.params;
+    }
+    if (!params) {
+      diag.error(where, "node '" + node_name + "' hosts no law '" + law + "'");
+      return;
+    }
+    param = param.substr(second + 1);
+  }
   try {
-    node->params[param] = ParamEntry{YAML::Load(assignment.substr(eq + 1)), where};
+    (*params)[param] = ParamEntry{YAML::Load(assignment.substr(eq + 1)), where};
   } catch (const YAML::Exception& e) {
     diag.error(where, "value is not valid YAML: " + e.msg);
   }

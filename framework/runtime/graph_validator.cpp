@@ -64,14 +64,16 @@ std::optional<ParamValue> convert(const ParamSpec& spec, const YAML::Node& n, st
   return std::nullopt;
 }
 
-void resolve_params(const NodeSpec& node, const PluginManifest& m, ResolvedNode& out, Diagnostics& diag) {
+// Converts and checks `given` against the manifest's schema; the defaults fill the rest.
+Parameters resolve_params(const std::string& owner, const std::map<std::string, ParamEntry>& given,
+                          const SourceLocation& owner_where, const PluginManifest& m, Diagnostics& diag) {
   std::map<std::string, ParamValue> values;
-  for (const auto& [name, entry] : node.params) {
+  for (const auto& [name, entry] : given) {
     const ParamSpec* spec = m.find_param(name);
     if (!spec) {
       std::string known;
       for (const auto& p : m.params) known += (known.empty() ? "" : ", ") + p.name;
-      diag.error(entry.where, "node '" + node.name + "': unknown parameter '" + name + "' of plugin '" + m.name +
+      diag.error(entry.where, owner + ": unknown parameter '" + name + "' of plugin '" + m.name +
                                   "' (known: " + (known.empty() ? "none" : known) + ")");
       continue;
     }
@@ -79,21 +81,21 @@ void resolve_params(const NodeSpec& node, const PluginManifest& m, ResolvedNode&
     auto value = convert(*spec, entry.value, error);
     if (value) error = check_param(*spec, *value);
     if (!error.empty()) {
-      diag.error(entry.where, "node '" + node.name + "' parameter '" + name + "': " + error);
+      diag.error(entry.where, owner + " parameter '" + name + "': " + error);
       continue;
     }
     values[name] = std::move(*value);
   }
   for (const auto& spec : m.params) {
-    if (values.count(spec.name) || node.params.count(spec.name)) continue;
+    if (values.count(spec.name) || given.count(spec.name)) continue;
     if (spec.required()) {
-      diag.error(node.where, "node '" + node.name + "': missing required parameter '" + spec.name + "' (" +
-                                 to_string(spec.type) + ": " + spec.description + ")");
+      diag.error(owner_where, owner + ": missing required parameter '" + spec.name + "' (" + to_string(spec.type) +
+                                  ": " + spec.description + ")");
     } else {
       values[spec.name] = *spec.default_value;
     }
   }
-  out.params = Parameters(std::move(values));
+  return Parameters(std::move(values));
 }
 
 }  // namespace
@@ -136,7 +138,17 @@ ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugi
     ResolvedNode r;
     r.spec = &node;
     r.library = lib;
-    resolve_params(node, m, r, diag);
+    r.params = resolve_params("node '" + node.name + "'", node.params, node.where, m, diag);
+    for (const auto& law : node.laws) {
+      std::string law_error;
+      auto law_lib = plugins.find(law.plugin, PluginKind::kControlLaw, law_error);
+      if (!law_lib) {
+        diag.error(law.where, "node '" + node.name + "' laws: " + law_error);
+        continue;
+      }
+      const std::string owner = "node '" + node.name + "' law '" + law.plugin + "'";
+      r.laws.push_back({law.plugin, law_lib, resolve_params(owner, law.params, law.where, law_lib->manifest(), diag)});
+    }
     resolved.nodes.push_back(std::move(r));
   }
 

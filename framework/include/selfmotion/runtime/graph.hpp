@@ -8,7 +8,8 @@
 //   nodes:
 //     NAME: {plugin: P, host: H, rate: HZ | trigger: [inputs], timeout_ms: T,
 //            dispatch: thread | inline,
-//            log_level: info, realtime: {priority: 80, cpu: 1}, params: {...}}
+//            log_level: info, realtime: {priority: 80, cpu: 1}, params: {...},
+//            laws: {LAW: {params...}, ...}}     # control laws a controller node hosts
 //   connections:
 //     - a.out -> b.in
 //     - {from: a.out, to: b.in, qos: {reliability: reliable | best_effort, depth: 1,
@@ -68,6 +69,13 @@ struct RealtimeSpec {
   std::optional<int> cpu;       // pin to this CPU
 };
 
+// A plugin hosted by a node (a control law of a controller), with its own parameters.
+struct HostedSpec {
+  std::string plugin;
+  std::map<std::string, ParamEntry> params;
+  SourceLocation where;
+};
+
 struct NodeSpec {
   std::string name;
   std::string plugin;
@@ -79,6 +87,7 @@ struct NodeSpec {
   std::string log_level;
   RealtimeSpec realtime;
   std::map<std::string, ParamEntry> params;
+  std::vector<HostedSpec> laws;  // `laws:` section: control laws this node may run
   SourceLocation where, plugin_where, host_where, rate_where, trigger_where, timeout_where;
 };
 
@@ -124,14 +133,21 @@ struct GraphSpec {
 // holds whatever could be read.
 GraphSpec load_graph_file(const std::string& file, Diagnostics& diag);
 
-// Applies one "node.param=value" override (value parsed as YAML).
+// Applies one "node.param=value" or "node.law.param=value" override (value parsed as YAML).
 void apply_override(GraphSpec& graph, const std::string& assignment, Diagnostics& diag);
 
 // A node whose plugin and parameters passed validation.
+struct ResolvedPlugin {
+  std::string name;
+  std::shared_ptr<PluginLibrary> library;
+  Parameters params;
+};
+
 struct ResolvedNode {
   const NodeSpec* spec = nullptr;
   std::shared_ptr<PluginLibrary> library;
   Parameters params;
+  std::vector<ResolvedPlugin> laws;  // in the order of the node's laws: section
 };
 
 struct ResolvedGraph {
