@@ -20,3 +20,13 @@ selfmotion_add_test(test_arm_no_allocation
   LIBRARIES selfmotion::arm selfmotion_arm_kdl_oracle
   TIMEOUT 60)
 
+# Runs the built CLI, so only where the apps define it.
+if(TARGET selfmotion_cli)
+  find_package(nlohmann_json 3 REQUIRED)
+  selfmotion_add_test(test_arm_robot_cli
+    SOURCES test_robot_cli.cpp
+    LIBRARIES selfmotion::arm selfmotion_arm_kdl_oracle nlohmann_json::nlohmann_json
+    TIMEOUT 60)
+  target_compile_definitions(test_arm_robot_cli PRIVATE SELFMOTION_CLI="$<TARGET_FILE:selfmotion_cli>")
+  add_dependencies(test_arm_robot_cli selfmotion_cli)
+endif()
