@@ -1,0 +1,14 @@
+# selfmotion_ppseco: the PPSeCo bus between host and joints (docs/PPSECO.md): frame codec,
+# CRC-32C, transports (UDP, character device), link counters and the driver's state machine.
+# Standard library and POSIX only, so the simulator and the driver can both link it.
+add_library(selfmotion_ppseco SHARED
+  command_codec.cpp
+  crc32c.cpp
+  enumeration_codec.cpp
+  frame_header.cpp
+  status_codec.cpp)
+add_library(selfmotion::ppseco ALIAS selfmotion_ppseco)
+target_include_directories(selfmotion_ppseco PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include>)
+target_compile_options(selfmotion_ppseco PRIVATE ${SELFMOTION_WARNINGS})
+target_compile_features(selfmotion_ppseco PUBLIC cxx_std_20)
