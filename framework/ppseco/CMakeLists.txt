@@ -4,9 +4,12 @@
 add_library(selfmotion_ppseco SHARED
   command_codec.cpp
   crc32c.cpp
+  device_transport.cpp
   enumeration_codec.cpp
   frame_header.cpp
-  status_codec.cpp)
+  status_codec.cpp
+  transport.cpp
+  udp_transport.cpp)
 add_library(selfmotion::ppseco ALIAS selfmotion_ppseco)
 target_include_directories(selfmotion_ppseco PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include>)

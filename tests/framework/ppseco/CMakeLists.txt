@@ -4,3 +4,8 @@ selfmotion_add_test(ppseco_codec_test
   LIBRARIES selfmotion::ppseco
   LABELS ppseco
   TIMEOUT 60)
+selfmotion_add_test(ppseco_transport_test
+  SOURCES udp_transport_test.cpp device_transport_test.cpp
+  LIBRARIES selfmotion::ppseco
+  LABELS ppseco
+  TIMEOUT 60)
