@@ -2,11 +2,14 @@
 # CRC-32C, transports (UDP, character device), link counters and the driver's state machine.
 # Standard library and POSIX only, so the simulator and the driver can both link it.
 add_library(selfmotion_ppseco SHARED
+  command_builder.cpp
   command_codec.cpp
   crc32c.cpp
   device_transport.cpp
+  driver_state_machine.cpp
   enumeration_codec.cpp
   frame_header.cpp
+  link_counters.cpp
   status_codec.cpp
   transport.cpp
   udp_transport.cpp)

@@ -9,3 +9,9 @@ selfmotion_add_test(ppseco_transport_test
   LIBRARIES selfmotion::ppseco
   LABELS ppseco
   TIMEOUT 60)
+selfmotion_add_test(ppseco_driver_test
+  SOURCES driver_state_machine_test.cpp driver_invariants_test.cpp command_builder_test.cpp
+          link_counters_test.cpp
+  LIBRARIES selfmotion::ppseco
+  LABELS ppseco
+  TIMEOUT 60)
