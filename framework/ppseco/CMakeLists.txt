@@ -18,3 +18,13 @@ target_include_directories(selfmotion_ppseco PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include>)
 target_compile_options(selfmotion_ppseco PRIVATE ${SELFMOTION_WARNINGS})
 target_compile_features(selfmotion_ppseco PUBLIC cxx_std_20)
+
+# The decoder fuzz target (tests/framework/ppseco) compiles these itself with clang and sanitizers.
+set_property(TARGET selfmotion_ppseco PROPERTY SELFMOTION_INCLUDE_DIR
+  ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+set_property(TARGET selfmotion_ppseco PROPERTY SELFMOTION_CODEC_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/command_codec.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/crc32c.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/enumeration_codec.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/frame_header.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/status_codec.cpp)
