@@ -10,7 +10,7 @@ target_link_libraries(selfmotion_msgs PUBLIC selfmotion_msgs_idl CycloneDDS::dds
 set_target_properties(selfmotion_msgs PROPERTIES LINKER_LANGUAGE C)
 
 add_subdirectory(runtime)
-foreach(sub arm ppseco)
+foreach(sub arm ppseco control scene geometry)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <mutex>
 #include <semaphore>
 #include <stdexcept>
@@ -92,6 +93,8 @@ class NodeContext final : public Context {
   std::shared_ptr<spdlog::logger> logger() const override;
   std::int64_t now_ns() const override { return monotonic_ns(); }
   ClockMode clock_mode() const override;
+  std::string resolve_path(const std::string& path) const override;
+  std::vector<HostedPlugin> hosted_laws() const override;
   void request_stop() override;
 
  protected:
@@ -163,6 +166,18 @@ const Parameters& NodeContext::params() const { return runner_.resolved->params;
 std::shared_ptr<spdlog::logger> NodeContext::logger() const { return runner_.logger; }
 void NodeContext::request_stop() { runner_.runtime->stop_requested = true; }
 ClockMode NodeContext::clock_mode() const { return runner_.runtime->graph.spec->clock; }
+
+std::string NodeContext::resolve_path(const std::string& path) const {
+  if (path.empty() || path.front() == '/') return path;
+  const std::filesystem::path graph_dir = std::filesystem::path(runner_.runtime->graph.spec->file).parent_path();
+  return (graph_dir / path).lexically_normal().string();
+}
+
+std::vector<HostedPlugin> NodeContext::hosted_laws() const {
+  std::vector<HostedPlugin> out;
+  for (const auto& law : runner_.resolved->laws) out.push_back({law.name, law.library, &law.params});
+  return out;
+}
 
 InputPortBase* NodeContext::find_input(const std::string& name, const MessageType& type) {
   for (auto& p : runner_.inputs) {

@@ -25,6 +25,7 @@
 #include <string>
 
 #include "selfmotion/runtime/manifest.hpp"
+#include "selfmotion/runtime/plugin_loader.hpp"
 #include "selfmotion/runtime/ports.hpp"
 #include "selfmotion/runtime/status.hpp"
 
@@ -42,6 +43,13 @@ struct StepInfo {
 // answered, and components take time from the samples' stamps, not from the wall clock.
 enum class ClockMode { kRealtime, kLockstep };
 
+// A plugin a node hosts (graph key `laws:`), with its validated parameters.
+struct HostedPlugin {
+  std::string name;
+  std::shared_ptr<PluginLibrary> library;
+  const Parameters* params = nullptr;
+};
+
 // What the runtime hands a component in configure(). Port getters check the requested C++ type
 // against the manifest and throw std::invalid_argument on a mismatch or an unknown name.
 class Context {
@@ -52,6 +60,11 @@ class Context {
   virtual std::shared_ptr<spdlog::logger> logger() const = 0;
   virtual std::int64_t now_ns() const = 0;
   virtual ClockMode clock_mode() const = 0;
+  // A path parameter made usable: absolute paths stay, relative ones are taken from the folder
+  // of the graph file that the node comes from.
+  virtual std::string resolve_path(const std::string& path) const = 0;
+  // The plugins listed in the node's `laws:` section, in order.
+  virtual std::vector<HostedPlugin> hosted_laws() const = 0;
   // Asks the runtime to stop the whole graph (e.g. a finished task); returns at once.
   virtual void request_stop() = 0;
 

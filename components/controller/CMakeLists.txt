@@ -1,0 +1,1 @@
+selfmotion_add_plugin(controller SOURCES controller.cpp LIBRARIES selfmotion::control)

@@ -1,0 +1,101 @@
+// controller: hosts one control-law plugin at a time and closes the arm's torque loop.
+//
+// Ports (in)  joint_state      JointState          required; the measured state, triggers the step
+//             reference        CartesianReference  optional; the tool's task reference
+//             joint_reference  JointState          optional; q, q_dot, q_ddot (in tau_measured) of a plan
+//             distance         DistanceReport      optional; witness pairs of the distance monitor
+// Ports (out) command          JointCommand        torques (mode torque) or a safe hold
+//             status           ControllerStatus    mode, law, psi, x_N, f_N, Q, d_min, pose errors
+// Params      urdf, tip, law (the law active at start), stale_*_ms, switch_blend_ms,
+//             torque_limit_ratio; the hosted laws and their parameters come from the node's
+//             `laws:` section.
+// Activation  trigger: [joint_state] (realtime), or [joint_state, reference, distance] in
+//             lockstep graphs, where a cycle is computed once every connected input has caught
+//             up with the joint state's cycle.
+// Threading   step() on the runtime's trigger thread; on_request("switch", LAW) on the service
+//             thread hands the new law over through an atomic, applied between two cycles.
+// Real time   step() allocates nothing, locks nothing of its own, throws nothing.
+//
+// Safety: a stale joint state, reference or distance report (older than its stale_*_ms, or in
+// lockstep more than `lockstep_wait_ms` without the matching sample) sends a hold command and
+// reports kModeSafeHold; non-finite inputs are rejected and counted; commanded torques are
+// clamped to torque_limit_ratio x the URDF effort limits, and a non-finite law output is a hold.
+// A switch is bumpless: the new law starts from the current state and command, and the torque
+// cross-fades from the old law's to the new law's over switch_blend_ms.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <vector>
+
+#include "selfmotion/control/control_law.hpp"
+#include "selfmotion/runtime/component.hpp"
+
+namespace selfmotion::components {
+
+class Controller final : public Component {
+ public:
+  static PluginManifest manifest();
+
+  Status configure(Context& ctx) override;
+  Status activate() override;
+  StepResult step(const StepInfo& info) override;
+  Status on_request(const std::string& verb, const std::string& argument) override;
+
+ private:
+  struct Law {
+    std::string name;
+    PluginInstance<control::ControlLaw> instance;
+  };
+
+  unsigned take_inputs(std::int64_t now_ns);  // returns ControllerStatus.errors bits
+  bool inputs_ready() const;
+  bool inputs_stale(std::int64_t now_ns) const;
+  void fill_input();
+  void publish_hold(const msg::Stamp& state_stamp, unsigned errors);
+  void publish(const control::ControlOutput& out, unsigned errors);
+
+  // Ports.
+  InputPort<msg::JointState>* joint_state_in_ = nullptr;
+  InputPort<msg::CartesianReference>* reference_in_ = nullptr;
+  InputPort<msg::JointState>* joint_reference_in_ = nullptr;
+  InputPort<msg::DistanceReport>* distance_in_ = nullptr;
+  OutputPort<msg::JointCommand>* command_out_ = nullptr;
+  OutputPort<msg::ControllerStatus>* status_out_ = nullptr;
+  std::shared_ptr<spdlog::logger> log_;
+
+  // Model and laws (built in configure).
+  std::unique_ptr<arm::ArmModel> model_;
+  std::vector<Law> laws_;
+  int active_ = 0;
+  int blending_from_ = -1;        // law fading out during a switch, -1: none
+  double blend_elapsed_s_ = 0.0;
+  std::atomic<int> pending_switch_{-1};
+
+  // Configuration.
+  bool lockstep_ = false;
+  double dt_ = 1e-3;
+  double stale_state_s_ = 0.005, stale_reference_s_ = 0.05, stale_distance_s_ = 0.05;
+  double lockstep_wait_s_ = 1.0;
+  double switch_blend_s_ = 0.02;
+  arm::Vector7 tau_limit_ = arm::Vector7::Constant(100.0);
+
+  // Latest inputs and when they arrived (CLOCK_MONOTONIC).
+  msg::JointState state_{};
+  msg::CartesianReference reference_{};
+  msg::JointState joint_reference_{};
+  msg::DistanceReport distance_{};
+  bool have_state_ = false, have_reference_ = false, have_joint_reference_ = false, have_distance_ = false;
+  bool new_state_ = false;
+  std::int64_t state_at_ = 0, reference_at_ = 0, distance_at_ = 0, waiting_since_ = 0;
+  std::uint64_t rejected_ = 0;
+
+  // Per-cycle scratch.
+  control::ControlInput input_{};
+  control::ControlOutput output_{}, blend_output_{};
+  arm::Vector7 tau_applied_ = arm::Vector7::Zero();
+  bool started_ = false;
+  double t0_ = 0.0;
+};
+
+}  // namespace selfmotion::components

@@ -1,0 +1,1 @@
+selfmotion_add_plugin(inverse_dynamics SOURCES inverse_dynamics.cpp LIBRARIES selfmotion::control)

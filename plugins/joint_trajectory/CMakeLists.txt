@@ -1,0 +1,1 @@
+selfmotion_add_plugin(joint_trajectory SOURCES joint_trajectory.cpp LIBRARIES selfmotion::control)

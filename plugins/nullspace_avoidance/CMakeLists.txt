@@ -1,0 +1,1 @@
+selfmotion_add_plugin(nullspace_avoidance SOURCES nullspace_avoidance.cpp LIBRARIES selfmotion::control)

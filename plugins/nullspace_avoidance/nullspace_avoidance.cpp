@@ -1,0 +1,162 @@
+// nullspace_avoidance: the paper's law (AVOIDANCE.md §4-6). The tool follows its reference
+// through the Cartesian inner loop while the elbow moves out of the way by self-motion: the
+// distance witnesses push on the arm angle through a virtual potential field, and the null
+// space answers as a mass-damper (-spring) in the elbow's arc length x_N = rho0 o(psi).
+//
+// Per cycle: Q = sum_i f(d_i) c_i . (u x (p_i - S)) over the witnesses on the upper arm, the
+// forearm and the arm plane (self-motion moves nothing else in that way); f_N = Q / (rho0 o'(psi));
+// psi_ddot_des from M_N x_N_ddot + D_N x_N_dot + K_N x_N = f_N (or its M_N = 0 form); then the
+// shared extended inverse dynamics realises the task and psi_ddot_des (decoupling exact|paper).
+//
+// Emergency (d_min < d_lim): the task gains ramp to zero within emergency_ramp_ms, the
+// trajectory is asked to hold, the repulsion stays at f_max; once d_min > d_lim + hysteresis
+// the gains ramp back. "Fallback requested": d_min < d_safe while self-motion cannot help
+// (|Q| small against the repulsion it could have) and d_min not growing, for fallback_window_ms.
+#include <algorithm>
+#include <cmath>
+
+#include "avoidance_math.hpp"
+#include "selfmotion/control/extended_inverse_dynamics.hpp"
+
+namespace selfmotion::plugins {
+
+using control::ArmPart;
+using control::ControlInput;
+using control::ControlOutput;
+using control::Mode;
+using control::Vector7;
+
+class NullspaceAvoidance final : public control::ControlLaw {
+ public:
+  static PluginManifest manifest() {
+    ManifestBuilder m("nullspace_avoidance", PluginKind::kControlLaw,
+                      "null-space obstacle avoidance by self-motion (arm angle, potential field, mass-damper)");
+    m.param_double("K", 6.0, 0.0, 1e4, "N m", "repulsion gain of f(d) = K (1/d - 1/d_safe)")
+        .param_double("d_safe", 0.05, 1e-4, 10.0, "m", "distance below which the obstacle repels")
+        .param_double("d_lim", 0.01, 1e-5, 10.0, "m", "distance below which the repulsion is f_max (emergency)")
+        .param_double("M_N", 0.02, 0.0, 1e3, "kg", "null-space mass (0: first-order velocity loop of gain k_v)")
+        .param_double("D_N", 1.0, 1e-6, 1e5, "N s/m", "null-space damping")
+        .param_double("K_N", 0.0, 0.0, 1e6, "N/m", "null-space stiffness back to psi = 0 (0: the paper's eq. 21)")
+        .param_double("k_v", 1000.0, 1.0, 1e5, "1/s", "velocity-loop gain when M_N = 0 (stable for k_v dt < ~1)")
+        .param_string("o_function", std::string("simple"), {"simple", "classic", "euler"},
+                      "null-space coordinate from the arm angle (Table 1): psi, sin psi, 2 sin(psi/2)")
+        .param_double("emergency_ramp_ms", 30.0, 1.0, 1000.0, "ms", "task gains ramp to zero / back within this")
+        .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this")
+        .param_double("fallback_window_ms", 200.0, 1.0, 1e5, "ms", "how long self-motion must be stuck")
+        .param_double("fallback_q_ratio", 0.05, 0.0, 1.0, "", "self-motion is stuck when |Q| is below this share of sum f |dp/dpsi|");
+    control::ExtendedInverseDynamics::declare_params(m);
+    return m.build();
+  }
+
+  Status configure(const arm::ArmModel& model, const Parameters& p, spdlog::logger&) override {
+    if (Status s = core_.configure(model, p); !s) return s;
+    rep_.K = p.get_double("K");
+    rep_.d_safe = p.get_double("d_safe");
+    rep_.d_lim = p.get_double("d_lim");
+    if (rep_.d_lim >= rep_.d_safe) {
+      return Status::Error("parameters 'd_lim' and 'd_safe': expected d_lim < d_safe, got " +
+                           std::to_string(rep_.d_lim) + " >= " + std::to_string(rep_.d_safe));
+    }
+    M_N_ = p.get_double("M_N");
+    D_N_ = p.get_double("D_N");
+    K_N_ = p.get_double("K_N");
+    k_v_ = p.get_double("k_v");
+    if (M_N_ == 0.0 && k_v_ * 1e-3 > 1.5) {
+      return Status::Error("parameter 'k_v': with M_N = 0 the loop is unstable at 1 kHz for k_v dt above about 1, got k_v = " +
+                           std::to_string(k_v_));
+    }
+    parse_o_function(p.get_string("o_function"), o_);
+    psi_limit_ = o_function_limit(o_);
+    ramp_s_ = p.get_double("emergency_ramp_ms") * 1e-3;
+    hysteresis_ = p.get_double("resume_hysteresis");
+    fallback_window_s_ = p.get_double("fallback_window_ms") * 1e-3;
+    fallback_q_ratio_ = p.get_double("fallback_q_ratio");
+    return Status::Ok();
+  }
+
+  void start(const ControlInput& in, const Vector7&) noexcept override {
+    core_.start(in);
+    emergency_ = false;
+    gain_scale_ = 1.0;
+    stuck_s_ = 0.0;
+    stuck_d_ = 1e9;
+  }
+
+  void update(const ControlInput& in, ControlOutput& out) noexcept override {
+    core_.prepare(in);
+    const auto& aa = core_.data().arm_angle;
+    const double rho0 = core_.rho0();
+    const double psi = core_.psi();
+    const double psi_dot = core_.psi_dot();
+
+    // Generalised repulsion on the arm angle, eq. 20 summed over the distinct obstacles.
+    double Q = 0.0, Q_possible = 0.0;
+    const double d_min = in.has_distance ? in.d_min : 1e9;
+    for (int i = 0; i < in.witness_count; ++i) {
+      const auto& w = in.witnesses[static_cast<std::size_t>(i)];
+      if (w.part != ArmPart::kUpperArm && w.part != ArmPart::kForearm && w.part != ArmPart::kArmPlane) continue;
+      const double f = rep_(w.distance);
+      double lever = 0.0;
+      Q += witness_torque(f, w.p_B_arm, w.p_B_obstacle, aa.u_B, aa.p_BS, &lever);
+      Q_possible += f * lever;
+    }
+
+    const double psi_c = std::clamp(psi, -psi_limit_, psi_limit_);
+    const ODerivatives o = o_function(o_, psi_c);
+    const double f_N = rho0 > 0 ? Q / (rho0 * o.d1) : 0.0;
+    double psi_ddot_des = 0.0;
+    if (rho0 > 0) {
+      psi_ddot_des = M_N_ > 0 ? mass_damper_psi_ddot(f_N, M_N_, D_N_, K_N_, rho0, o, psi_dot)
+                              : damper_psi_ddot(f_N, D_N_, K_N_, k_v_, rho0, o, psi_dot);
+    }
+    if (std::abs(psi) > psi_limit_) {
+      // Past the o-function's range: stop and hold psi at the limit, stiffly.
+      psi_ddot_des = -400.0 * (psi - psi_c) - 40.0 * psi_dot;
+    }
+
+    // Emergency with hysteresis; the task gains ramp instead of jumping.
+    if (!emergency_ && d_min < rep_.d_lim) emergency_ = true;
+    if (emergency_ && d_min > rep_.d_lim + hysteresis_) emergency_ = false;
+    const double ramp_step = in.dt / ramp_s_;
+    gain_scale_ = emergency_ ? std::max(0.0, gain_scale_ - ramp_step) : std::min(1.0, gain_scale_ + ramp_step);
+
+    core_.finish(in, psi_ddot_des, gain_scale_, out);
+
+    // Self-motion stuck: close, little leverage, and not getting farther away.
+    const bool close = d_min < rep_.d_safe;
+    const bool no_leverage = Q_possible > 0 && std::abs(Q) < fallback_q_ratio_ * Q_possible;
+    if (close && no_leverage && d_min <= stuck_d_ + 1e-5) {
+      stuck_s_ += in.dt;
+    } else {
+      stuck_s_ = 0.0;
+      stuck_d_ = d_min;
+    }
+    stuck_d_ = std::min(stuck_d_, d_min);
+
+    if (emergency_) {
+      out.mode = Mode::kEmergency;
+    } else if (out.mode != Mode::kDegenerate) {
+      if (stuck_s_ >= fallback_window_s_) out.mode = Mode::kFallbackRequested;
+      else if (close) out.mode = Mode::kAvoiding;
+    }
+    out.request_hold = emergency_;
+    out.Q = Q;
+    out.f_N = f_N;
+    out.x_N = rho0 * o.o;
+    out.d_min = d_min;
+  }
+
+ private:
+  control::ExtendedInverseDynamics core_;
+  Repulsion rep_;
+  OFunction o_ = OFunction::kSimple;
+  double M_N_ = 0.02, D_N_ = 1.0, K_N_ = 0.0, k_v_ = 1000.0, psi_limit_ = 1e9;
+  double ramp_s_ = 0.03, hysteresis_ = 0.005, fallback_window_s_ = 0.2, fallback_q_ratio_ = 0.05;
+  bool emergency_ = false;
+  double gain_scale_ = 1.0;
+  double stuck_s_ = 0.0, stuck_d_ = 1e9;
+};
+
+}  // namespace selfmotion::plugins
+
+SELFMOTION_CONTROL_LAW(selfmotion::plugins::NullspaceAvoidance);

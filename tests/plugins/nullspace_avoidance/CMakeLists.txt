@@ -1,0 +1,3 @@
+selfmotion_add_test(nullspace_avoidance_test SOURCES nullspace_avoidance_test.cpp LIBRARIES selfmotion::control)
+target_include_directories(nullspace_avoidance_test PRIVATE ${PROJECT_SOURCE_DIR}/plugins/nullspace_avoidance)
+add_dependencies(nullspace_avoidance_test selfmotion_plugins)
