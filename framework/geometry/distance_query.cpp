@@ -1,0 +1,226 @@
+#include "selfmotion/geometry/distance_query.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <limits>
+
+namespace selfmotion::geometry {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTie = 1e-9;        // [m] distances this close count as equal
+constexpr double kTouching = 1e-12;  // [m] closest pair this short: the axis enters the obstacle
+
+Aabb bounds_of(const Segment& s) { return {s.a.cwiseMin(s.b), s.a.cwiseMax(s.b)}; }
+Aabb bounds_of(const Triangle& t) { return {t.a.cwiseMin(t.b).cwiseMin(t.c), t.a.cwiseMax(t.b).cwiseMax(t.c)}; }
+
+std::int32_t floor_div(double x, double edge) { return static_cast<std::int32_t>(std::floor(x / edge)); }
+
+}  // namespace
+
+// One arm part: its axis (segment or triangle), radius and label.
+struct DistanceQuery::Core {
+  bool triangle = false;
+  Segment seg;
+  Triangle tri;
+  double radius = 0.0;
+  ArmPart part = ArmPart::kOther;
+  int priority = 0;  // lower wins a tie: the links before the arm plane
+
+  ClosestPair to_point(const Vec3& x) const { return triangle ? triangle_point(tri, x) : segment_point(seg, x); }
+  ClosestPair to_box(const Aabb& b) const { return triangle ? triangle_aabb(tri, b) : segment_aabb(seg, b); }
+  Aabb bounds() const { return triangle ? bounds_of(tri) : bounds_of(seg); }
+  Core moved(const Eigen::Isometry3d& X) const {
+    Core c = *this;
+    c.seg = {X * seg.a, X * seg.b};
+    c.tri = {X * tri.a, X * tri.b, X * tri.c};
+    return c;
+  }
+};
+
+DistanceQuery::DistanceQuery(std::shared_ptr<const VoxelObstacles> voxels, std::vector<KnownObstacle> known)
+    : voxels_(std::move(voxels)), known_(std::move(known)) {
+  const std::size_t clusters = voxels_ ? voxels_->cluster_count() : 0;
+  best_.assign(clusters + known_.size(), Best{kInf, INT_MAX, {}});
+  touched_.reserve(best_.size());
+  candidates_.resize(voxels_ ? (kMaxCapsules + 1) * voxels_->block_count() : 0);
+}
+
+void DistanceQuery::consider(std::uint32_t slot, const Core& core, const ClosestPair& pair,
+                             const Vec3& obstacle_centre, double obstacle_radius, std::uint32_t obstacle_id,
+                             double d_max) noexcept {
+  Witness w;
+  double d = 0.0;
+  if (pair.distance > kTouching) {
+    const Vec3 c = (pair.p - pair.q) / pair.distance;
+    const double reach = core.radius + obstacle_radius;
+    if (pair.distance > reach) {
+      w.p_arm = pair.p - core.radius * c;
+      w.p_obstacle = pair.q + obstacle_radius * c;
+      d = pair.distance - reach;
+    } else {
+      w.p_arm = pair.p;
+      w.p_obstacle = pair.q;
+    }
+  } else {
+    w.p_arm = core.to_point(obstacle_centre).p;
+    w.p_obstacle = obstacle_centre;
+  }
+  if (!(d < d_max)) return;
+  Best& b = best_[slot];
+  const bool better = d < b.distance - kTie || (d <= b.distance + kTie && core.priority < b.priority);
+  if (!better) return;
+  if (b.distance == kInf) touched_.push_back(slot);
+  w.distance = d;
+  w.part = core.part;
+  w.obstacle_id = obstacle_id;
+  b = {d, core.priority, w};
+}
+
+void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double d_max, std::size_t& n) noexcept {
+  const VoxelObstacles& v = *voxels_;
+  const double reach = core.radius + d_max;
+  const Aabb range = core.bounds();
+  const double edge = v.block_edge();
+  const std::int32_t x0 = floor_div(range.lo.x() - reach, edge), x1 = floor_div(range.hi.x() + reach, edge);
+  const std::int32_t y0 = floor_div(range.lo.y() - reach, edge), y1 = floor_div(range.hi.y() + reach, edge);
+  const std::int32_t z0 = floor_div(range.lo.z() - reach, edge), z1 = floor_div(range.hi.z() + reach, edge);
+  auto add = [&](std::uint32_t idx) {
+    const Aabb& box = v.blocks()[idx].box;
+    double bound;
+    if (core.triangle)
+      bound = core.to_point(box.center()).distance - box.half_extent().norm() - core.radius;
+    else
+      bound = segment_aabb(core.seg, box).distance - core.radius;
+    if (bound < d_max) candidates_[n++] = {bound, part, idx};
+  };
+  const double cells = double(x1 - x0 + 1) * double(y1 - y0 + 1) * double(z1 - z0 + 1);
+  if (cells > 2.0 * double(v.block_count())) {
+    // A reach wider than the map: scanning the block list is cheaper than probing the hash.
+    for (std::uint32_t idx = 0; idx < v.block_count(); ++idx) add(idx);
+    return;
+  }
+  for (std::int32_t z = z0; z <= z1; ++z)
+    for (std::int32_t y = y0; y <= y1; ++y)
+      for (std::int32_t x = x0; x <= x1; ++x) {
+        const std::uint32_t idx = v.find_block(x, y, z);
+        if (idx != KeyIndex::kNotFound) add(idx);
+      }
+}
+
+void DistanceQuery::visit_block(const Core& core, const Candidate& c, double d_max) noexcept {
+  const VoxelObstacles& v = *voxels_;
+  const VoxelObstacles::Block& blk = v.blocks()[c.block];
+  auto limit = [&](std::uint32_t slot) {
+    const Best& b = best_[slot];
+    return std::min(d_max, core.priority < b.priority ? b.distance + kTie : b.distance - kTie);
+  };
+  bool useful = false;
+  for (std::uint32_t i = blk.cluster_begin; i < blk.cluster_end && !useful; ++i)
+    useful = c.bound < limit(v.block_clusters()[i]);
+  if (!useful) return;
+  const double half_diagonal = 0.5 * std::sqrt(3.0) * v.resolution();
+  for (std::uint32_t i = blk.voxel_begin; i < blk.voxel_end; ++i) {
+    const std::uint32_t slot = v.cluster_of(i);
+    const Vec3& centre = v.center(i);
+    const double bound = core.to_point(centre).distance - core.radius - half_diagonal;
+    if (bound >= limit(slot)) continue;
+    ++narrow_count_;
+    consider(slot, core, core.to_box(v.voxel_box(i)), centre, 0.0, kVoxelObstacleId + slot, d_max);
+  }
+}
+
+void DistanceQuery::run_known(const Core& core, double d_max) noexcept {
+  using Shape = KnownObstacle::Shape;
+  const std::uint32_t first = voxels_ ? static_cast<std::uint32_t>(voxels_->cluster_count()) : 0;
+  for (std::size_t i = 0; i < known_.size(); ++i) {
+    const KnownObstacle& k = known_[i];
+    const std::uint32_t slot = first + static_cast<std::uint32_t>(i);
+    const Vec3 centre = k.X_BO.translation();
+    switch (k.shape) {
+      case Shape::kSphere:
+        consider(slot, core, core.to_point(centre), centre, k.radius, k.id, d_max);
+        break;
+      case Shape::kCapsule: {
+        const Segment axis{k.X_BO * Vec3(0, 0, -0.5 * k.length), k.X_BO * Vec3(0, 0, 0.5 * k.length)};
+        const ClosestPair pair = core.triangle ? triangle_segment(core.tri, axis) : segment_segment(core.seg, axis);
+        consider(slot, core, pair, centre, k.radius, k.id, d_max);
+        break;
+      }
+      case Shape::kPlane: {
+        // The part's lowest vertex over the half-space z <= 0 of O.
+        const Core in_O = core.moved(k.X_BO.inverse());
+        const int n = in_O.triangle ? 3 : 2;
+        const Vec3 v[3] = {in_O.triangle ? in_O.tri.a : in_O.seg.a, in_O.triangle ? in_O.tri.b : in_O.seg.b,
+                           in_O.tri.c};
+        int low = 0;
+        for (int j = 1; j < n; ++j)
+          if (v[j].z() < v[low].z()) low = j;
+        ClosestPair pair;
+        pair.p = k.X_BO * v[low];
+        pair.q = k.X_BO * Vec3(v[low].x(), v[low].y(), 0.0);
+        pair.distance = std::max(0.0, v[low].z());
+        const Vec3 inside = k.X_BO * Vec3(v[low].x(), v[low].y(), std::min(0.0, v[low].z()) - 1.0);
+        consider(slot, core, pair, inside, 0.0, k.id, d_max);
+        break;
+      }
+      case Shape::kBox:
+      case Shape::kCylinder: {
+        // Axis-aligned in its own frame O: measure there, report in B.
+        const Vec3 h = k.shape == Shape::kBox ? k.half_size : Vec3(k.radius, k.radius, 0.5 * k.length);
+        const Core in_O = core.moved(k.X_BO.inverse());
+        ClosestPair pair = in_O.to_box({-h, h});
+        pair.p = k.X_BO * pair.p;
+        pair.q = k.X_BO * pair.q;
+        consider(slot, core, pair, centre, 0.0, k.id, d_max);
+        break;
+      }
+    }
+  }
+}
+
+void DistanceQuery::run(const ArmPose& pose, const DistanceOptions& options, DistanceResult& result) noexcept {
+  for (const std::uint32_t slot : touched_) best_[slot] = Best{kInf, INT_MAX, {}};
+  touched_.clear();
+  narrow_count_ = 0;
+  const double d_max = options.d_max;
+
+  std::array<Core, kMaxCapsules + 1> cores;
+  std::uint32_t parts = 0;
+  for (int i = 0; i < pose.capsule_count && i < kMaxCapsules; ++i) {
+    Core& c = cores[parts++];
+    c.triangle = false;
+    c.seg = pose.capsules[i].axis;
+    c.radius = pose.capsules[i].radius;
+    c.part = pose.capsules[i].part;
+    c.priority = 0;
+  }
+  if (pose.has_plane) {
+    Core& c = cores[parts++];
+    c.triangle = true;
+    c.tri = pose.plane;
+    c.radius = pose.plane_radius;
+    c.part = ArmPart::kArmPlane;
+    c.priority = 1;
+  }
+
+  if (voxels_ && voxels_->voxel_count() > 0) {
+    std::size_t n = 0;
+    for (std::uint32_t p = 0; p < parts; ++p) collect_blocks(cores[p], p, d_max, n);
+    std::sort(candidates_.begin(), candidates_.begin() + static_cast<std::ptrdiff_t>(n),
+              [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
+    for (std::size_t i = 0; i < n; ++i) visit_block(cores[candidates_[i].part], candidates_[i], d_max);
+  }
+  for (std::uint32_t p = 0; p < parts; ++p) run_known(cores[p], d_max);
+
+  const int k = std::clamp(options.max_witnesses, 0, kMaxWitnesses);
+  const auto nearer = [this](std::uint32_t a, std::uint32_t b) { return best_[a].distance < best_[b].distance; };
+  const auto keep = touched_.begin() + std::min<std::ptrdiff_t>(std::max(k, 1), static_cast<std::ptrdiff_t>(touched_.size()));
+  std::partial_sort(touched_.begin(), keep, touched_.end(), nearer);
+  result.min_distance = touched_.empty() ? d_max : best_[touched_.front()].distance;
+  result.count = std::min(k, static_cast<int>(touched_.size()));
+  for (int i = 0; i < result.count; ++i) result.witnesses[i] = best_[touched_[i]].witness;
+}
+
+}  // namespace selfmotion::geometry

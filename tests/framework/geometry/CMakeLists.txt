@@ -1,0 +1,13 @@
+# Tests of the distance-geometry library against independent oracles: FCL 0.7 on primitives,
+# ternary searches, dense sampling and analytic cases.
+find_package(fcl REQUIRED)
+
+selfmotion_add_test(test_geometry
+  SOURCES test_primitives.cpp test_distance_query.cpp test_arm_geometry.cpp
+  LIBRARIES selfmotion::geometry fcl
+  TIMEOUT 120)
+
+selfmotion_add_test(test_geometry_no_allocation
+  SOURCES test_query_no_allocation.cpp alloc_counter.c
+  LIBRARIES selfmotion::geometry
+  TIMEOUT 60)

@@ -1,0 +1,443 @@
+// DistanceQuery against brute force: every occupied voxel as an FCL box against each arm part
+// (FCL capsules and triangles, GJK), on random maps of well-separated obstacles and random arm
+// poses of the paper's arm; exact analytic cases; witness directions; one witness per obstacle.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <set>
+
+#include "fcl_oracle.hpp"
+#include "selfmotion/arm/kinematics.hpp"
+#include "selfmotion/geometry/distance_query.hpp"
+
+namespace sg = selfmotion::geometry;
+namespace sa = selfmotion::arm;
+using sg::Vec3;
+
+namespace {
+
+constexpr double kRes = 0.01;
+
+// The paper's arm with a capsule per link (as configs/robots/hit_arm.geometry.yaml has it).
+const char* kGeometry = R"(
+robot: hit_arm
+capsules:
+  - {name: base, from: base, to: S, radius: 0.04}
+  - {name: upper_arm, from: S, to: E, radius: 0.04}
+  - {name: forearm, from: E, to: W, radius: 0.04}
+  - {name: wrist, from: W, to: tip, radius: 0.04}
+)";
+
+const sa::ArmModel& model() {
+  static const sa::ArmModel m = sa::ArmModel::from_urdf_file(SELFMOTION_SOURCE_DIR "/configs/robots/hit_arm.urdf");
+  return m;
+}
+
+Vec3 centre_of(const sg::VoxelKey& k) { return (Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * kRes; }
+sg::Aabb cube_of(const sg::VoxelKey& k) {
+  return {Vec3(k.x, k.y, k.z) * kRes, Vec3(k.x + 1, k.y + 1, k.z + 1) * kRes};
+}
+
+double point_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double t = std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (a + t * d - x).norm();
+}
+
+// One arm part as the oracle sees it.
+struct Part {
+  bool triangle;
+  Vec3 a, b, c;
+  double radius;
+  sg::ArmPart label;
+};
+
+std::vector<Part> parts_of(const sg::ArmPose& pose) {
+  std::vector<Part> parts;
+  for (int i = 0; i < pose.capsule_count; ++i) {
+    const sg::PosedCapsule& c = pose.capsules[i];
+    parts.push_back({false, c.axis.a, c.axis.b, Vec3::Zero(), c.radius, c.part});
+  }
+  if (pose.has_plane)
+    parts.push_back({true, pose.plane.a, pose.plane.b, pose.plane.c, pose.plane_radius, sg::ArmPart::kArmPlane});
+  return parts;
+}
+
+double oracle_distance(const Part& p, const sg::VoxelKey& k) {
+  const sg::Aabb b = cube_of(k);
+  if (p.triangle) return std::max(0.0, oracle::triangle_box_minkowski(b.lo, b.hi, p.a, p.b, p.c) - p.radius);
+  if ((p.b - p.a).norm() < 1e-9) {  // a zero-length link: a sphere
+    const fcl::Boxd box(b.hi - b.lo);
+    fcl::Transform3d tb = fcl::Transform3d::Identity();
+    tb.translation() = b.center();
+    fcl::Transform3d ts = fcl::Transform3d::Identity();
+    ts.translation() = p.a;
+    return oracle::fcl_distance(box, tb, fcl::Sphered(p.radius), ts);
+  }
+  return oracle::box_capsule(b.lo, b.hi, p.a, p.b, p.radius);
+}
+
+// A lower bound (centre distance minus the half diagonal) that lets the oracle skip voxels that
+// cannot be the nearest of their obstacle.
+double rough_distance(const Part& p, const sg::VoxelKey& k) {
+  const Vec3 x = centre_of(k);
+  double d;
+  if (p.triangle) {
+    d = oracle::point_triangle_by_projection(x, p.a, p.b, p.c);
+  } else {
+    d = point_segment(x, p.a, p.b);
+  }
+  return d - p.radius - 0.5 * std::sqrt(3.0) * kRes;
+}
+
+struct Obstacle {
+  std::vector<sg::VoxelKey> voxels;
+};
+
+// Random voxel shapes near the arm, each at least 3 voxels (Chebyshev) from every other.
+std::vector<Obstacle> random_map(std::mt19937_64& gen, const Vec3& around, int count) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Obstacle> obstacles;
+  std::map<std::tuple<int, int, int>, int> owner;
+  for (int attempt = 0; attempt < 200 && static_cast<int>(obstacles.size()) < count; ++attempt) {
+    const Vec3 c = around + 0.35 * Vec3(u(gen), u(gen), u(gen));
+    const int kind = static_cast<int>((u(gen) + 1.0) * 1.5);  // box, sphere shell, scattered blob
+    const double size = 0.02 + 0.05 * (u(gen) + 1.0);
+    Obstacle o;
+    const int n = static_cast<int>(size / kRes) + 1;
+    const sg::VoxelKey ck = sg::VoxelObstacles::key_of(c, kRes);
+    for (int dz = -n; dz <= n; ++dz)
+      for (int dy = -n; dy <= n; ++dy)
+        for (int dx = -n; dx <= n; ++dx) {
+          const double r = kRes * std::sqrt(double(dx * dx + dy * dy + dz * dz));
+          bool take = false;
+          if (kind == 0) take = std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) <= n / 2;
+          else if (kind == 1) take = std::abs(r - size) < 0.7 * kRes;
+          else take = r < size && u(gen) > 0.3;
+          if (take) o.voxels.push_back({ck.x + dx, ck.y + dy, ck.z + dz});
+        }
+    if (o.voxels.empty()) continue;
+    bool clear = true;
+    for (const sg::VoxelKey& k : o.voxels) {
+      for (int dz = -3; dz <= 3 && clear; ++dz)
+        for (int dy = -3; dy <= 3 && clear; ++dy)
+          for (int dx = -3; dx <= 3 && clear; ++dx)
+            if (owner.count({k.x + dx, k.y + dy, k.z + dz})) clear = false;
+      if (!clear) break;
+    }
+    if (!clear) continue;
+    for (const sg::VoxelKey& k : o.voxels) owner[{k.x, k.y, k.z}] = static_cast<int>(obstacles.size());
+    obstacles.push_back(std::move(o));
+  }
+  return obstacles;
+}
+
+void random_q(std::mt19937_64& gen, sa::Vector7& q) {
+  std::uniform_real_distribution<double> u(-2.5, 2.5);
+  for (int i = 0; i < 7; ++i) q[i] = u(gen);
+}
+
+}  // namespace
+
+TEST(DistanceQuery, MatchesBruteForceOnRandomMapsAndPoses) {
+  const sg::ArmGeometry geometry = sg::parse_arm_geometry(kGeometry, "test", model());
+  ASSERT_TRUE(geometry.arm_plane);
+  sa::ArmData data(model());
+  std::mt19937_64 gen(7);
+  const double d_max = 0.15;
+  int compared = 0, witnesses_checked = 0, plane_witnesses = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    sa::Vector7 q;
+    random_q(gen, q);
+    sa::forward_kinematics(model(), data, q);
+    sg::ArmPose pose;
+    sg::pose_arm(geometry, data, pose);
+    const Vec3 around = (pose.plane.a + pose.plane.b + pose.plane.c) / 3.0;
+    const std::vector<Obstacle> obstacles = random_map(gen, around, 10);
+    std::vector<sg::VoxelKey> all;
+    for (const Obstacle& o : obstacles) all.insert(all.end(), o.voxels.begin(), o.voxels.end());
+    auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, all);
+    ASSERT_EQ(voxels->cluster_count(), obstacles.size());
+    sg::DistanceQuery query(voxels, {});
+    sg::DistanceResult result;
+    query.run(pose, {d_max, 8}, result);
+
+    // Oracle: per obstacle, the least distance over its voxels and the arm's parts.
+    const std::vector<Part> parts = parts_of(pose);
+    std::vector<double> truth(obstacles.size(), d_max);
+    std::vector<std::vector<double>> per_part(obstacles.size(), std::vector<double>(parts.size(), 1e9));
+    for (std::size_t o = 0; o < obstacles.size(); ++o)
+      for (const sg::VoxelKey& k : obstacles[o].voxels)
+        for (std::size_t p = 0; p < parts.size(); ++p) {
+          if (rough_distance(parts[p], k) > std::min(d_max, per_part[o][p])) continue;
+          const double d = oracle_distance(parts[p], k);
+          per_part[o][p] = std::min(per_part[o][p], d);
+          truth[o] = std::min(truth[o], d);
+        }
+    std::vector<std::size_t> near;
+    for (std::size_t o = 0; o < obstacles.size(); ++o)
+      if (truth[o] < d_max - 1e-5) near.push_back(o);
+    const double min_truth = *std::min_element(truth.begin(), truth.end());
+    ASSERT_NEAR(result.min_distance, min_truth, 2e-6) << "trial " << trial;
+    ASSERT_EQ(result.count, static_cast<int>(std::min<std::size_t>(near.size(), 8))) << "trial " << trial;
+
+    std::set<std::size_t> seen;
+    for (int i = 0; i < result.count; ++i) {
+      const sg::Witness& w = result.witnesses[i];
+      if (i > 0) {
+        EXPECT_GE(w.distance, result.witnesses[i - 1].distance);
+      }
+      // Which obstacle: the one whose voxels hold p_obstacle.
+      std::size_t which = obstacles.size();
+      double far = 1e9;
+      for (std::size_t o = 0; o < obstacles.size(); ++o)
+        for (const sg::VoxelKey& k : obstacles[o].voxels) {
+          const sg::Aabb b = cube_of(k);
+          const double d = (w.p_obstacle - w.p_obstacle.cwiseMax(b.lo).cwiseMin(b.hi)).norm();
+          if (d < far) far = d, which = o;
+        }
+      ASSERT_LT(far, 1e-9) << "witness obstacle point off every voxel";
+      EXPECT_TRUE(seen.insert(which).second) << "two witnesses for one obstacle";
+      EXPECT_NEAR(w.distance, truth[which], 2e-6) << "trial " << trial << " witness " << i;
+      EXPECT_GE(w.obstacle_id, sg::kVoxelObstacleId);
+      // The part: the oracle's nearest, when it is clearly nearest.
+      std::vector<double> sorted = per_part[which];
+      std::size_t best_part = std::min_element(sorted.begin(), sorted.end()) - sorted.begin();
+      std::sort(sorted.begin(), sorted.end());
+      if (sorted.size() > 1 && sorted[1] - sorted[0] > 1e-5) {
+        EXPECT_EQ(w.part, parts[best_part].label);
+      }
+      plane_witnesses += w.part == sg::ArmPart::kArmPlane;
+      if (w.distance > 1e-9) {
+        // p_arm on the surface of its part, the pair spanning the distance, and no voxel of the
+        // obstacle nearer to p_arm: c = (p_arm - p_obstacle) / d points away from the obstacle.
+        EXPECT_NEAR((w.p_arm - w.p_obstacle).norm(), w.distance, 1e-9);
+        const Vec3 c = (w.p_arm - w.p_obstacle) / w.distance;
+        bool supporting = false;  // the voxel holding p_obstacle lies behind the plane normal to c
+        for (const sg::VoxelKey& k : obstacles[which].voxels) {
+          const sg::Aabb b = cube_of(k);
+          const Vec3 nearest = w.p_arm.cwiseMax(b.lo).cwiseMin(b.hi);
+          ASSERT_GE((w.p_arm - nearest).norm(), w.distance - 1e-9);
+          if ((w.p_obstacle - w.p_obstacle.cwiseMax(b.lo).cwiseMin(b.hi)).norm() > 1e-12) continue;
+          bool behind = true;
+          for (int corner = 0; corner < 8; ++corner) {
+            const Vec3 x((corner & 1) ? b.hi.x() : b.lo.x(), (corner & 2) ? b.hi.y() : b.lo.y(),
+                         (corner & 4) ? b.hi.z() : b.lo.z());
+            behind = behind && c.dot(x - w.p_obstacle) <= 1e-9;
+          }
+          supporting = supporting || behind;
+        }
+        EXPECT_TRUE(supporting) << "c does not point away from the witness voxel";
+        ++witnesses_checked;
+      }
+    }
+    compared += static_cast<int>(near.size());
+  }
+  EXPECT_GT(compared, 60);
+  EXPECT_GT(witnesses_checked, 40);
+  EXPECT_GT(plane_witnesses, 0) << "the random set should have obstacles between the links";
+}
+
+TEST(DistanceQuery, AnalyticPlaneOfVoxels) {
+  // A layer of voxels z in [0, 0.01] over 1 m x 1 m; a horizontal capsule 0.3 above.
+  std::vector<sg::VoxelKey> layer;
+  for (int x = -50; x < 50; ++x)
+    for (int y = -50; y < 50; ++y) layer.push_back({x, y, 0});
+  auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, layer);
+  EXPECT_EQ(voxels->cluster_count(), 1u);
+  sg::DistanceQuery query(voxels, {});
+  sg::ArmPose pose;
+  pose.capsule_count = 1;
+  pose.capsules[0] = {{Vec3(-0.2, 0.1, 0.3), Vec3(0.25, -0.1, 0.3)}, 0.04, sg::ArmPart::kForearm};
+  sg::DistanceResult r;
+  query.run(pose, {0.5, 8}, r);
+  ASSERT_EQ(r.count, 1);
+  EXPECT_NEAR(r.min_distance, 0.3 - 0.04 - 0.01, 1e-12);
+  EXPECT_EQ(r.witnesses[0].part, sg::ArmPart::kForearm);
+  EXPECT_NEAR(r.witnesses[0].p_obstacle.z(), 0.01, 1e-12);
+  EXPECT_NEAR(r.witnesses[0].p_arm.z(), 0.26, 1e-12);
+  // Tilted: the lower end decides.
+  pose.capsules[0].axis = {Vec3(0.0, 0.0, 0.12), Vec3(0.2, 0.1, 0.4)};
+  query.run(pose, {0.5, 8}, r);
+  EXPECT_NEAR(r.min_distance, 0.12 - 0.04 - 0.01, 1e-12);
+  // The arm plane above the layer, tilted: its lowest corner decides.
+  pose.capsule_count = 0;
+  pose.has_plane = true;
+  pose.plane = {Vec3(0, 0, 0.2), Vec3(0.3, 0, 0.35), Vec3(0, 0.3, 0.25)};
+  pose.plane_radius = 0.03;
+  query.run(pose, {0.5, 8}, r);
+  EXPECT_NEAR(r.min_distance, 0.2 - 0.03 - 0.01, 1e-12);
+  EXPECT_EQ(r.witnesses[0].part, sg::ArmPart::kArmPlane);
+}
+
+TEST(DistanceQuery, AnalyticBoxOfVoxels) {
+  // A solid box [0, 0.1] x [0, 0.2] x [0, 0.05] of voxels; the capsule's end 0.1 beyond a corner.
+  std::vector<sg::VoxelKey> box;
+  for (int x = 0; x < 10; ++x)
+    for (int y = 0; y < 20; ++y)
+      for (int z = 0; z < 5; ++z) box.push_back({x, y, z});
+  auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, box);
+  sg::DistanceQuery query(voxels, {});
+  sg::ArmPose pose;
+  pose.capsule_count = 1;
+  const Vec3 corner(0.1, 0.2, 0.05);
+  const Vec3 out = Vec3(1, 2, 2).normalized();
+  pose.capsules[0] = {{corner + 0.15 * out, corner + 0.6 * out}, 0.05, sg::ArmPart::kUpperArm};
+  sg::DistanceResult r;
+  query.run(pose, {0.5, 8}, r);
+  ASSERT_EQ(r.count, 1);
+  EXPECT_NEAR(r.min_distance, 0.10, 1e-12);
+  EXPECT_NEAR((r.witnesses[0].p_obstacle - corner).norm(), 0.0, 1e-12);
+  // Face distance: capsule parallel to the +x face at 0.07.
+  pose.capsules[0].axis = {Vec3(0.17, 0.05, 0.02), Vec3(0.17, 0.15, 0.03)};
+  query.run(pose, {0.5, 8}, r);
+  EXPECT_NEAR(r.min_distance, 0.07 - 0.05, 1e-12);
+  // Inside the box: distance 0, and the pair still points out of the obstacle's centre side.
+  pose.capsules[0].axis = {Vec3(0.05, 0.1, 0.025), Vec3(0.05, 0.1, 0.3)};
+  query.run(pose, {0.5, 8}, r);
+  EXPECT_EQ(r.min_distance, 0.0);
+}
+
+TEST(DistanceQuery, VoxelSphereNeverOverstatesAndStaysWithinADiagonal) {
+  // Every voxel whose cube meets a sphere of radius 0.08: the union covers the true sphere.
+  const Vec3 c(0.013, -0.021, 0.4);
+  const double R = 0.08;
+  std::vector<sg::VoxelKey> ball;
+  for (int x = -12; x <= 12; ++x)
+    for (int y = -12; y <= 12; ++y)
+      for (int z = 20; z <= 60; ++z) {
+        const sg::VoxelKey k{x, y, z};
+        const sg::Aabb b = cube_of(k);
+        if ((c - c.cwiseMax(b.lo).cwiseMin(b.hi)).norm() <= R) ball.push_back(k);
+      }
+  auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, ball);
+  sg::KnownObstacle sphere;
+  sphere.shape = sg::KnownObstacle::Shape::kSphere;
+  sphere.id = 5;
+  sphere.radius = R;
+  sphere.X_BO.translation() = c;
+  sg::DistanceQuery voxel_query(voxels, {});
+  sg::DistanceQuery sphere_query(nullptr, {sphere});
+  std::mt19937_64 gen(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 200; ++i) {
+    sg::ArmPose pose;
+    pose.capsule_count = 1;
+    const Vec3 dir = Vec3(u(gen), u(gen), u(gen)).normalized();
+    const Vec3 a = c + (R + 0.04 + 0.1 * (u(gen) + 1.0)) * dir;
+    const Vec3 along = dir.cross(Vec3(u(gen), u(gen), u(gen))).normalized();
+    pose.capsules[0] = {{a, a + 0.2 * along}, 0.04, sg::ArmPart::kForearm};
+    const double exact = point_segment(c, a, a + 0.2 * along) - R - 0.04;
+    sg::DistanceResult rv, rs;
+    voxel_query.run(pose, {0.5, 8}, rv);
+    sphere_query.run(pose, {0.5, 8}, rs);
+    ASSERT_NEAR(rs.min_distance, exact, 1e-12);
+    ASSERT_EQ(rs.witnesses[0].obstacle_id, 5u);
+    ASSERT_LE(rv.min_distance, exact + 1e-12) << "the voxel map overstated the distance";
+    ASSERT_GE(rv.min_distance, exact - std::sqrt(3.0) * kRes) << "more than one voxel diagonal below";
+  }
+}
+
+TEST(DistanceQuery, KnownPrimitivesMatchFcl) {
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 300; ++i) {
+    sg::KnownObstacle box;
+    box.shape = sg::KnownObstacle::Shape::kBox;
+    box.id = 9;
+    box.half_size = Vec3(0.05 + 0.04 * u(gen), 0.2, 0.005);
+    box.X_BO.linear() = Eigen::Quaterniond(u(gen), u(gen), u(gen), u(gen)).normalized().toRotationMatrix();
+    box.X_BO.translation() = 0.3 * Vec3(u(gen), u(gen), u(gen));
+    sg::DistanceQuery query(nullptr, {box});
+    sg::ArmPose pose;
+    pose.capsule_count = 1;
+    const Vec3 a = 0.5 * Vec3(u(gen), u(gen), u(gen)), b = 0.5 * Vec3(u(gen), u(gen), u(gen));
+    pose.capsules[0] = {{a, b}, 0.03, sg::ArmPart::kUpperArm};
+    pose.has_plane = true;
+    pose.plane = {a, b, 0.5 * Vec3(u(gen), u(gen), u(gen))};
+    pose.plane_radius = 0.02;
+    sg::DistanceResult r;
+    query.run(pose, {10.0, 8}, r);
+    const fcl::Boxd fbox(2 * box.half_size);
+    fcl::Transform3d tb(box.X_BO.matrix());
+    const double length = (b - a).norm();
+    fcl::Transform3d tc = fcl::Transform3d::Identity();
+    tc.translation() = 0.5 * (a + b);
+    tc.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), (b - a) / length).toRotationMatrix();
+    const double d_capsule = oracle::fcl_distance(fbox, tb, fcl::Capsuled(0.03, length), tc);
+    // The triangle in the box's frame, against the axis-aligned box there.
+    const Eigen::Isometry3d X_OB = box.X_BO.inverse();
+    const double d_plane = std::max(0.0, oracle::triangle_box_minkowski(-box.half_size, box.half_size, X_OB * pose.plane.a,
+                                                                        X_OB * pose.plane.b, X_OB * pose.plane.c) - 0.02);
+    ASSERT_NEAR(r.min_distance, std::min(d_capsule, d_plane), 2e-6) << "case " << i;
+  }
+}
+
+TEST(DistanceQuery, KnownPlaneAndCapsuleAnalytic) {
+  sg::KnownObstacle floor;
+  floor.shape = sg::KnownObstacle::Shape::kPlane;
+  floor.id = 1;
+  floor.X_BO.translation() = Vec3(0, 0, -0.9);
+  sg::KnownObstacle pole;
+  pole.shape = sg::KnownObstacle::Shape::kCapsule;
+  pole.id = 2;
+  pole.radius = 0.05;
+  pole.length = 1.0;
+  pole.X_BO.translation() = Vec3(0.5, 0, -0.5);  // vertical, along z
+  sg::DistanceQuery query(nullptr, {floor, pole});
+  sg::ArmPose pose;
+  pose.capsule_count = 1;
+  pose.capsules[0] = {{Vec3(0.2, 0, -0.4), Vec3(0.2, 0, -0.7)}, 0.04, sg::ArmPart::kForearm};
+  sg::DistanceResult r;
+  query.run(pose, {1.0, 8}, r);
+  ASSERT_EQ(r.count, 2);
+  EXPECT_EQ(r.witnesses[0].obstacle_id, 1u);  // floor: 0.2 - 0.04
+  EXPECT_NEAR(r.witnesses[0].distance, 0.16, 1e-12);
+  EXPECT_EQ(r.witnesses[1].obstacle_id, 2u);  // pole: 0.3 - 0.05 - 0.04
+  EXPECT_NEAR(r.witnesses[1].distance, 0.21, 1e-12);
+  EXPECT_NEAR(r.witnesses[1].p_obstacle.x(), 0.45, 1e-12);
+  // Through the floor: distance 0 and the pair points up, out of the floor.
+  pose.capsules[0].axis.b = Vec3(0.2, 0, -1.0);
+  query.run(pose, {1.0, 8}, r);
+  EXPECT_EQ(r.witnesses[0].distance, 0.0);
+  EXPECT_GT((r.witnesses[0].p_arm - r.witnesses[0].p_obstacle).z(), 0.0);
+}
+
+TEST(DistanceQuery, OneWitnessPerObstacleNearestFirstAtMostK) {
+  // Twelve single voxels along x, 3 voxels apart: twelve obstacles at growing distance.
+  std::vector<sg::VoxelKey> dots;
+  for (int i = 0; i < 12; ++i) dots.push_back({3 * i, 0, 10});
+  auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, dots);
+  ASSERT_EQ(voxels->cluster_count(), 12u);
+  sg::DistanceQuery query(voxels, {});
+  sg::ArmPose pose;
+  pose.capsule_count = 1;
+  pose.capsules[0] = {{Vec3(-0.1, 0.005, 0.105), Vec3(-0.1, 0.005, 0.105)}, 0.02, sg::ArmPart::kWrist};
+  sg::DistanceResult r;
+  query.run(pose, {1.0, 8}, r);
+  ASSERT_EQ(r.count, 8);
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(r.witnesses[i].distance, 0.1 + 0.03 * i - 0.02, 1e-12);
+  query.run(pose, {0.15, 3}, r);  // range and K both cut
+  EXPECT_EQ(r.count, 3);
+  query.run(pose, {0.05, 8}, r);
+  EXPECT_EQ(r.count, 0);
+  EXPECT_EQ(r.min_distance, 0.05);
+}
+
+TEST(VoxelObstacles, ClusterReachJoinsOrSplitsAcrossAGap) {
+  std::vector<sg::VoxelKey> two;  // two bars with a one-voxel gap between them
+  for (int x = 0; x < 5; ++x) two.push_back({x, 0, 0});
+  for (int x = 6; x < 11; ++x) two.push_back({x, 1, 1});
+  EXPECT_EQ(sg::VoxelObstacles(kRes, two, {8, 2}).cluster_count(), 1u);
+  EXPECT_EQ(sg::VoxelObstacles(kRes, two, {8, 1}).cluster_count(), 2u);
+  two.push_back({5, 1, 0});  // diagonal contact joins them in the 26-neighbourhood
+  EXPECT_EQ(sg::VoxelObstacles(kRes, two, {8, 1}).cluster_count(), 1u);
+  // Negative keys and duplicates.
+  const std::vector<sg::VoxelKey> neg{{-1, -1, -1}, {-1, -1, -1}, {-2, -1, -1}, {-9, 0, 0}};
+  const sg::VoxelObstacles v(kRes, neg, {8, 1});
+  EXPECT_EQ(v.voxel_count(), 3u);
+  EXPECT_EQ(v.cluster_count(), 2u);
+  EXPECT_THROW(sg::VoxelObstacles(0.0, neg), std::invalid_argument);
+  EXPECT_THROW(sg::VoxelObstacles(kRes, neg, {6, 1}), std::invalid_argument);
+}
