@@ -1,12 +1,11 @@
-add_executable(selfmotion_cli main.cpp graph_commands.cpp echo_command.cpp)
-if(TARGET selfmotion::arm AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robot_command.cpp)
-  target_sources(selfmotion_cli PRIVATE robot_command.cpp)
-  target_link_libraries(selfmotion_cli PRIVATE selfmotion::arm)
-else()
-  target_sources(selfmotion_cli PRIVATE robot_command_unavailable.cpp)
-endif()
+add_executable(selfmotion_cli
+  main.cpp
+  graph_commands.cpp
+  echo_command.cpp
+  request_command.cpp
+  robot_command.cpp)
 set_target_properties(selfmotion_cli PROPERTIES OUTPUT_NAME selfmotion)
-target_link_libraries(selfmotion_cli PRIVATE selfmotion::runtime)
+target_link_libraries(selfmotion_cli PRIVATE selfmotion::runtime selfmotion::arm)
 target_compile_options(selfmotion_cli PRIVATE ${SELFMOTION_WARNINGS})
 # The CLI is the one binary users start: building it builds the plugins it loads.
 add_dependencies(selfmotion_cli selfmotion_plugins)

@@ -10,5 +10,7 @@ int plugins_command(int argc, char** argv);   // selfmotion plugins [--describe 
 int graph_command(int argc, char** argv);     // selfmotion graph GRAPH  (Graphviz DOT)
 int echo_command(int argc, char** argv);      // selfmotion echo TOPIC   (JSON lines)
 int robot_command(int argc, char** argv);     // selfmotion robot URDF ... (arm inspection)
+int switch_command(int argc, char** argv);    // selfmotion switch NODE LAW
+int request_command(int argc, char** argv);   // selfmotion request NODE VERB [ARG]
 
 }  // namespace selfmotion::cli

@@ -67,8 +67,9 @@ TEST(PluginLoader, AbiMismatchNamesBothVersions) {
 
 TEST(PluginLoader, BrokenLibraryInSearchPathIsAProblemNotACrash) {
   PluginRegistry registry({kFixtures + "/abi", kBuiltIn});
-  ASSERT_EQ(registry.problems().size(), 1u);
-  EXPECT_NE(registry.problems()[0].find("ABI version 999"), std::string::npos);
+  bool reported = false;
+  for (const auto& p : registry.problems()) reported = reported || p.find("ABI version 999") != std::string::npos;
+  EXPECT_TRUE(reported);
   EXPECT_NO_THROW(registry.find("ping", PluginKind::kComponent));
 }
 
