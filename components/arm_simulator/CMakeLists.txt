@@ -31,3 +31,6 @@ add_library(selfmotion_arm_simulator_core STATIC
   joint_side.cpp)
 target_link_libraries(selfmotion_arm_simulator_core PUBLIC selfmotion_sim_model selfmotion::ppseco)
 target_compile_options(selfmotion_arm_simulator_core PRIVATE ${SELFMOTION_WARNINGS})
+
+selfmotion_add_plugin(arm_simulator SOURCES arm_simulator.cpp
+  LIBRARIES selfmotion_arm_simulator_core)

@@ -1,0 +1,256 @@
+// arm_simulator: the physical arm on the PPSeCo bus, simulated with MuJoCo (docs/components/
+// arm_simulator.md). The joints' controllers answer the driver's UDP frames on 127.0.0.1; the
+// ground truth goes out on DDS.
+//
+// Ports:   truth             (SimTruth)    true distance from the arm's capsules to each scene
+//                                          obstacle, least distance, contacts; every truth_every
+//                                          physics steps
+//          joint_state_truth (JointState)  the simulated joints (q, q_dot, torque, status bits),
+//                                          same rate; for tests and recorders, not for control
+// Params:  urdf, scene, geometry, link_radius, q0_deg, local_port, peer_port, timestep,
+//          integrator, gravity, mass_scale, inertia_scale, viscous_friction, coulomb_friction,
+//          armature, enforce_limits, hold_timeconst, watchdog_cycles, the fault injection
+//          (command_/status_ drop, corrupt, delay probabilities, status_delay_cycles,
+//          fault_seed, silent_joint, silent_after_cycles, silent_mode), truth_every
+// Activity: the bus runs on the component's own thread, started in activate(): in lockstep
+//          graphs it blocks on the socket and steps once per host cycle; in realtime graphs it
+//          keeps its own 1 kHz clock. The graph's `rate:` (10 Hz is plenty) only drives a
+//          supervising step that reports the link counters.
+// Real-time: the bus thread allocates nothing, takes no locks of its own and never throws;
+//          configure() builds the MuJoCo model (not real-time).
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <thread>
+
+#include "bus_simulator.hpp"
+#include "robot_description.hpp"
+#include "selfmotion/ppseco/udp_transport.hpp"
+#include "selfmotion/runtime/component.hpp"
+
+namespace selfmotion::components {
+
+namespace {
+
+std::uint32_t status_bits(ppseco::ServoState state, std::uint16_t faults) {
+  using ppseco::ServoState;
+  std::uint32_t bits = 0;
+  if (state == ServoState::braked || state == ServoState::torque || state == ServoState::holding) {
+    bits |= selfmotion_msgs_kJointStatusEnabled;
+  }
+  if (state == ServoState::disabled || state == ServoState::braked || state == ServoState::fault) {
+    bits |= selfmotion_msgs_kJointStatusBrake;
+  }
+  if (state == ServoState::fault || faults != 0) bits |= selfmotion_msgs_kJointStatusFault;
+  if (faults & (ppseco::fault_bits::kPositionLimit | ppseco::fault_bits::kVelocityLimit)) {
+    bits |= selfmotion_msgs_kJointStatusLimit;
+  }
+  return bits;
+}
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+}  // namespace
+
+class ArmSimulator final : public Component, private sim::StepObserver {
+ public:
+  static PluginManifest manifest() {
+    return ManifestBuilder("arm_simulator", PluginKind::kComponent,
+                           "the arm on the PPSeCo bus, simulated with MuJoCo; ground truth on DDS")
+        .output<msg::SimTruth>("truth", "true arm-obstacle distances and contacts")
+        .output<msg::JointState>("joint_state_truth", "the simulated joints, for tests and recorders")
+        .param_string("urdf", "", {}, "robot description; empty: the scene's robot.urdf")
+        .param_string("scene", "", {}, "scene file (docs/SCENES.md); empty: no obstacles")
+        .param_string("geometry", "", {},
+                      "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
+        .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
+        .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg", "initial joint positions")
+        .param_int("local_port", ppseco::kDefaultJointPort, 1, 65535, "UDP port of the joints on 127.0.0.1")
+        .param_int("peer_port", ppseco::kDefaultHostPort, 1, 65535, "UDP port of the driver on 127.0.0.1")
+        .param_double("timestep", 0.001, 1e-4, 0.01, "s", "integration step, one bus cycle")
+        .param_string("integrator", "rk4", {"euler", "rk4", "implicit"}, "MuJoCo integrator")
+        .param_bool("gravity", true, "simulate gravity")
+        .param_double("mass_scale", 1.0, 0.1, 10.0, "", "model mismatch: factor on every link mass")
+        .param_double("inertia_scale", 1.0, 0.1, 10.0, "", "model mismatch: factor on every link inertia")
+        .param_double("viscous_friction", 0.0, 0.0, 100.0, "N m s/rad", "joint viscous friction")
+        .param_double("coulomb_friction", 0.0, 0.0, 100.0, "N m", "joint Coulomb friction")
+        .param_double("armature", 0.0, 0.0, 10.0, "kg m^2", "rotor inertia added to every joint")
+        .param_bool("enforce_limits", true, "position and velocity limits raise joint faults")
+        .param_double("hold_timeconst", 0.01, 0.002, 1.0, "s", "joint-side position loop time constant")
+        .param_int("watchdog_cycles", ppseco::kDefaultWatchdogCycles, 1, 255,
+                   "watchdog N before the first command frame sets it")
+        .param_double("command_drop_probability", 0.0, 0.0, 1.0, "", "host frames lost")
+        .param_double("command_corrupt_probability", 0.0, 0.0, 1.0, "", "host frames with a flipped bit")
+        .param_double("status_drop_probability", 0.0, 0.0, 1.0, "", "answers lost")
+        .param_double("status_corrupt_probability", 0.0, 0.0, 1.0, "", "answers with a flipped bit")
+        .param_double("status_delay_probability", 0.0, 0.0, 1.0, "", "answers held back")
+        .param_int("status_delay_cycles", 2, 1, 30, "how long a delayed answer is held back, cycles")
+        .param_int("fault_seed", 1, 0, std::numeric_limits<std::int64_t>::max(), "seed of the fault injection")
+        .param_int("silent_joint", 0, 0, 7, "joint that stops answering (1..7), 0: none")
+        .param_int("silent_after_cycles", 0, 0, std::numeric_limits<std::int64_t>::max(),
+                   "cycles after the first command until it falls silent; 0: from power-up")
+        .param_string("silent_mode", "frozen", {"frozen", "internal_fault"},
+                      "frozen: its status entry stops changing; internal_fault: marked faulted")
+        .param_int("truth_every", 1, 1, 100000, "publish truth every N physics steps")
+        .build();
+  }
+
+  Status configure(Context& ctx) override {
+    const Parameters& p = ctx.params();
+    logger_ = ctx.logger();
+    lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
+    truth_out_ = ctx.output<msg::SimTruth>("truth");
+    joints_out_ = ctx.output<msg::JointState>("joint_state_truth");
+    truth_every_ = static_cast<std::uint64_t>(p.get_int("truth_every"));
+    try {
+      const scene::Scene scene = sim::load_scene_or_empty(p.get_string("scene"));
+      const sim::RobotDescription robot = sim::load_robot(p.get_string("urdf"), scene, p.get_string("geometry"));
+      sim::ModelOptions mo;
+      mo.timestep = p.get_double("timestep");
+      mo.integrator = p.get_string("integrator");
+      mo.gravity = p.get_bool("gravity");
+      mo.mass_scale = p.get_double("mass_scale");
+      mo.inertia_scale = p.get_double("inertia_scale");
+      mo.viscous_friction = p.get_double("viscous_friction");
+      mo.coulomb_friction = p.get_double("coulomb_friction");
+      mo.armature = p.get_double("armature");
+      mo.link_radius = p.get_double("link_radius");
+      plant_ = std::make_unique<sim::ArmPlant>(sim::build_model(robot, scene, mo));
+
+      sim::JointSideConfig jc;
+      jc.limits = robot.limits;
+      jc.enforce_limits = p.get_bool("enforce_limits");
+      jc.hold_timeconst = p.get_double("hold_timeconst");
+      jc.watchdog_cycles = static_cast<std::uint8_t>(p.get_int("watchdog_cycles"));
+      joints_ = std::make_unique<sim::JointSide>(jc);
+
+      sim::FaultInjection f;
+      f.command_drop = p.get_double("command_drop_probability");
+      f.command_corrupt = p.get_double("command_corrupt_probability");
+      f.status_drop = p.get_double("status_drop_probability");
+      f.status_corrupt = p.get_double("status_corrupt_probability");
+      f.status_delay = p.get_double("status_delay_probability");
+      f.status_delay_cycles = static_cast<int>(p.get_int("status_delay_cycles"));
+      f.seed = static_cast<std::uint64_t>(p.get_int("fault_seed"));
+      f.silent_joint = static_cast<int>(p.get_int("silent_joint"));
+      f.silent_after_cycles = static_cast<std::uint64_t>(p.get_int("silent_after_cycles"));
+      f.silent_mode = p.get_string("silent_mode") == "frozen" ? sim::SilentMode::kFrozen : sim::SilentMode::kInternalFault;
+
+      ppseco::UdpTransportConfig uc;
+      uc.local = {"127.0.0.1", static_cast<std::uint16_t>(p.get_int("local_port"))};
+      uc.peer = {"127.0.0.1", static_cast<std::uint16_t>(p.get_int("peer_port"))};
+      transport_ = std::make_unique<ppseco::UdpTransport>(uc);
+      bus_ = std::make_unique<sim::BusSimulator>(*plant_, *joints_, *transport_, f,
+                                                 lockstep_ ? sim::Clocking::kLockstep : sim::Clocking::kRealtime);
+      const auto& q0_deg = p.get_doubles("q0_deg");
+      for (int j = 0; j < sim::kArmJoints; ++j) q0_[j] = q0_deg[j] * M_PI / 180.0;
+      bus_->reset(q0_);
+      bus_->set_observer(this);
+      logger_->info("{} in scene '{}' ({} obstacles), {} capsules{}, {} clock, joints on 127.0.0.1:{}",
+                    robot.arm->name(), scene.name, scene.obstacles.size(), plant_->sim_model().capsules().size(),
+                    robot.geometry_path.empty() ? "" : " from " + robot.geometry_path,
+                    lockstep_ ? "lockstep" : "realtime", transport_->local_port());
+    } catch (const std::exception& e) {
+      return Status::Error(e.what());
+    }
+    return Status::Ok();
+  }
+
+  Status activate() override {
+    running_.store(true);
+    thread_ = std::thread([this] {
+      if (lockstep_) {
+        bus_->run_lockstep(running_);
+      } else {
+        bus_->run_realtime(running_);
+      }
+    });
+    return Status::Ok();
+  }
+
+  StepResult step(const StepInfo& info) override {
+    constexpr std::int64_t kReportEvery = 10'000'000'000;  // ns
+    if (info.time_ns - last_report_ns_ >= kReportEvery) {
+      last_report_ns_ = info.time_ns;
+      const sim::BusCounters c = bus_->counters();
+      logger_->debug("steps {} commands {} enumerations {} invalid {} late ticks {}", c.steps, c.rx_commands,
+                     c.rx_enumerations, c.rx_invalid, c.late_ticks);
+    }
+    return StepResult::kOk;
+  }
+
+  Status deactivate() override {
+    running_.store(false);
+    if (thread_.joinable()) thread_.join();
+    return Status::Ok();
+  }
+
+  Status cleanup() override {
+    if (bus_) {
+      const sim::BusCounters c = bus_->counters();
+      logger_->info("simulated {:.3f} s in {} steps; {} commands, {} enumeration requests, {} refused frames; "
+                    "injected: {} + {} dropped, {} + {} corrupted, {} delayed",
+                    plant_->time(), c.steps, c.rx_commands, c.rx_enumerations, c.rx_invalid, c.rx_dropped,
+                    c.tx_dropped, c.rx_corrupted, c.tx_corrupted, c.tx_delayed);
+    }
+    bus_.reset();
+    transport_.reset();
+    joints_.reset();
+    plant_.reset();
+    return Status::Ok();
+  }
+
+ private:
+  // Bus thread, after every physics step.
+  void on_step(std::uint64_t host_cycle, std::int64_t sim_time_ns) noexcept override {
+    if (++steps_since_truth_ < truth_every_) return;
+    steps_since_truth_ = 0;
+    const std::int64_t stamp = lockstep_ ? sim_time_ns : monotonic_ns();
+    plant_->compute_truth(truth_);
+    msg::SimTruth t{};
+    t.stamp.time_ns = stamp;
+    t.stamp.cycle = host_cycle;
+    t.min_distance = truth_.min_distance;  // +infinity in a scene without obstacles
+    t.count = static_cast<std::uint32_t>(truth_.count);
+    for (int i = 0; i < truth_.count; ++i) t.obstacle_distance[i] = truth_.obstacle_distance[i];
+    t.in_contact = truth_.in_contact;
+    truth_out_->write(t);
+
+    msg::JointState js{};
+    js.stamp.time_ns = stamp;
+    js.stamp.cycle = host_cycle;
+    const sim::Vector7& tau = joints_->applied_torque();
+    for (int j = 0; j < sim::kArmJoints; ++j) {
+      js.q[j] = plant_->joint_q(j);
+      js.q_dot[j] = plant_->joint_q_dot(j);
+      js.tau_measured[j] = tau[j] + plant_->lock_torque(j);
+      js.status[j] = status_bits(joints_->state(j), joints_->faults(j));
+    }
+    joints_out_->write(js);
+  }
+
+  std::shared_ptr<spdlog::logger> logger_;
+  bool lockstep_ = false;
+  OutputPort<msg::SimTruth>* truth_out_ = nullptr;
+  OutputPort<msg::JointState>* joints_out_ = nullptr;
+  std::unique_ptr<sim::ArmPlant> plant_;
+  std::unique_ptr<sim::JointSide> joints_;
+  std::unique_ptr<ppseco::UdpTransport> transport_;
+  std::unique_ptr<sim::BusSimulator> bus_;
+  sim::Vector7 q0_ = sim::Vector7::Zero();
+  sim::Truth truth_;
+  std::uint64_t truth_every_ = 1;
+  std::uint64_t steps_since_truth_ = 0;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+  std::int64_t last_report_ns_ = 0;
+};
+
+}  // namespace selfmotion::components
+
+SELFMOTION_COMPONENT(selfmotion::components::ArmSimulator);
