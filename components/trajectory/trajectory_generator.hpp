@@ -1,0 +1,75 @@
+// The behaviour of the trajectory component without its ports: the Cartesian task under time
+// scaling, the hold sources that stop it, and the joint path that may preempt it.
+//
+// Time t is in seconds since the task started (start()). Holding ramps the task-time rate sigma
+// to 0 over hold_ramp_s, resuming ramps it back to 1; the task holds while any source asks
+// (an operator request, the controller's status, a joint path being followed). configure()
+// allocates; everything after it is allocation-free and noexcept.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cartesian_path.hpp"
+#include "joint_path_spline.hpp"
+#include "rest_to_rest.hpp"
+
+namespace selfmotion::trajectory {
+
+// The values of msgs::kPhase* (checked against the IDL in the component).
+enum class Phase : std::uint8_t { kMoving = 0, kHolding = 1, kDone = 2 };
+
+enum HoldSource : unsigned { kHoldRequest = 1u, kHoldStatus = 2u, kHoldJointPath = 4u };
+
+struct TrajectoryConfig {
+  std::vector<double> waypoints;         // x,y,z triples, m
+  std::vector<double> durations;         // s, one per segment
+  std::vector<double> orientation_wxyz;  // 4 values, or 4 per waypoint
+  double start_hold_s = 0;
+  double hold_ramp_s = 0.5;
+};
+
+class TrajectoryGenerator {
+ public:
+  // Empty string when the configuration is valid, else the reason naming the parameter.
+  std::string configure(const TrajectoryConfig& config);
+
+  // The task starts (task time 0) at real time t, moving unless a hold is already asked for.
+  void start(double t) noexcept;
+  // A hold source asks for a hold (on) or withdraws it, at real time t.
+  void set_hold(HoldSource source, bool on, double t) noexcept;
+  bool holding() const noexcept { return holds_ != 0; }
+  unsigned hold_sources() const noexcept { return holds_; }
+
+  // Starts following a joint path at real time t (the Cartesian task holds until it ends).
+  template <class Get>
+  PathError start_joint_path(double t, std::uint32_t n, Get&& get) noexcept {
+    const PathError e = spline_.load(n, get);
+    if (e != PathError::kOk) return e;
+    path_t0_ = t;
+    path_active_ = true;
+    set_hold(kHoldJointPath, true, t);
+    return e;
+  }
+  bool joint_path_active() const noexcept { return path_active_; }
+  bool has_joint_path() const noexcept { return !spline_.empty(); }
+
+  // The Cartesian reference at real time t; ends a finished joint path first.
+  void update(double t, CartesianSample& out, Phase& phase) noexcept;
+  // The joint reference of the current (or last) joint path at real time t; false when none.
+  bool joint_reference(double t, JointSample& out) const noexcept;
+
+  const CartesianPath& path() const noexcept { return path_; }
+  TimeScaling::State scaling(double t) const noexcept { return scaling_.at(t); }
+
+ private:
+  CartesianPath path_;
+  TimeScaling scaling_;
+  JointPathSpline spline_;
+  unsigned holds_ = 0;
+  bool path_active_ = false;
+  double path_t0_ = 0;
+};
+
+}  // namespace selfmotion::trajectory

@@ -1,0 +1,1 @@
+selfmotion_add_test(trajectory_profile_test SOURCES profile_test.cpp alloc_counter.c LIBRARIES selfmotion_trajectory_core TIMEOUT 60)
