@@ -6,3 +6,5 @@ target_include_directories(selfmotion_trajectory_core PUBLIC ${CMAKE_CURRENT_SOU
 target_link_libraries(selfmotion_trajectory_core PUBLIC Eigen3::Eigen)
 target_compile_options(selfmotion_trajectory_core PRIVATE ${SELFMOTION_WARNINGS})
 set_target_properties(selfmotion_trajectory_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+selfmotion_add_plugin(trajectory SOURCES trajectory.cpp LIBRARIES selfmotion_trajectory_core)

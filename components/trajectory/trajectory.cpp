@@ -1,0 +1,254 @@
+// trajectory: the Cartesian reference of the tool point, and the joint reference of planned paths.
+//
+// The task: hold at the first waypoint for start_hold_s, then move segment by segment to each
+// next waypoint, rest-to-rest along s(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 (zero velocity,
+// acceleration and jerk at both ends of every segment); the orientation turns along the geodesic
+// between the waypoints' orientations on the same timing; at the end it holds (phase done).
+//
+// Ports:   reference        (CartesianReference) out: p_B, quat_B (w x y z), v_B, w_B, a_B,
+//                           alpha_B, progress, phase kPhaseMoving | kPhaseHolding | kPhaseDone
+//          joint_reference  (JointState) out, once a joint path has arrived: q, q_dot in their
+//                           fields, joint accelerations in tau_measured, the path's phase
+//                           (kPhaseMoving, then kPhaseDone) in driver_state
+//          joint_state      (JointState) optional in; lockstep graphs: triggers the step, its
+//                           stamp is the time and the cycle of the published references
+//          status           (ControllerStatus) optional in; kModeEmergency or kModeSafeHold holds
+//                           the task, kModeNormal or kModeAvoiding resumes it
+//          joint_path       (JointPath) optional in; a timed joint path, followed by cubic Hermite
+//                           interpolation; the Cartesian task holds until the path ends
+// Requests: "hold", "resume" (a NodeRequest on sm/_request), held apart from the status input.
+// Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s (see manifest()).
+// Activation:
+//   realtime graphs: periodic (`rate: 1000`); time is StepInfo.time_ns since the first step, the
+//     references carry that time and the step's cycle.
+//   lockstep graphs: `trigger: [joint_state]`; one reference per joint state, time is its
+//     stamp.time_ns (simulated time) since the first joint state, and the reference carries the
+//     joint state's stamp unchanged, so the controller pairs reference and state of one cycle.
+// Holding is time scaling: task time advances at sigma in [0, 1], ramped over hold_ramp_s along
+// the same polynomial; the published v and a are the exact derivatives of the published p.
+// Threading: step on the node's thread; on_request on the service thread (atomic hand-over).
+// Real-time: the step allocates nothing, locks nothing of its own, throws nothing; logs only on
+// events, at most ten lines a second of each kind.
+#include <atomic>
+#include <vector>
+
+#include "selfmotion/runtime/component.hpp"
+#include "trajectory_generator.hpp"
+
+namespace selfmotion::components {
+
+namespace tj = selfmotion::trajectory;
+
+static_assert(static_cast<int>(tj::Phase::kMoving) == selfmotion_msgs_kPhaseMoving &&
+              static_cast<int>(tj::Phase::kHolding) == selfmotion_msgs_kPhaseHolding &&
+              static_cast<int>(tj::Phase::kDone) == selfmotion_msgs_kPhaseDone);
+static_assert(tj::kPathJoints == msg::kJoints);
+
+class Trajectory final : public Component {
+ public:
+  static PluginManifest manifest() {
+    return ManifestBuilder("trajectory", PluginKind::kComponent,
+                           "rest-to-rest Cartesian reference through waypoints; hold/resume; joint paths")
+        .output<msg::CartesianReference>("reference", "tool-point pose, twist, acceleration, progress, phase")
+        .output<msg::JointState>("joint_reference",
+                                 "joint path reference: q, q_dot, accelerations in tau_measured, phase in "
+                                 "driver_state")
+        .input<msg::JointState>("joint_state", "lockstep: triggers the step; its stamp gives time and cycle", false)
+        .input<msg::ControllerStatus>("status", "emergency or safe hold holds the task, normal/avoiding resumes",
+                                      false)
+        .input<msg::JointPath>("joint_path", "timed joint path to follow before resuming the task", false)
+        .param_doubles("waypoints", std::vector<double>{0.2, 0.0, -0.5, 0.0, 0.0, -0.5}, std::nullopt, -100.0, 100.0,
+                       "m", "tool-point waypoints in the base frame, flattened x,y,z triples, at least 2 points")
+        .param_doubles("durations", std::vector<double>{6.0}, std::nullopt, 1e-3, 1e6, "s",
+                       "duration of each segment (one per pair of consecutive waypoints), > 0")
+        .param_doubles("orientation_wxyz", std::vector<double>{0.0, 1.0, 0.0, 0.0}, std::nullopt, -1.0, 1.0, "",
+                       "tool orientation as a unit quaternion w,x,y,z: 4 values for every waypoint, or 4 per "
+                       "waypoint; default: 180 deg about x (tool z along -z of the base)")
+        .param_double("start_hold_s", 2.0, 0.0, 1e6, "s", "time at the first waypoint before the first segment")
+        .param_double("hold_ramp_s", 0.5, 1e-3, 60.0, "s",
+                      "duration of the time-scaling ramp of a hold (to rest) and of a resume")
+        .build();
+  }
+
+  Status configure(Context& ctx) override {
+    const Parameters& p = ctx.params();
+    tj::TrajectoryConfig c;
+    c.waypoints = p.get_doubles("waypoints");
+    c.durations = p.get_doubles("durations");
+    c.orientation_wxyz = p.get_doubles("orientation_wxyz");
+    c.start_hold_s = p.get_double("start_hold_s");
+    c.hold_ramp_s = p.get_double("hold_ramp_s");
+    if (std::string e = generator_.configure(c); !e.empty()) return Status::Error(e);
+
+    reference_ = ctx.output<msg::CartesianReference>("reference");
+    joint_reference_ = ctx.output<msg::JointState>("joint_reference");
+    joint_state_ = ctx.input<msg::JointState>("joint_state");
+    status_ = ctx.input<msg::ControllerStatus>("status");
+    joint_path_ = ctx.input<msg::JointPath>("joint_path");
+    lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
+    if (lockstep_ && !joint_state_->connected()) {
+      return Status::Error("clock: lockstep: expected joint_state connected (it gives the simulated time and "
+                           "triggers the step), got it unconnected");
+    }
+    // Cyclone reads paths into this preallocated buffer, so a path that fits allocates nothing.
+    // The buffer is Cyclone's (dds_alloc, _release): 0.10.2 writes every element of a struct
+    // sequence even past _maximum, so only a buffer it may grow is safe; a longer path makes it
+    // grow once and is refused.
+    free_path_buffer();
+    path_sample_.waypoints._buffer = dds_sequence_selfmotion_msgs_JointWaypoint_allocbuf(tj::kMaxPathWaypoints);
+    path_sample_.waypoints._maximum = tj::kMaxPathWaypoints;
+    path_sample_.waypoints._length = 0;
+    path_sample_.waypoints._release = true;
+    logger_ = ctx.logger();
+    return Status::Ok();
+  }
+
+  Status activate() override {
+    started_ = false;
+    done_logged_ = false;
+    return Status::Ok();
+  }
+
+  StepResult step(const StepInfo& info) override {
+    if (lockstep_) {
+      joint_state_->take_each(state_sample_, [this](const msg::JointState& s) { tick(s.stamp); });
+    } else {
+      tick(msg::Stamp{info.time_ns, info.cycle});
+    }
+    return StepResult::kOk;
+  }
+
+  Status on_request(const std::string& verb, const std::string&) override {
+    if (verb == "hold") request_.store(kRequestHold, std::memory_order_release);
+    else if (verb == "resume") request_.store(kRequestResume, std::memory_order_release);
+    else return Status::Error("trajectory: expected request 'hold' or 'resume', got '" + verb + "'");
+    return Status::Ok();
+  }
+
+  Status cleanup() override {
+    free_path_buffer();
+    return Status::Ok();
+  }
+
+  ~Trajectory() override { free_path_buffer(); }
+
+ private:
+  enum : int { kRequestNone = 0, kRequestHold = 1, kRequestResume = 2 };
+
+  void free_path_buffer() noexcept {
+    if (path_sample_.waypoints._buffer) dds_free(path_sample_.waypoints._buffer);
+    path_sample_.waypoints = {};
+  }
+
+  void tick(const msg::Stamp& stamp) noexcept {
+    if (!started_) {
+      t0_ns_ = stamp.time_ns;
+      generator_.start(0.0);
+      started_ = true;
+    }
+    const double t = static_cast<double>(stamp.time_ns - t0_ns_) * 1e-9;
+    const unsigned holds_before = generator_.hold_sources();
+    take_inputs(t);
+    tj::Phase phase;
+    generator_.update(t, cartesian_, phase);
+    log_hold_change(holds_before, t);
+    msg::CartesianReference ref{};
+    ref.stamp = stamp;
+    for (int i = 0; i < 3; ++i) {
+      ref.p_B[i] = cartesian_.p_B[i];
+      ref.v_B[i] = cartesian_.v_B[i];
+      ref.w_B[i] = cartesian_.w_B[i];
+      ref.a_B[i] = cartesian_.a_B[i];
+      ref.alpha_B[i] = cartesian_.alpha_B[i];
+    }
+    ref.quat_B[0] = cartesian_.quat_B.w();
+    ref.quat_B[1] = cartesian_.quat_B.x();
+    ref.quat_B[2] = cartesian_.quat_B.y();
+    ref.quat_B[3] = cartesian_.quat_B.z();
+    ref.progress = cartesian_.progress;
+    ref.phase = static_cast<std::uint8_t>(phase);
+    reference_->write(ref);
+    if (phase == tj::Phase::kDone && !done_logged_) {
+      done_logged_ = true;
+      logger_->info("task done at t = {:.3f} s", t);
+    }
+
+    if (generator_.joint_reference(t, joint_)) {
+      msg::JointState js{};
+      js.stamp = stamp;
+      for (int i = 0; i < msg::kJoints; ++i) {
+        js.q[i] = joint_.q[i];
+        js.q_dot[i] = joint_.q_dot[i];
+        js.tau_measured[i] = joint_.q_ddot[i];
+      }
+      js.driver_state = joint_.done ? selfmotion_msgs_kPhaseDone : selfmotion_msgs_kPhaseMoving;
+      joint_reference_->write(js);
+    }
+  }
+
+  void take_inputs(double t) noexcept {
+    switch (request_.exchange(kRequestNone, std::memory_order_acq_rel)) {
+      case kRequestHold: generator_.set_hold(tj::kHoldRequest, true, t); break;
+      case kRequestResume: generator_.set_hold(tj::kHoldRequest, false, t); break;
+      default: break;
+    }
+    status_->take_each(status_sample_, [this, t](const msg::ControllerStatus& s) {
+      if (s.mode == selfmotion_msgs_kModeEmergency || s.mode == selfmotion_msgs_kModeSafeHold) {
+        generator_.set_hold(tj::kHoldStatus, true, t);
+      } else if (s.mode == selfmotion_msgs_kModeNormal || s.mode == selfmotion_msgs_kModeAvoiding) {
+        generator_.set_hold(tj::kHoldStatus, false, t);
+      }
+    });
+    if (joint_path_->take(path_sample_)) {
+      const auto& seq = path_sample_.waypoints;
+      const tj::PathError e =
+          seq._length > tj::kMaxPathWaypoints
+              ? tj::PathError::kTooMany
+              : generator_.start_joint_path(t, seq._length, [&seq](std::uint32_t i, tj::JointWaypoint& w) {
+                  w.time_from_start = seq._buffer[i].time_from_start;
+                  for (int j = 0; j < msg::kJoints; ++j) {
+                    w.q[j] = seq._buffer[i].q[j];
+                    w.q_dot[j] = seq._buffer[i].q_dot[j];
+                  }
+                });
+      if (e == tj::PathError::kOk) {
+        logger_->info("joint path {} ({} waypoints, {:.3f} s) started at t = {:.3f} s", path_sample_.id, seq._length,
+                      seq._buffer[seq._length - 1].time_from_start, t);
+      } else if (t - last_path_log_ >= 0.1) {
+        last_path_log_ = t;
+        logger_->warn("joint path {} refused: {}", path_sample_.id, tj::to_string(e));
+      }
+    }
+  }
+
+  void log_hold_change(unsigned before, double t) noexcept {
+    const unsigned after = generator_.hold_sources();
+    if ((before != 0) != (after != 0) && t - last_hold_log_ >= 0.1) {
+      last_hold_log_ = t;
+      logger_->info("{} at t = {:.3f} s (sources: request {}, status {}, joint path {})",
+                    after ? "holding" : "resuming", t, (after & tj::kHoldRequest) != 0,
+                    (after & tj::kHoldStatus) != 0, (after & tj::kHoldJointPath) != 0);
+    }
+  }
+
+  tj::TrajectoryGenerator generator_;
+  tj::CartesianSample cartesian_;
+  tj::JointSample joint_;
+  OutputPort<msg::CartesianReference>* reference_ = nullptr;
+  OutputPort<msg::JointState>* joint_reference_ = nullptr;
+  InputPort<msg::JointState>* joint_state_ = nullptr;
+  InputPort<msg::ControllerStatus>* status_ = nullptr;
+  InputPort<msg::JointPath>* joint_path_ = nullptr;
+  msg::JointState state_sample_{};
+  msg::ControllerStatus status_sample_{};
+  msg::JointPath path_sample_{};
+  std::atomic<int> request_{kRequestNone};
+  std::shared_ptr<spdlog::logger> logger_;
+  std::int64_t t0_ns_ = 0;
+  double last_hold_log_ = -1e9, last_path_log_ = -1e9;
+  bool lockstep_ = false, started_ = false, done_logged_ = false;
+};
+
+}  // namespace selfmotion::components
+
+SELFMOTION_COMPONENT(selfmotion::components::Trajectory);
