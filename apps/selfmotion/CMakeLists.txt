@@ -3,6 +3,7 @@ add_executable(selfmotion_cli
   graph_commands.cpp
   echo_command.cpp
   request_command.cpp
+  experiment_command.cpp
   robot_command.cpp)
 set_target_properties(selfmotion_cli PROPERTIES OUTPUT_NAME selfmotion)
 target_link_libraries(selfmotion_cli PRIVATE selfmotion::runtime selfmotion::arm)

@@ -12,5 +12,6 @@ int echo_command(int argc, char** argv);      // selfmotion echo TOPIC   (JSON l
 int robot_command(int argc, char** argv);     // selfmotion robot URDF ... (arm inspection)
 int switch_command(int argc, char** argv);    // selfmotion switch NODE LAW
 int request_command(int argc, char** argv);   // selfmotion request NODE VERB [ARG]
+int experiment_command(int argc, char** argv);  // selfmotion experiment SPEC (runs, summary, plots)
 
 }  // namespace selfmotion::cli

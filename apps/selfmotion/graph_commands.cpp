@@ -144,6 +144,7 @@ int run_command(int argc, char** argv) {
   runtime->stop();
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string fault = runtime->fault();
+  const auto reported = runtime->summary();
   runtime.reset();
 
   std::uint64_t misses = 0;
@@ -152,6 +153,9 @@ int run_command(int argc, char** argv) {
   if (auto file = args.value("--summary")) {
     nlohmann::json j = {{"graph", g.spec.name}, {"host", opts.host}, {"duration_s", elapsed},
                         {"fault", fault},       {"deadline_misses", misses}, {"nodes", stats_json(stats)}};
+    for (const auto& [key, value] : reported) {
+      std::visit([&](const auto& v) { j[key] = v; }, value);
+    }
     std::ofstream(*file) << j.dump(2) << "\n";
   }
   if (!fault.empty()) {

@@ -21,6 +21,7 @@ commands:
   plugins [--describe NAME]    list plugins, or print one's ports and parameters
   echo TOPIC [--count N] [--timeout S] [--domain N]
                                print a topic's samples as JSON lines
+  experiment SPEC [--out DIR]  run an experiment's runs, check them, plot them
   switch NODE LAW              switch a running controller's law (bumpless)
   request NODE VERB [ARG]      send a request to a node of a running graph
   robot URDF [--tip FRAME] [--q Q1,...,Q7] [--json]
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   if (command == "robot") return robot_command(argc - 1, argv + 1);
   if (command == "switch") return switch_command(argc - 1, argv + 1);
   if (command == "request") return request_command(argc - 1, argv + 1);
+  if (command == "experiment") return experiment_command(argc - 1, argv + 1);
   std::fprintf(stderr, "selfmotion: unknown command '%s'\n\n%s", command.c_str(), kUsage);
   return 2;
 }

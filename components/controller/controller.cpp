@@ -287,6 +287,7 @@ void Controller::publish(const control::ControlOutput& out, unsigned errors) {
   st.x_N = out.x_N;
   st.f_N = out.f_N;
   st.Q = out.Q;
+  st.repulsion = out.repulsion;
   st.d_min = have_distance_ ? distance_.min_distance : -1.0;
   st.ee_position_error = out.ee_position_error;
   st.ee_orientation_error = out.ee_orientation_error;

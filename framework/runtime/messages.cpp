@@ -55,7 +55,7 @@ json to_j(const msg::DistanceReport& m) {
 }
 json to_j(const msg::ControllerStatus& m) {
   return {{"stamp", stamp(m.stamp)}, {"mode", m.mode}, {"law", m.law}, {"psi", m.psi}, {"x_N", m.x_N},
-          {"f_N", m.f_N}, {"Q", m.Q}, {"d_min", m.d_min}, {"ee_position_error", m.ee_position_error},
+          {"f_N", m.f_N}, {"Q", m.Q}, {"repulsion", m.repulsion}, {"d_min", m.d_min}, {"ee_position_error", m.ee_position_error},
           {"ee_orientation_error", m.ee_orientation_error}, {"errors", m.errors}};
 }
 json to_j(const msg::JointPath& m) {

@@ -95,6 +95,7 @@ class NodeContext final : public Context {
   ClockMode clock_mode() const override;
   std::string resolve_path(const std::string& path) const override;
   std::vector<HostedPlugin> hosted_laws() const override;
+  void report(const std::string& key, const ParamValue& value) override;
   void request_stop() override;
 
  protected:
@@ -145,6 +146,7 @@ struct Runtime::Impl {
   bool stopped = true;
   mutable std::mutex fault_mutex;
   std::string fault;
+  std::map<std::string, ParamValue> summary;  // guarded by fault_mutex
   dds::Entity request_reader, reply_writer;
   dds_listener_t* trigger_listener = nullptr;
   dds_listener_t* request_listener = nullptr;
@@ -171,6 +173,11 @@ std::string NodeContext::resolve_path(const std::string& path) const {
   if (path.empty() || path.front() == '/') return path;
   const std::filesystem::path graph_dir = std::filesystem::path(runner_.runtime->graph.spec->file).parent_path();
   return (graph_dir / path).lexically_normal().string();
+}
+
+void NodeContext::report(const std::string& key, const ParamValue& value) {
+  std::lock_guard<std::mutex> lock(runner_.runtime->fault_mutex);
+  runner_.runtime->summary[key] = value;
 }
 
 std::vector<HostedPlugin> NodeContext::hosted_laws() const {
@@ -505,6 +512,11 @@ std::size_t Runtime::node_count() const { return impl_->nodes.size(); }
 std::string Runtime::fault() const {
   std::lock_guard<std::mutex> lock(impl_->fault_mutex);
   return impl_->fault;
+}
+
+std::map<std::string, ParamValue> Runtime::summary() const {
+  std::lock_guard<std::mutex> lock(impl_->fault_mutex);
+  return impl_->summary;
 }
 
 std::vector<NodeStats> Runtime::stats() const {

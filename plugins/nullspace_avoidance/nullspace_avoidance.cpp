@@ -90,12 +90,13 @@ class NullspaceAvoidance final : public control::ControlLaw {
     const double psi_dot = core_.psi_dot();
 
     // Generalised repulsion on the arm angle, eq. 20 summed over the distinct obstacles.
-    double Q = 0.0, Q_possible = 0.0;
+    double Q = 0.0, Q_possible = 0.0, repulsion = 0.0;
     const double d_min = in.has_distance ? in.d_min : 1e9;
     for (int i = 0; i < in.witness_count; ++i) {
       const auto& w = in.witnesses[static_cast<std::size_t>(i)];
       if (w.part != ArmPart::kUpperArm && w.part != ArmPart::kForearm && w.part != ArmPart::kArmPlane) continue;
       const double f = rep_(w.distance);
+      repulsion += f;
       double lever = 0.0;
       Q += witness_torque(f, w.p_B_arm, w.p_B_obstacle, aa.u_B, aa.p_BS, &lever);
       Q_possible += f * lever;
@@ -141,6 +142,7 @@ class NullspaceAvoidance final : public control::ControlLaw {
     }
     out.request_hold = emergency_;
     out.Q = Q;
+    out.repulsion = repulsion;
     out.f_N = f_N;
     out.x_N = rho0 * o.o;
     out.d_min = d_min;

@@ -82,6 +82,7 @@ struct ControlOutput {
   bool request_hold = false;      // ask the trajectory to hold (time scaling)
   // Diagnostics, published in ControllerStatus.
   double psi = 0.0, x_N = 0.0, f_N = 0.0, Q = 0.0, d_min = 0.0;
+  double repulsion = 0.0;  // sum of f(d_i) over the witnesses, N
   double ee_position_error = 0.0, ee_orientation_error = 0.0;
   Vector7 q_ddot = Vector7::Zero();  // the joint acceleration the law commands
 };

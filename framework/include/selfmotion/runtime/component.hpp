@@ -65,6 +65,9 @@ class Context {
   virtual std::string resolve_path(const std::string& path) const = 0;
   // The plugins listed in the node's `laws:` section, in order.
   virtual std::vector<HostedPlugin> hosted_laws() const = 0;
+  // Contributes a value to the run's summary (`selfmotion run --summary FILE` writes it at the
+  // top level). Thread-safe, not for the real-time path: call it from deactivate or cleanup.
+  virtual void report(const std::string& key, const ParamValue& value) = 0;
   // Asks the runtime to stop the whole graph (e.g. a finished task); returns at once.
   virtual void request_stop() = 0;
 

@@ -68,6 +68,8 @@ class Runtime {
   std::string fault() const;
 
   std::vector<NodeStats> stats() const;
+  // The values nodes contributed with Context::report (after stop()).
+  std::map<std::string, ParamValue> summary() const;
   std::size_t node_count() const;
 
   struct Impl;  // implementation detail (runtime.cpp)

@@ -1,0 +1,1 @@
+selfmotion_add_plugin(task_monitor SOURCES task_monitor.cpp)
