@@ -301,10 +301,6 @@ TEST(TrajectoryPlugin, JointPathIsFollowedThenTheTaskResumes) {
   EXPECT_EQ(j[0].driver_state, selfmotion_msgs_kPhaseMoving);
 }
 
-}  // namespace
-
-namespace {
-
 TEST(TrajectoryPlugin, StepAllocatesNothingBeyondCycloneWrite) {
   Dut d(kShort, ClockMode::kRealtime, {"status", "joint_path"});
   ASSERT_TRUE(d.configure().ok());
