@@ -1,0 +1,1 @@
+selfmotion_add_plugin(recorder SOURCES recorder.cpp)

@@ -1,0 +1,201 @@
+// recorder: writes every signal it is wired to as CSV, one file per input port, into a run folder.
+//
+// Ports (all optional inputs; only connected ones get a file <output_dir>/<port>.csv):
+//   joint_state (JointState), command (JointCommand), reference (CartesianReference),
+//   distance (DistanceReport), status (ControllerStatus), truth (SimTruth), health (Health)
+// Columns: time_ns, cycle (the sample's stamp), then every field flattened (csv_format.hpp).
+// Params:  output_dir (created if missing), decimation (keep every Nth sample of each port).
+// Trigger: `trigger: [every connected input]`, `dispatch: thread`: the step runs on the node's own
+//   thread and takes every waiting sample (take_each), so DDS delivery never waits on the disk.
+//   Wire the connections with a deep history (`qos: {depth: 1000}`) so that a late wake-up at
+//   1 kHz loses nothing; a shallower one is warned about at configure.
+// Writing is buffered (1 MiB per file); deactivate takes what is left, flushes and closes.
+// Not in the real-time loop: it may block on the disk, which only delays its own thread.
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "csv_format.hpp"
+#include "selfmotion/runtime/component.hpp"
+
+namespace selfmotion::components {
+
+namespace {
+
+constexpr std::size_t kFileBuffer = 1 << 20;
+constexpr std::int32_t kWarnDepth = 16;
+
+class PortLog {
+ public:
+  virtual ~PortLog() = default;
+  virtual const std::string& port() const = 0;
+  virtual std::string open(const std::filesystem::path& dir, std::int64_t decimation) = 0;
+  virtual void drain() = 0;
+  // Flushes and closes; the summary line for the log, or the write error.
+  virtual std::string close(bool& ok) = 0;
+};
+
+template <class T>
+class TypedLog final : public PortLog {
+ public:
+  explicit TypedLog(InputPort<T>* input) : input_(input) {}
+  ~TypedLog() override {
+    bool ok;
+    close(ok);
+  }
+  const std::string& port() const override { return input_->spec().name; }
+
+  std::string open(const std::filesystem::path& dir, std::int64_t decimation) override {
+    path_ = dir / (port() + ".csv");
+    decimation_ = static_cast<std::uint64_t>(decimation);
+    file_ = std::fopen(path_.c_str(), "w");
+    if (!file_) return "cannot open '" + path_.string() + "' for writing: " + std::strerror(errno);
+    buffer_ = std::make_unique<char[]>(kFileBuffer);
+    std::setvbuf(file_, buffer_.get(), _IOFBF, kFileBuffer);
+    const std::string header = recorder::csv_header<T>();
+    std::fwrite(header.data(), 1, header.size(), file_);
+    return {};
+  }
+
+  void drain() override {
+    if (!file_) return;
+    input_->take_each(scratch_, [this](const T& m) {
+      if (last_cycle_ && m.stamp.cycle != *last_cycle_ + 1) ++gaps_;
+      last_cycle_ = m.stamp.cycle;
+      if (taken_++ % decimation_ != 0) return;
+      recorder::csv_row(row_, m);
+      std::fwrite(row_.data(), 1, row_.size(), file_);
+      ++rows_;
+    });
+  }
+
+  std::string close(bool& ok) override {
+    ok = true;
+    if (!file_) return {};
+    ok = std::fflush(file_) == 0 && !std::ferror(file_);
+    const int err = errno;
+    ok = (std::fclose(file_) == 0) && ok;
+    file_ = nullptr;
+    buffer_.reset();
+    if (!ok) return "writing '" + path_.string() + "' failed: " + std::strerror(err);
+    return port() + ": " + std::to_string(taken_) + " samples, " + std::to_string(rows_) + " rows, " +
+           std::to_string(gaps_) + " cycle gaps -> " + path_.string();
+  }
+
+ private:
+  InputPort<T>* input_;
+  std::filesystem::path path_;
+  std::FILE* file_ = nullptr;
+  std::unique_ptr<char[]> buffer_;
+  T scratch_{};
+  recorder::RowWriter row_;
+  std::uint64_t decimation_ = 1, taken_ = 0, rows_ = 0, gaps_ = 0;
+  std::optional<std::uint64_t> last_cycle_;
+};
+
+// The history depth of a connected input's reader, or nullopt when it keeps all.
+std::optional<std::int32_t> history_depth(const InputPortBase& port) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_history_kind_t kind = DDS_HISTORY_KEEP_LAST;
+  std::int32_t depth = 1;
+  if (dds_get_qos(port.reader(), qos) < 0 || !dds_qget_history(qos, &kind, &depth)) depth = 1;
+  dds_delete_qos(qos);
+  if (kind == DDS_HISTORY_KEEP_ALL) return std::nullopt;
+  return depth;
+}
+
+}  // namespace
+
+class Recorder final : public Component {
+ public:
+  static PluginManifest manifest() {
+    return ManifestBuilder("recorder", PluginKind::kComponent, "writes every wired signal as CSV, one file per port")
+        .input<msg::JointState>("joint_state", "joint states", false)
+        .input<msg::JointCommand>("command", "joint commands", false)
+        .input<msg::CartesianReference>("reference", "Cartesian references", false)
+        .input<msg::DistanceReport>("distance", "distance reports", false)
+        .input<msg::ControllerStatus>("status", "controller status", false)
+        .input<msg::SimTruth>("truth", "simulator ground truth", false)
+        .input<msg::Health>("health", "health counters", false)
+        .param_string("output_dir", std::string("recordings/run"), {},
+                      "folder of the CSV files (created; relative to the working directory)")
+        .param_int("decimation", 1, 1, 1000000, "write every Nth sample of each port (1: all)")
+        .build();
+  }
+
+  Status configure(Context& ctx) override {
+    logger_ = ctx.logger();
+    add<msg::JointState>(ctx, "joint_state");
+    add<msg::JointCommand>(ctx, "command");
+    add<msg::CartesianReference>(ctx, "reference");
+    add<msg::DistanceReport>(ctx, "distance");
+    add<msg::ControllerStatus>(ctx, "status");
+    add<msg::SimTruth>(ctx, "truth");
+    add<msg::Health>(ctx, "health");
+    if (logs_.empty()) logger_->warn("no input is connected: nothing to record");
+
+    const std::filesystem::path dir = ctx.params().get_string("output_dir");
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return Status::Error("output_dir: cannot create '" + dir.string() + "': " + ec.message());
+    for (auto& log : logs_) {
+      if (std::string e = log->open(dir, ctx.params().get_int("decimation")); !e.empty()) {
+        return Status::Error("output_dir: " + e);
+      }
+    }
+    logger_->info("recording {} port(s) into '{}'", logs_.size(), dir.string());
+    return Status::Ok();
+  }
+
+  StepResult step(const StepInfo&) override {
+    for (auto& log : logs_) log->drain();
+    return StepResult::kOk;
+  }
+
+  Status deactivate() override {
+    // Samples that arrived after the last step are still in the readers.
+    for (auto& log : logs_) log->drain();
+    return close_all();
+  }
+
+  Status cleanup() override {
+    Status s = close_all();
+    logs_.clear();
+    return s;
+  }
+
+ private:
+  template <class T>
+  void add(Context& ctx, const std::string& name) {
+    InputPort<T>* input = ctx.input<T>(name);
+    if (!input->connected()) return;
+    if (const auto depth = history_depth(*input); depth && *depth < kWarnDepth) {
+      logger_->warn("input '{}' keeps only {} sample(s): a late wake-up loses samples; wire it with "
+                    "qos: {{depth: 1000}}", name, *depth);
+    }
+    logs_.push_back(std::make_unique<TypedLog<T>>(input));
+  }
+
+  Status close_all() {
+    std::string errors;
+    for (auto& log : logs_) {
+      bool ok;
+      const std::string line = log->close(ok);
+      if (line.empty()) continue;
+      if (ok) logger_->info("{}", line);
+      else errors += (errors.empty() ? "" : "; ") + line;
+    }
+    return errors.empty() ? Status::Ok() : Status::Error(errors);
+  }
+
+  std::vector<std::unique_ptr<PortLog>> logs_;
+  std::shared_ptr<spdlog::logger> logger_;
+};
+
+}  // namespace selfmotion::components
+
+SELFMOTION_COMPONENT(selfmotion::components::Recorder);

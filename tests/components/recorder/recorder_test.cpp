@@ -1,0 +1,120 @@
+// The recorder in a real graph run by the CLI (domain 21): ping at 1 kHz -> recorder for 1.5 s.
+// Every sample lands in the CSV (consecutive cycles, row count close to rate x duration), values
+// parse and match the source's signal, decimation keeps every 10th, and a folder that cannot be
+// created fails configure by name.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "support/process.hpp"
+
+namespace {
+
+using selfmotion::testing::read_file;
+using selfmotion::testing::run_process;
+
+const std::string kCli = std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion";
+const std::string kGraph = std::string(SELFMOTION_SOURCE_DIR) + "/tests/components/recorder/ping_recorder.yaml";
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+Csv read_csv(const std::string& path) {
+  Csv c;
+  std::ifstream f(path);
+  std::string line;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::stringstream ss(l);
+    for (std::string cell; std::getline(ss, cell, ',');) out.push_back(cell);
+    return out;
+  };
+  if (std::getline(f, line)) c.header = split(line);
+  while (std::getline(f, line)) c.rows.push_back(split(line));
+  return c;
+}
+
+TEST(RecorderGraph, EverySampleOfA1kHzSourceIsRecorded) {
+  const std::string dir = "/tmp/selfmotion_recorder_test";
+  std::filesystem::remove_all(dir);
+  const std::string summary = dir + "_summary.json";
+  const auto r = run_process("SELFMOTION_DOMAIN=21 " + kCli + " run " + kGraph + " --duration 1.5 --summary " +
+                                 summary + " --set recorder.output_dir=" + dir + "/all" +
+                                 " --set recorder_every_10th.output_dir=" + dir + "/tenth",
+                             60);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto s = nlohmann::json::parse(read_file(summary));
+  std::uint64_t sent = 0;
+  for (const auto& n : s["nodes"]) {
+    if (n["name"] == "ping") sent = n["sent"]["out"].get<std::uint64_t>();
+  }
+
+  const Csv all = read_csv(dir + "/all/joint_state.csv");
+  ASSERT_EQ(all.header.size(), 31u);
+  EXPECT_EQ(all.header[0], "time_ns");
+  EXPECT_EQ(all.header[1], "cycle");
+  EXPECT_EQ(all.header[2], "q0");
+  EXPECT_EQ(all.header[9], "q_dot0");
+  EXPECT_EQ(all.header[30], "driver_state");
+  EXPECT_GE(all.rows.size(), 1350u) << "1 kHz for 1.5 s";  // >= 90 % of rate x duration
+  ASSERT_FALSE(all.rows.empty());
+  const std::uint64_t first = std::stoull(all.rows.front()[1]);
+  // Recorder and source share a process: everything from the first sample on is there.
+  EXPECT_EQ(first + all.rows.size(), sent);
+  std::int64_t prev_time = 0;
+  for (std::size_t k = 0; k < all.rows.size(); ++k) {
+    const auto& row = all.rows[k];
+    ASSERT_EQ(row.size(), 31u) << k;
+    ASSERT_EQ(std::stoull(row[1]), first + k) << "cycle not consecutive at row " << k;
+    const std::int64_t t = std::stoll(row[0]);
+    EXPECT_GT(t, prev_time);
+    prev_time = t;
+    // ping: q0 = A sin(w t), q0_dot = A w cos(w t), t = cycle x 1 ms.
+    const double tt = static_cast<double>(first + k) * 1e-3, w = 2 * M_PI * 2.0;
+    EXPECT_NEAR(std::stod(row[2]), 0.5 * std::sin(w * tt), 1e-12) << k;
+    EXPECT_NEAR(std::stod(row[9]), 0.5 * w * std::cos(w * tt), 1e-11) << k;
+    EXPECT_EQ(std::stod(row[3]), 0.0);
+  }
+
+  const Csv tenth = read_csv(dir + "/tenth/joint_state.csv");
+  EXPECT_EQ(tenth.header, all.header);
+  ASSERT_GE(tenth.rows.size(), 130u);
+  for (std::size_t k = 1; k < tenth.rows.size(); ++k) {
+    EXPECT_EQ(std::stoull(tenth.rows[k][1]), std::stoull(tenth.rows[k - 1][1]) + 10) << k;
+  }
+  EXPECT_NE(r.out.find("joint_state: " + std::to_string(all.rows.size()) + " samples"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 cycle gaps"), std::string::npos) << r.out;
+}
+
+TEST(RecorderGraph, UncreatableFolderFailsConfigureByName) {
+  const auto r = run_process("SELFMOTION_DOMAIN=23 " + kCli + " run " + kGraph +
+                                 " --duration 5 --set recorder.output_dir=/proc/selfmotion_no_such/run",
+                             60);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("node 'recorder' failed to configure: output_dir: cannot create '/proc/selfmotion_no_such/run'"),
+            std::string::npos)
+      << r.out;
+  EXPECT_LT(r.seconds, 4.0);
+}
+
+TEST(RecorderGraph, ShallowConnectionIsWarnedAbout) {
+  const std::string file = "/tmp/selfmotion_recorder_shallow.yaml";
+  selfmotion::testing::write_file(file,
+                                  "nodes:\n"
+                                  "  ping: {plugin: ping, rate: 200}\n"
+                                  "  rec: {plugin: recorder, trigger: [joint_state], params: {output_dir: "
+                                  "/tmp/selfmotion_recorder_shallow}}\n"
+                                  "connections:\n  - ping.out -> rec.joint_state\n");
+  const auto r = run_process("SELFMOTION_DOMAIN=24 " + kCli + " run " + file + " --duration 0.3", 60);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("input 'joint_state' keeps only 1 sample(s)"), std::string::npos) << r.out;
+}
+
+}  // namespace
