@@ -182,6 +182,7 @@ void visit(V& v, const msg::ControllerStatus& m) {
   v.field("", "x_N", m.x_N);
   v.field("", "f_N", m.f_N);
   v.field("", "Q", m.Q);
+  v.field("", "repulsion", m.repulsion);
   v.field("", "d_min", m.d_min);
   v.field("", "ee_position_error", m.ee_position_error);
   v.field("", "ee_orientation_error", m.ee_orientation_error);

@@ -57,7 +57,7 @@ TEST(RecorderCsv, HeaderAndRowsAgreeForEveryType) {
   expect_consistent<msg::JointCommand>(2 + 2 + 14, "state_cycle");
   expect_consistent<msg::CartesianReference>(2 + 3 + 4 + 4 * 3 + 2, "p_B_x");
   expect_consistent<msg::DistanceReport>(2 + 3 + 8 * 9, "state_cycle");
-  expect_consistent<msg::ControllerStatus>(2 + 10, "mode");
+  expect_consistent<msg::ControllerStatus>(2 + 11, "mode");
   expect_consistent<msg::SimTruth>(2 + 2 + 16 + 1, "min_distance");
   expect_consistent<msg::Health>(2 + 9, "node");
   const auto h = split(csv_header<msg::DistanceReport>());

@@ -76,8 +76,8 @@ class TestContext final : public Context {
   ClockMode clock_mode() const override { return clock_; }
   std::string resolve_path(const std::string& path) const override { return path; }
   std::vector<HostedPlugin> hosted_laws() const override { return {}; }
-  // Context::report (summary values); kept for inspection.
-  void report(const std::string& key, const ParamValue& value) { reported[key] = value; }
+  // Summary values, kept for inspection.
+  void report(const std::string& key, const ParamValue& value) override { reported[key] = value; }
   std::map<std::string, ParamValue> reported;
   void request_stop() override { stop_requested = true; }
   bool stop_requested = false;
