@@ -4,3 +4,8 @@ selfmotion_add_test(trajectory_profile_test SOURCES profile_test.cpp alloc_count
 selfmotion_add_test(trajectory_component_test SOURCES component_test.cpp alloc_counter.c LIBRARIES selfmotion::runtime TIMEOUT 120)
 target_include_directories(trajectory_component_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(trajectory_component_test selfmotion_trajectory)
+
+# A graph trajectory -> recorder run by the CLI, hold and resume sent over DDS (domain 22).
+selfmotion_add_test(trajectory_end_to_end_test SOURCES end_to_end_test.cpp LIBRARIES selfmotion::runtime TIMEOUT 120)
+target_include_directories(trajectory_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(trajectory_end_to_end_test selfmotion_cli selfmotion_trajectory selfmotion_recorder)
