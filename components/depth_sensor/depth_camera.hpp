@@ -1,0 +1,79 @@
+// DepthCamera: a pinhole depth camera ray-casting the simulated world (sim::SimModel: the robot's
+// link capsules and the scene's obstacles) with MuJoCo's mj_ray, the arm posed at the joint
+// state it is given (mj_kinematics on its own mjData).
+//
+// Sensor frame S (optical convention): z along the viewing direction, x to the right of the
+// image, y down it. Pixel (u, v), u = 0..width-1 left to right, v = 0..height-1 top to bottom,
+// looks along ((u + 0.5 - width/2) / f, (v + 0.5 - height/2) / f, 1) with the focal length
+// f = (width/2) / tan(fov/2) in pixels (square pixels; fov is horizontal). A pixel's range is
+// the distance along its ray to the first surface, plus Gaussian noise; pixels without a
+// surface within [min_range, max_range] give no point.
+//
+// render() allocates nothing (the output buffer is the caller's); not thread-safe. Each ray
+// tests every geom, so the cost is width x height x geoms: 160 x 120 over the solar-panel scene
+// takes a few milliseconds, not the 1 kHz loop's business.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "sim_model.hpp"
+
+namespace selfmotion::sim {
+
+struct CameraConfig {
+  Eigen::Vector3d position_B = Eigen::Vector3d(1.5, 0.0, 0.0);  // [m] sensor origin, base frame
+  Eigen::Vector3d look_at_B = Eigen::Vector3d(0.0, 0.0, -0.4);   // [m] a point on the optical axis
+  Eigen::Vector3d up_B = Eigen::Vector3d::UnitZ();                // image up, as far as the axis allows
+  int width = 160;
+  int height = 120;
+  double fov_deg = 60.0;     // horizontal field of view
+  double min_range = 0.05;   // [m]
+  double max_range = 4.0;    // [m]
+  double noise_sigma = 0.0;  // [m] Gaussian range noise
+  std::uint64_t seed = 1;
+  bool see_arm = true;       // the arm's capsules block rays
+};
+
+class DepthCamera {
+ public:
+  // Throws std::invalid_argument for a degenerate pose (look_at at the position) or sizes.
+  DepthCamera(std::shared_ptr<const SimModel> model, const CameraConfig& config);
+  ~DepthCamera();
+  DepthCamera(const DepthCamera&) = delete;
+  DepthCamera& operator=(const DepthCamera&) = delete;
+
+  // Poses the arm at q (rad, chain order) and casts every ray. Writes x, y, z of each hit in
+  // the sensor frame to xyz (which needs width x height x 3 floats) and returns the hit count.
+  int render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz) noexcept;
+
+  const Eigen::Isometry3d& X_BS() const { return X_BS_; }
+  int pixels() const { return config_.width * config_.height; }
+  const CameraConfig& config() const { return config_; }
+  // Unit ray direction of pixel (u, v) in the sensor frame.
+  Eigen::Vector3d ray_S(int u, int v) const;
+
+ private:
+  std::shared_ptr<const SimModel> sim_;
+  mjData* data_ = nullptr;
+  CameraConfig config_;
+  Eigen::Isometry3d X_BS_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_WS_ = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector3d> rays_S_;  // per pixel, precomputed
+  std::vector<Eigen::Vector3d> rays_W_;
+  mjtByte groups_[mjNGROUP] = {};
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+};
+
+// The sensor pose in the base frame for a look-at description (see DepthCamera).
+Eigen::Isometry3d look_at(const Eigen::Vector3d& position, const Eigen::Vector3d& target, const Eigen::Vector3d& up);
+
+}  // namespace selfmotion::sim

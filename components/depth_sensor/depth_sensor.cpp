@@ -1,0 +1,161 @@
+// depth_sensor: a simulated depth camera looking at the simulated world (docs/components/
+// depth_sensor.md): the scene's obstacles and the arm, posed from the joint states it receives,
+// ray-cast with MuJoCo in the same model the arm simulator builds.
+//
+// Ports:   joint_state (JointState, optional)  poses the arm; until one arrives the arm is at q0_deg
+//          points      (PointCloud)            hits in the sensor frame S (z forward, x right,
+//                                              y down) and the sensor pose p_B_sensor, quat_B_sensor
+// Params:  urdf, scene, geometry, link_radius (as the arm simulator's), position, look_at, up
+//          (base frame), width, height, fov_deg, min_range, max_range, noise_sigma, seed,
+//          see_arm, rate_hz, q0_deg
+// Activity: periodic (`rate:`, realtime graphs): one scan per step with the newest joint state,
+//          stamped with the wall clock. Triggered (`trigger: [joint_state]`, lockstep graphs):
+//          one scan whenever a joint state's stamp enters the next 1/rate_hz slot of simulated
+//          time, stamped with that state's time and cycle, so lockstep runs repeat exactly.
+// Threading: the executor's. Not real-time: a scan takes milliseconds; it allocates only in
+//          configure().
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "depth_camera.hpp"
+#include "robot_description.hpp"
+#include "selfmotion/runtime/component.hpp"
+
+namespace selfmotion::components {
+
+namespace {
+
+Eigen::Vector3d vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+
+}  // namespace
+
+class DepthSensor final : public Component {
+ public:
+  static PluginManifest manifest() {
+    return ManifestBuilder("depth_sensor", PluginKind::kComponent,
+                           "simulated depth camera ray-casting the scene and the arm (MuJoCo)")
+        .input<msg::JointState>("joint_state", "arm pose; the arm is at q0_deg until one arrives", false)
+        .output<msg::PointCloud>("points", "hits in the sensor frame, with the sensor pose")
+        .param_string("urdf", "", {}, "robot description; empty: the scene's robot.urdf")
+        .param_string("scene", "", {}, "scene file (docs/SCENES.md); empty: no obstacles")
+        .param_string("geometry", "", {},
+                      "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
+        .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
+        .param_doubles("position", std::vector<double>{1.5, 0.0, 0.0}, 3, -100, 100, "m",
+                       "sensor origin in the base frame")
+        .param_doubles("look_at", std::vector<double>{0.0, 0.0, -0.4}, 3, -100, 100, "m",
+                       "a point on the optical axis, base frame")
+        .param_doubles("up", std::vector<double>{0.0, 0.0, 1.0}, 3, -1, 1, "", "image up direction, base frame")
+        .param_int("width", 160, 1, 4096, "image width, pixels")
+        .param_int("height", 120, 1, 4096, "image height, pixels")
+        .param_double("fov_deg", 60.0, 1.0, 179.0, "deg", "horizontal field of view")
+        .param_double("min_range", 0.05, 0.0, 100.0, "m", "nearer hits are dropped")
+        .param_double("max_range", 4.0, 0.01, 100.0, "m", "farther hits are dropped")
+        .param_double("noise_sigma", 0.0, 0.0, 1.0, "m", "Gaussian range noise")
+        .param_int("seed", 1, 0, std::numeric_limits<std::int64_t>::max(), "noise seed")
+        .param_bool("see_arm", true, "the arm blocks rays")
+        .param_double("rate_hz", 10.0, 0.01, 1000.0, "Hz", "triggered: scans per second of simulated time")
+        .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg", "arm pose before a joint state")
+        .build();
+  }
+
+  Status configure(Context& ctx) override {
+    const Parameters& p = ctx.params();
+    logger_ = ctx.logger();
+    joint_state_ = ctx.input<msg::JointState>("joint_state");
+    points_ = ctx.output<msg::PointCloud>("points");
+    period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / p.get_double("rate_hz")));
+    const auto& q0 = p.get_doubles("q0_deg");
+    for (int j = 0; j < sim::kArmJoints; ++j) q_[j] = q0[j] * M_PI / 180.0;
+    try {
+      const scene::Scene scene = sim::load_scene_or_empty(p.get_string("scene"));
+      const sim::RobotDescription robot = sim::load_robot(p.get_string("urdf"), scene, p.get_string("geometry"));
+      sim::ModelOptions mo;
+      mo.link_radius = p.get_double("link_radius");
+      sim::CameraConfig c;
+      c.position_B = vec3(p.get_doubles("position"));
+      c.look_at_B = vec3(p.get_doubles("look_at"));
+      c.up_B = vec3(p.get_doubles("up"));
+      c.width = static_cast<int>(p.get_int("width"));
+      c.height = static_cast<int>(p.get_int("height"));
+      c.fov_deg = p.get_double("fov_deg");
+      c.min_range = p.get_double("min_range");
+      c.max_range = p.get_double("max_range");
+      c.noise_sigma = p.get_double("noise_sigma");
+      c.seed = static_cast<std::uint64_t>(p.get_int("seed"));
+      c.see_arm = p.get_bool("see_arm");
+      if (c.min_range >= c.max_range) return Status::Error("min_range: expected less than max_range");
+      camera_ = std::make_unique<sim::DepthCamera>(sim::build_model(robot, scene, mo), c);
+      logger_->info("{} x {} depth camera at ({:.3f}, {:.3f}, {:.3f}) in scene '{}' ({} obstacles)", c.width, c.height,
+                    c.position_B.x(), c.position_B.y(), c.position_B.z(), scene.name, scene.obstacles.size());
+    } catch (const std::exception& e) {
+      return Status::Error(e.what());
+    }
+    xyz_.assign(static_cast<std::size_t>(camera_->pixels()) * 3, 0.0f);
+    return Status::Ok();
+  }
+
+  StepResult step(const StepInfo& info) override {
+    if (info.period_ns > 0) {
+      if (joint_state_->take(state_)) pose_from(state_);
+      scan(info.time_ns, info.cycle);
+      return StepResult::kOk;
+    }
+    joint_state_->take_each(state_, [this](const msg::JointState& s) {
+      pose_from(s);
+      const std::int64_t slot = s.stamp.time_ns / period_ns_;
+      if (scanned_ && slot <= last_slot_) return;
+      scanned_ = true;
+      last_slot_ = slot;
+      scan(s.stamp.time_ns, s.stamp.cycle);
+    });
+    return StepResult::kOk;
+  }
+
+  Status cleanup() override {
+    logger_->info("published {} scans", points_ ? points_->sent() : 0);
+    camera_.reset();
+    return Status::Ok();
+  }
+
+ private:
+  void pose_from(const msg::JointState& s) {
+    for (int j = 0; j < sim::kArmJoints; ++j) q_[j] = s.q[j];
+  }
+
+  void scan(std::int64_t time_ns, std::uint64_t cycle) {
+    const int hits = camera_->render(q_, xyz_.data());
+    msg::PointCloud cloud{};
+    cloud.stamp.time_ns = time_ns;
+    cloud.stamp.cycle = cycle;
+    const Eigen::Isometry3d& X = camera_->X_BS();
+    const Eigen::Quaterniond quat(X.linear());
+    for (int i = 0; i < 3; ++i) cloud.p_B_sensor[i] = X.translation()[i];
+    cloud.quat_B_sensor[0] = quat.w();
+    cloud.quat_B_sensor[1] = quat.x();
+    cloud.quat_B_sensor[2] = quat.y();
+    cloud.quat_B_sensor[3] = quat.z();
+    cloud.xyz._buffer = xyz_.data();
+    cloud.xyz._maximum = static_cast<std::uint32_t>(xyz_.size());
+    cloud.xyz._length = static_cast<std::uint32_t>(3 * hits);
+    cloud.xyz._release = false;  // the buffer is ours, DDS only reads it
+    points_->write(cloud);
+  }
+
+  std::shared_ptr<spdlog::logger> logger_;
+  InputPort<msg::JointState>* joint_state_ = nullptr;
+  OutputPort<msg::PointCloud>* points_ = nullptr;
+  std::unique_ptr<sim::DepthCamera> camera_;
+  std::vector<float> xyz_;
+  msg::JointState state_{};
+  Eigen::Matrix<double, sim::kArmJoints, 1> q_ = Eigen::Matrix<double, sim::kArmJoints, 1>::Zero();
+  std::int64_t period_ns_ = 100'000'000;
+  bool scanned_ = false;
+  std::int64_t last_slot_ = 0;
+};
+
+}  // namespace selfmotion::components
+
+SELFMOTION_COMPONENT(selfmotion::components::DepthSensor);

@@ -1,0 +1,4 @@
+selfmotion_add_test(depth_camera_test SOURCES depth_camera_test.cpp LIBRARIES selfmotion_depth_camera TIMEOUT 120)
+selfmotion_add_test(depth_sensor_component_test SOURCES component_test.cpp LIBRARIES selfmotion::ppseco TIMEOUT 120)
+target_include_directories(depth_sensor_component_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(depth_sensor_component_test selfmotion_cli selfmotion_depth_sensor selfmotion_arm_simulator)

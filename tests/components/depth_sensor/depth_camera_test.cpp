@@ -1,0 +1,177 @@
+// The simulated depth camera against analytic scenes: a wall at a known distance seen at the
+// right range in every pixel, points that land on the surfaces they hit once moved to the base
+// frame, the arm seen where its capsule is and gone when it moves, range limits, and the noise's
+// statistics.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "depth_camera.hpp"
+#include "robot_description.hpp"
+
+namespace {
+
+using namespace selfmotion;
+using Eigen::Vector3d;
+using Q = Eigen::Matrix<double, 7, 1>;
+
+const std::string kHitArm = std::string(SELFMOTION_SOURCE_DIR) + "/configs/robots/hit_arm.urdf";
+
+std::shared_ptr<const sim::SimModel> world(const std::string& scene_text) {
+  const scene::Scene s = scene::load_scene_string(scene_text);
+  return sim::build_model(sim::load_robot(kHitArm, s, "none"), s, {});
+}
+
+// A wall whose face is the plane x = 1.9 of the base frame, well above the hanging arm.
+const char* kWall = R"(
+obstacles:
+  - {name: wall, type: box, size: [0.2, 4, 4], position: [2.0, 0, 0.5]}
+)";
+
+sim::CameraConfig facing_the_wall() {
+  sim::CameraConfig c;
+  c.position_B = Vector3d(0, 0, 0.5);
+  c.look_at_B = Vector3d(1, 0, 0.5);
+  c.width = 64;
+  c.height = 48;
+  return c;
+}
+
+std::vector<Vector3d> points_in_base(const sim::DepthCamera& cam, const std::vector<float>& xyz, int n) {
+  std::vector<Vector3d> out;
+  for (int i = 0; i < n; ++i) out.push_back(cam.X_BS() * Vector3d(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]));
+  return out;
+}
+
+TEST(DepthCamera, LookAtGivesTheOpticalFrame) {
+  const Eigen::Isometry3d X = sim::look_at(Vector3d(0, 0, 0.5), Vector3d(1, 0, 0.5), Vector3d::UnitZ());
+  EXPECT_NEAR((X.linear().col(2) - Vector3d::UnitX()).norm(), 0, 1e-12);   // z forward
+  EXPECT_NEAR((X.linear().col(1) + Vector3d::UnitZ()).norm(), 0, 1e-12);   // y down
+  EXPECT_NEAR((X.linear().col(0) + Vector3d::UnitY()).norm(), 0, 1e-12);   // x right of +x is -y
+  EXPECT_NEAR(X.linear().determinant(), 1.0, 1e-12);
+}
+
+TEST(DepthCamera, EveryPixelSeesTheWallAtItsAnalyticRange) {
+  sim::DepthCamera cam(world(kWall), facing_the_wall());
+  std::vector<float> xyz(cam.pixels() * 3);
+  const int n = cam.render(Q::Zero(), xyz.data());
+  ASSERT_EQ(n, cam.pixels());
+  int i = 0;
+  for (int v = 0; v < 48; ++v) {
+    for (int u = 0; u < 64; ++u, ++i) {
+      const Vector3d ray_B = cam.X_BS().linear() * cam.ray_S(u, v);
+      const double expected = 1.9 / ray_B.x();  // the ray from x = 0 meets the plane x = 1.9
+      const Vector3d p(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+      ASSERT_NEAR(p.norm(), expected, 1e-5) << u << "," << v;  // float storage: ~1e-7 relative
+    }
+  }
+  // The centre pixels look straight at the wall, 1.9 m away, along the optical z.
+  const int centre = 24 * 64 + 32;
+  EXPECT_NEAR(xyz[3 * centre + 2], 1.9, 2e-3);
+}
+
+TEST(DepthCamera, PointsInTheBaseFrameLieOnTheSurfaces) {
+  sim::DepthCamera wall(world(kWall), facing_the_wall());
+  std::vector<float> xyz(wall.pixels() * 3);
+  for (const Vector3d& p : points_in_base(wall, xyz, wall.render(Q::Zero(), xyz.data()))) {
+    ASSERT_NEAR(p.x(), 1.9, 1e-5);
+  }
+  sim::DepthCamera ball(world("obstacles:\n  - {name: ball, type: sphere, radius: 0.3, position: [1.5, 0.2, 0.6]}\n"),
+                        facing_the_wall());
+  const int n = ball.render(Q::Zero(), xyz.data());
+  ASSERT_GT(n, 100);
+  for (const Vector3d& p : points_in_base(ball, xyz, n)) {
+    ASSERT_NEAR((p - Vector3d(1.5, 0.2, 0.6)).norm(), 0.3, 1e-5);
+    ASSERT_LT(p.x(), 1.5);  // the near side only
+  }
+}
+
+double segment_distance(const Vector3d& p, const Vector3d& a, const Vector3d& b) {
+  const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+  return (p - (a + t * (b - a))).norm();
+}
+
+TEST(DepthCamera, SeesTheArmWhereItsCapsuleIs) {
+  sim::CameraConfig c;
+  c.position_B = Vector3d(1.0, 0, -0.4);
+  c.look_at_B = Vector3d(0, 0, -0.4);
+  c.width = 33;
+  c.height = 33;
+  const auto w = world("obstacles: []\n");
+  sim::DepthCamera cam(w, c);
+  std::vector<float> xyz(cam.pixels() * 3);
+  // Straight down at q = 0 the capsules line up into one around the z axis, base to flange.
+  int n = cam.render(Q::Zero(), xyz.data());
+  ASSERT_GT(n, 20);
+  double nearest = 1e9;
+  for (const Vector3d& p : points_in_base(cam, xyz, n)) {
+    EXPECT_NEAR(segment_distance(p, Vector3d(0, 0, 0), Vector3d(0, 0, -0.92)), 0.04, 1e-5);
+    nearest = std::min(nearest, (p - c.position_B).norm());
+  }
+  EXPECT_NEAR(nearest, 0.96, 1e-3);  // the capsule's surface in front of the camera
+  // Joint 2 (+y at the shoulder S) at 90 deg: the arm below S now points along -x at S's height.
+  Q q = Q::Zero();
+  q[1] = M_PI / 2;
+  n = cam.render(q, xyz.data());
+  ASSERT_GT(n, 0);
+  for (const Vector3d& p : points_in_base(cam, xyz, n)) {
+    const double d = std::min(segment_distance(p, Vector3d(0, 0, 0), Vector3d(0, 0, -0.1)),
+                              segment_distance(p, Vector3d(0, 0, -0.1), Vector3d(-0.82, 0, -0.1)));
+    EXPECT_NEAR(d, 0.04, 1e-5);
+  }
+  // Told not to see the arm, it sees nothing.
+  c.see_arm = false;
+  sim::DepthCamera blind(w, c);
+  EXPECT_EQ(blind.render(Q::Zero(), xyz.data()), 0);
+}
+
+TEST(DepthCamera, RangeLimitsDropPoints) {
+  sim::CameraConfig c = facing_the_wall();
+  c.max_range = 1.8;
+  sim::DepthCamera cam(world(kWall), c);
+  std::vector<float> xyz(cam.pixels() * 3);
+  EXPECT_EQ(cam.render(Q::Zero(), xyz.data()), 0);
+  c.max_range = 4.0;
+  c.min_range = 2.5;
+  sim::DepthCamera near_blind(world(kWall), c);
+  EXPECT_EQ(near_blind.render(Q::Zero(), xyz.data()), 0);
+}
+
+TEST(DepthCamera, NoiseIsGaussianWithTheGivenSigmaAndSeed) {
+  sim::CameraConfig c = facing_the_wall();
+  c.width = 160;
+  c.height = 120;
+  c.noise_sigma = 0.01;
+  c.seed = 3;
+  sim::DepthCamera cam(world(kWall), c);
+  std::vector<float> xyz(cam.pixels() * 3);
+  const int n = cam.render(Q::Zero(), xyz.data());
+  ASSERT_EQ(n, cam.pixels());
+  double sum = 0, sum2 = 0, beyond3 = 0;
+  int i = 0;
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u, ++i) {
+      const double truth = 1.9 / (cam.X_BS().linear() * cam.ray_S(u, v)).x();
+      const double e = Vector3d(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]).norm() - truth;
+      sum += e;
+      sum2 += e * e;
+      beyond3 += std::abs(e) > 0.03;
+    }
+  }
+  const double mean = sum / n, sigma = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_LT(std::abs(mean), 4 * 0.01 / std::sqrt(n));
+  EXPECT_NEAR(sigma, 0.01, 0.01 * 4 / std::sqrt(2.0 * n));  // standard error of sigma: sigma / sqrt(2n)
+  EXPECT_NEAR(beyond3 / n, 0.0027, 0.0015);                  // Gaussian tails, not uniform ones
+  // The same seed repeats the scan exactly; another seed does not.
+  sim::DepthCamera again(world(kWall), c);
+  std::vector<float> xyz2(again.pixels() * 3);
+  again.render(Q::Zero(), xyz2.data());
+  EXPECT_EQ(xyz, xyz2);
+  c.seed = 4;
+  sim::DepthCamera other(world(kWall), c);
+  other.render(Q::Zero(), xyz2.data());
+  EXPECT_NE(xyz, xyz2);
+}
+
+}  // namespace
