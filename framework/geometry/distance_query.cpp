@@ -27,8 +27,12 @@ struct DistanceQuery::Core {
   double radius = 0.0;
   ArmPart part = ArmPart::kOther;
   int priority = 0;  // lower wins a tie: the links before the arm plane
+  bool regular = false;  // a triangle with area
 
-  ClosestPair to_point(const Vec3& x) const { return triangle ? triangle_point(tri, x) : segment_point(seg, x); }
+  ClosestPair to_point(const Vec3& x) const {
+    if (!triangle) return segment_point(seg, x);
+    return regular ? triangle_point_regular(tri, x) : triangle_point(tri, x);
+  }
   ClosestPair to_box(const Aabb& b) const { return triangle ? triangle_aabb(tri, b) : segment_aabb(seg, b); }
   Aabb bounds() const { return triangle ? bounds_of(tri) : bounds_of(seg); }
   Core moved(const Eigen::Isometry3d& X) const {
@@ -81,13 +85,12 @@ void DistanceQuery::consider(std::uint32_t slot, const Core& core, const Closest
 void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double d_max, std::size_t& n) noexcept {
   const VoxelObstacles& v = *voxels_;
   const double reach = core.radius + d_max;
-  const Aabb range = core.bounds();
-  const double edge = v.block_edge();
-  const std::int32_t x0 = floor_div(range.lo.x() - reach, edge), x1 = floor_div(range.hi.x() + reach, edge);
-  const std::int32_t y0 = floor_div(range.lo.y() - reach, edge), y1 = floor_div(range.hi.y() + reach, edge);
-  const std::int32_t z0 = floor_div(range.lo.z() - reach, edge), z1 = floor_div(range.hi.z() + reach, edge);
+  Aabb range = core.bounds();
+  range.lo -= Vec3::Constant(reach);
+  range.hi += Vec3::Constant(reach);
   auto add = [&](std::uint32_t idx) {
     const Aabb& box = v.blocks()[idx].box;
+    if ((box.lo.array() > range.hi.array()).any() || (box.hi.array() < range.lo.array()).any()) return;
     double bound;
     if (core.triangle)
       bound = core.to_point(box.center()).distance - box.half_extent().norm() - core.radius;
@@ -95,18 +98,22 @@ void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double 
       bound = segment_aabb(core.seg, box).distance - core.radius;
     if (bound < d_max) candidates_[n++] = {bound, part, idx};
   };
+  const double edge = v.super_edge();
+  const std::int32_t x0 = floor_div(range.lo.x(), edge), x1 = floor_div(range.hi.x(), edge);
+  const std::int32_t y0 = floor_div(range.lo.y(), edge), y1 = floor_div(range.hi.y(), edge);
+  const std::int32_t z0 = floor_div(range.lo.z(), edge), z1 = floor_div(range.hi.z(), edge);
   const double cells = double(x1 - x0 + 1) * double(y1 - y0 + 1) * double(z1 - z0 + 1);
-  if (cells > 2.0 * double(v.block_count())) {
+  if (cells > double(v.block_count())) {
     // A reach wider than the map: scanning the block list is cheaper than probing the hash.
     for (std::uint32_t idx = 0; idx < v.block_count(); ++idx) add(idx);
     return;
   }
+  std::uint32_t first = 0, last = 0;
   for (std::int32_t z = z0; z <= z1; ++z)
     for (std::int32_t y = y0; y <= y1; ++y)
-      for (std::int32_t x = x0; x <= x1; ++x) {
-        const std::uint32_t idx = v.find_block(x, y, z);
-        if (idx != KeyIndex::kNotFound) add(idx);
-      }
+      for (std::int32_t x = x0; x <= x1; ++x)
+        if (v.find_super(x, y, z, first, last))
+          for (std::uint32_t idx = first; idx < last; ++idx) add(idx);
 }
 
 void DistanceQuery::visit_block(const Core& core, const Candidate& c, double d_max) noexcept {
@@ -114,7 +121,9 @@ void DistanceQuery::visit_block(const Core& core, const Candidate& c, double d_m
   const VoxelObstacles::Block& blk = v.blocks()[c.block];
   auto limit = [&](std::uint32_t slot) {
     const Best& b = best_[slot];
-    return std::min(d_max, core.priority < b.priority ? b.distance + kTie : b.distance - kTie);
+    if (core.priority < b.priority) return std::min(d_max, b.distance + kTie);
+    // Already touching: no voxel can do better, however deep it lies.
+    return b.distance <= 0.0 ? -kInf : std::min(d_max, b.distance - kTie);
   };
   bool useful = false;
   for (std::uint32_t i = blk.cluster_begin; i < blk.cluster_end && !useful; ++i)
@@ -203,6 +212,7 @@ void DistanceQuery::run(const ArmPose& pose, const DistanceOptions& options, Dis
     c.radius = pose.plane_radius;
     c.part = ArmPart::kArmPlane;
     c.priority = 1;
+    c.regular = !is_degenerate(c.tri);
   }
 
   if (voxels_ && voxels_->voxel_count() > 0) {

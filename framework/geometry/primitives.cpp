@@ -21,12 +21,6 @@ double slope_along(const Vec3& a, const Vec3& d, double t, const Aabb& box) {
   return g;
 }
 
-bool degenerate(const Triangle& t) {
-  const Vec3 n = (t.b - t.a).cross(t.c - t.a);
-  const double scale = std::max({(t.b - t.a).squaredNorm(), (t.c - t.a).squaredNorm(), 1e-300});
-  return n.squaredNorm() <= 1e-20 * scale * scale;
-}
-
 ClosestPair nearer(const ClosestPair& x, const ClosestPair& y) { return y.distance < x.distance ? y : x; }
 
 }  // namespace
@@ -50,13 +44,23 @@ ClosestPair segment_point(const Segment& s, const Vec3& x) noexcept {
   return r;
 }
 
+bool is_degenerate(const Triangle& t) noexcept {
+  const Vec3 n = (t.b - t.a).cross(t.c - t.a);
+  const double scale = std::max({(t.b - t.a).squaredNorm(), (t.c - t.a).squaredNorm(), 1e-300});
+  return n.squaredNorm() <= 1e-20 * scale * scale;
+}
+
 ClosestPair triangle_point(const Triangle& t, const Vec3& x) noexcept {
-  if (degenerate(t)) {
+  if (is_degenerate(t)) {
     const ClosestPair ab = segment_point({t.a, t.b}, x);
     const ClosestPair bc = segment_point({t.b, t.c}, x);
     const ClosestPair ca = segment_point({t.c, t.a}, x);
     return nearer(nearer(ab, bc), ca);
   }
+  return triangle_point_regular(t, x);
+}
+
+ClosestPair triangle_point_regular(const Triangle& t, const Vec3& x) noexcept {
   ClosestPair r;
   r.q = x;
   const Vec3 ab = t.b - t.a, ac = t.c - t.a, ap = x - t.a;

@@ -95,19 +95,26 @@ VoxelObstacles::VoxelObstacles(double resolution, std::span<const VoxelKey> occu
     cluster[i] = label[root];
   }
 
-  // Voxels in block order.
+  // Voxels in block order, blocks in super-block order.
+  const int super_shift = block_shift_ + kSuperShift;
   auto block_key = [&](const VoxelKey& k) {
     return pack_key(k.x >> block_shift_, k.y >> block_shift_, k.z >> block_shift_);
   };
+  auto super_key = [&](const VoxelKey& k) { return pack_key(k.x >> super_shift, k.y >> super_shift, k.z >> super_shift); };
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
-  std::vector<std::uint64_t> bkey(n);
-  for (std::size_t i = 0; i < n; ++i) bkey[i] = block_key(keys[i]);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t c) { return bkey[a] < bkey[c]; });
+  std::vector<std::uint64_t> bkey(n), skey(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    bkey[i] = block_key(keys[i]);
+    skey[i] = super_key(keys[i]);
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t c) {
+    return skey[a] != skey[c] ? skey[a] < skey[c] : bkey[a] < bkey[c];
+  });
 
   centers_.resize(n);
   clusters_.resize(n);
-  block_index_.reserve(n / 8 + 16);
+  super_index_.reserve(n / 64 + 16);
   const Vec3 h = Vec3::Constant(0.5 * resolution);
   std::vector<std::uint32_t> in_block;
   for (std::size_t begin = 0; begin < n;) {
@@ -132,10 +139,11 @@ VoxelObstacles::VoxelObstacles(double resolution, std::span<const VoxelKey> occu
     blk.cluster_begin = static_cast<std::uint32_t>(block_clusters_.size());
     block_clusters_.insert(block_clusters_.end(), in_block.begin(), in_block.end());
     blk.cluster_end = static_cast<std::uint32_t>(block_clusters_.size());
-    block_index_.insert(bkey[order[begin]]);
+    if (super_index_.insert(skey[order[begin]]).second) super_begin_.push_back(static_cast<std::uint32_t>(blocks_.size()));
     blocks_.push_back(blk);
     begin = end;
   }
+  super_begin_.push_back(static_cast<std::uint32_t>(blocks_.size()));
 }
 
 }  // namespace selfmotion::geometry

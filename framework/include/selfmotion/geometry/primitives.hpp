@@ -47,6 +47,10 @@ ClosestPair segment_point(const Segment& s, const Vec3& x) noexcept;
 
 // p = the triangle point nearest x; q = x (Ericson, Real-Time Collision Detection, 5.1.5).
 ClosestPair triangle_point(const Triangle& t, const Vec3& x) noexcept;
+// The same for a triangle known to have area (is_degenerate false), without that check.
+ClosestPair triangle_point_regular(const Triangle& t, const Vec3& x) noexcept;
+// Collinear or coincident corners (relative to the triangle's size).
+bool is_degenerate(const Triangle& t) noexcept;
 
 // p on s1, q on s2 (Ericson 5.1.9).
 ClosestPair segment_segment(const Segment& s1, const Segment& s2) noexcept;

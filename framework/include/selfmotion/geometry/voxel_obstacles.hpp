@@ -4,7 +4,8 @@
 // A voxel with key (x, y, z) is the cube [x, x+1] x [y, y+1] x [z, z+1] times the resolution
 // (OctoMap's grid: key = floor(coordinate / resolution)). Voxels are bucketed into blocks of
 // block_size^3 voxels, each block with the tight box around its voxels and the list of
-// obstacles it touches; a hash from block coordinates to blocks is the broad phase. Obstacles
+// obstacles it touches; blocks are grouped into super-blocks of 4^3 blocks, and a hash from
+// super-block coordinates to their blocks is the broad phase. Obstacles
 // are the connected components of the voxels, two voxels being connected when their keys
 // differ by at most cluster_reach in every coordinate (1: the 26-neighbourhood; 2 also bridges
 // one-voxel gaps, which depth-sensor surfaces have).
@@ -57,9 +58,16 @@ class VoxelObstacles {
   };
   const std::vector<Block>& blocks() const noexcept { return blocks_; }
   const std::vector<std::uint32_t>& block_clusters() const noexcept { return block_clusters_; }
-  // The block at block coordinates (bx, by, bz), or KeyIndex::kNotFound.
-  std::uint32_t find_block(std::int32_t bx, std::int32_t by, std::int32_t bz) const noexcept {
-    return block_index_.find(pack_key(bx, by, bz));
+  static constexpr int kSuperShift = 2;  // a super-block is 4 x 4 x 4 blocks
+  double super_edge() const noexcept { return block_edge_ * (1 << kSuperShift); }
+  // The blocks [first, last) of the super-block at (sx, sy, sz); false when it has none.
+  bool find_super(std::int32_t sx, std::int32_t sy, std::int32_t sz, std::uint32_t& first,
+                  std::uint32_t& last) const noexcept {
+    const std::uint32_t i = super_index_.find(pack_key(sx, sy, sz));
+    if (i == KeyIndex::kNotFound) return false;
+    first = super_begin_[i];
+    last = super_begin_[i + 1];
+    return true;
   }
 
  private:
@@ -71,7 +79,8 @@ class VoxelObstacles {
   std::vector<std::uint32_t> clusters_;
   std::vector<Block> blocks_;
   std::vector<std::uint32_t> block_clusters_;
-  KeyIndex block_index_;
+  KeyIndex super_index_;
+  std::vector<std::uint32_t> super_begin_;  // blocks of super-block i: [super_begin_[i], super_begin_[i+1])
 };
 
 }  // namespace selfmotion::geometry
