@@ -89,6 +89,7 @@ class NodeContext final : public Context {
  public:
   NodeContext(NodeRunner& runner) : runner_(runner) {}
   const std::string& node_name() const override;
+  const std::string& graph_name() const override;
   const Parameters& params() const override;
   std::shared_ptr<spdlog::logger> logger() const override;
   std::int64_t now_ns() const override { return monotonic_ns(); }
@@ -164,6 +165,7 @@ struct Runtime::Impl {
 };
 
 const std::string& NodeContext::node_name() const { return runner_.spec().name; }
+const std::string& NodeContext::graph_name() const { return runner_.runtime->graph.spec->name; }
 const Parameters& NodeContext::params() const { return runner_.resolved->params; }
 std::shared_ptr<spdlog::logger> NodeContext::logger() const { return runner_.logger; }
 void NodeContext::request_stop() { runner_.runtime->stop_requested = true; }

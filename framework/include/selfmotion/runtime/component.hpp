@@ -56,6 +56,11 @@ class Context {
  public:
   virtual ~Context() = default;
   virtual const std::string& node_name() const = 0;
+  // The graph's name (its graph: key, or the file's stem).
+  virtual const std::string& graph_name() const {
+    static const std::string kUnnamed = "graph";
+    return kUnnamed;
+  }
   virtual const Parameters& params() const = 0;
   virtual std::shared_ptr<spdlog::logger> logger() const = 0;
   virtual std::int64_t now_ns() const = 0;

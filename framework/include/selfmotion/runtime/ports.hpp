@@ -1,8 +1,10 @@
 // Typed ports. A component gets its ports from its Context in configure() and keeps the
 // pointers; the runtime owns the ports and keeps them alive until after cleanup().
 //
-// take() and write() are safe in the real-time step for fixed-size message types: they copy
-// into or out of caller-owned memory and allocate nothing (Cyclone's own locks apart).
+// take() copies into caller-owned memory. Both calls go through Cyclone, which takes its own
+// locks and, on write(), allocates the serialised sample (3 blocks per write in Cyclone 0.10.2,
+// measured by tests/components/trajectory): the real-time rules of the project bind the code
+// around them (control laws, components), not the DDS library.
 #pragma once
 
 #include <dds/dds.h>
