@@ -175,7 +175,7 @@ class TreeWriter {
       out_ << "/>\n";
       joints_.push_back(h.name);
     }
-    if (moving_[b]) write_capsules(b, name, pad);
+    write_capsules(b, name, pad);
     for (int c : children_[b]) write(c, body_pose(m_, c), {}, depth + 1);
     out_ << pad << "</body>\n";
   }
@@ -199,6 +199,7 @@ class TreeWriter {
       }
       return;
     }
+    if (!moving_[b]) return;  // default capsules follow the moving links only
     for (int c : children_[b]) {
       const Eigen::Vector3d to = body_pose(m_, c).p;
       if (to.norm() > 1e-6) capsule(Eigen::Vector3d::Zero(), to, o_.link_radius);

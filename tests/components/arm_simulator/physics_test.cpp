@@ -10,6 +10,7 @@
 #include "robot_description.hpp"
 #include "selfmotion/arm/dynamics.hpp"
 #include "selfmotion/arm/kinematics.hpp"
+#include "selfmotion/arm/srs.hpp"
 
 namespace {
 
@@ -64,6 +65,36 @@ TEST(SimModel, HitArmCompilesWithItsSevenJointsAndMasses) {
   EXPECT_NEAR(mass, 3.47 + 2.37 + 2.25 + 1.79 + 1.72 + 1.80, 1e-12);  // AVOIDANCE.md section 1
   EXPECT_EQ(m->capsules().size(), 6u);  // base-S, S-j3, j3-E, E-j5, j5-W, W-flange
   for (const auto& c : m->capsules()) EXPECT_DOUBLE_EQ(c.radius, 0.04);
+}
+
+// The robot's geometry file (configs/robots/hit_arm.geometry.yaml): each capsule lands in a link
+// where it is rigid, and at any q its ends are where the arm library puts S, E, W and the tip.
+TEST(SimModel, GeometryFileCapsulesFollowTheArm) {
+  const auto robot = sim::load_robot(kHitArm, scene::Scene{}, "");
+  ASSERT_FALSE(robot.geometry_path.empty());
+  sim::ArmPlant plant(sim::build_model(robot, scene::Scene{}, {}));
+  ASSERT_EQ(plant.sim_model().capsules().size(), 4u);  // base-S, S-E, E-W, W-tip
+  const auto& model = *robot.arm;
+  arm::ArmData data(model);
+  const Vector7 q = q0_experiment();
+  plant.reset(q);
+  mj_kinematics(plant.model(), plant.data());
+  arm::forward_kinematics(model, data, q);
+  const auto& srs = model.srs();
+  const Eigen::Vector3d S = data.X_BL[arm::kBodyOfS] * srs.p_LS, E = data.X_BL[arm::kBodyOfE] * srs.p_LE,
+                        W = data.X_BL[arm::kBodyOfW] * srs.p_LW, T = data.X_BT.translation();
+  const std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 4> expected{
+      {{Eigen::Vector3d::Zero(), S}, {S, E}, {E, W}, {W, T}}};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto& c = plant.sim_model().capsules()[i];
+    const mjtNum* p = plant.data()->geom_xpos + 3 * c.geom;
+    const mjtNum* R = plant.data()->geom_xmat + 9 * c.geom;
+    const Eigen::Vector3d centre(p[0], p[1], p[2]), axis(R[2], R[5], R[8]);
+    const Eigen::Vector3d a = centre - c.half_length * axis, b = centre + c.half_length * axis;
+    const auto& [from, to] = expected[i];
+    EXPECT_LT(std::min((a - from).norm() + (b - to).norm(), (a - to).norm() + (b - from).norm()), 1e-9) << i;
+    EXPECT_DOUBLE_EQ(c.radius, 0.04);
+  }
 }
 
 TEST(SimModel, MismatchScalesMassAndInertia) {
