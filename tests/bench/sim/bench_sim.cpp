@@ -8,7 +8,8 @@
 //   truth            ArmPlant::compute_truth: capsule-obstacle distances and contacts
 //   bus cycle        a command frame through BusSimulator (decode, joint side, step, status
 //                    frame encoded and sent over UDP on 127.0.0.1), as in a lockstep run
-// Prints median, p99 and max per case and each median over the baseline's.
+// Prints median, p99 and max per case and each median over the baseline's; then the depth
+// sensor's scan (160 x 120 rays into the same world) for scale.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "bus_simulator.hpp"
+#include "depth_camera.hpp"
 #include "robot_description.hpp"
 #include "selfmotion/arm/dynamics.hpp"
 #include "selfmotion/arm/kinematics.hpp"
@@ -125,6 +127,17 @@ int main(int argc, char** argv) {
     std::printf("%-14s %10.2f %10.2f %10.2f %12.2f\n", s->name, med, p99, max, med / base);
   }
   std::printf("final truth: min distance %.4f m, contacts %d\n", truth.min_distance, truth.contacts);
+
+  sim::CameraConfig cc;  // docs/components/depth_sensor.md's example: the panel and the arm in view
+  cc.position_B = Eigen::Vector3d(0.6, 0.9, 0.1);
+  cc.look_at_B = Eigen::Vector3d(-0.14, 0.25, -0.3);
+  sim::DepthCamera camera(model, cc);
+  std::vector<float> xyz(static_cast<std::size_t>(camera.pixels()) * 3);
+  Samples s_scan{"depth scan", {}};
+  int hits = 0;
+  for (int k = 0; k < 200; ++k) time_one(s_scan, [&] { hits = camera.render(q0, xyz.data()); });
+  std::printf("%-14s %10.0f %10.0f %10.0f   (%d x %d rays, %d hits)\n", s_scan.name, s_scan.quantile(0.5),
+              s_scan.quantile(0.99), s_scan.quantile(1.0), cc.width, cc.height, hits);
   mj_deleteData(bare_data);
   mj_deleteModel(bare);
   mj_deleteData(euler_data);

@@ -8,3 +8,5 @@ selfmotion_add_test(arm_simulator_component_test SOURCES component_test.cpp
   LIBRARIES selfmotion::ppseco TIMEOUT 120)
 target_include_directories(arm_simulator_component_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(arm_simulator_component_test selfmotion_cli selfmotion_arm_simulator)
+selfmotion_add_test(arm_simulator_realtime_test SOURCES realtime_test.cpp
+  LIBRARIES selfmotion_arm_simulator_core TIMEOUT 120)
