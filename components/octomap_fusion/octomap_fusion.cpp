@@ -1,0 +1,271 @@
+// octomap_fusion: fuses depth-sensor point clouds into an OctoMap occupancy map and publishes it.
+//
+// Ports:   cloud       (PointCloud)  in, required: points in the sensor frame and the sensor pose
+//                                    in base frame B; every waiting cloud is fused, oldest first
+//          joint_state (JointState)  in, optional: the arm's pose for the self-filter
+//          map         (MapUpdate)   out: OcTree::writeBinaryConst bytes, full or incremental
+// Params:  resolution, max_range, prob_hit, prob_miss, clamping_min, clamping_max,
+//          occupancy_threshold: the OcTree's sensor model;
+//          publish_rate (0: after every fused cloud), incremental, full_every;
+//          prior_map (.bt or .ot loaded at configure), save_path (.bt written on the request
+//          "save [PATH]" and at cleanup);
+//          urdf, geometry, self_filter_padding: the self-filter (off when geometry is empty).
+// Trigger: `trigger: [cloud]` (or a rate; each step fuses whatever clouds wait).
+// Threading: the step and on_request("save") share the tree under a mutex. Not real-time: OctoMap
+//          allocates, and one cloud costs milliseconds.
+//
+// Self-filter: a point within self_filter_padding of an arm capsule (at the newest joint state)
+// is no hit; its ray still clears the space up to it. Insertion: ScanInserter (OctoMap's
+// discretised insertPointCloud semantics, batched).
+#include <octomap/OcTree.h>
+
+#include <Eigen/Geometry>
+
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "map_codec.hpp"
+#include "scan_inserter.hpp"
+#include "selfmotion/arm/kinematics.hpp"
+#include "selfmotion/geometry/arm_geometry.hpp"
+#include "selfmotion/runtime/component.hpp"
+
+namespace selfmotion::components {
+
+class OctomapFusion final : public Component {
+ public:
+  static PluginManifest manifest() {
+    return ManifestBuilder("octomap_fusion", PluginKind::kComponent,
+                           "fuses point clouds into an OctoMap with ray casting and a self-filter")
+        .input<msg::PointCloud>("cloud", "points in the sensor frame, with the sensor pose")
+        .input<msg::JointState>("joint_state", "arm pose for the self-filter", false)
+        .output<msg::MapUpdate>("map", "the octree, full or the changed leaves")
+        .param_double("resolution", 0.01, 1e-3, 1.0, "m", "voxel edge")
+        .param_double("max_range", 3.0, 0.0, 100.0, "m", "points beyond clear their ray to here (0: no limit)")
+        .param_double("prob_hit", 0.7, 0.5, 1.0, "", "occupancy probability of a hit")
+        .param_double("prob_miss", 0.35, 0.0, 0.5, "", "occupancy probability of a miss")
+        .param_double("clamping_min", 0.12, 0.0, 0.5, "", "lower probability clamp")
+        .param_double("clamping_max", 0.8, 0.5, 1.0, "",
+                      "upper probability clamp (0.8 with prob_miss 0.35: a voxel seen free 3 times is free)")
+        .param_double("occupancy_threshold", 0.5, 0.0, 1.0, "", "occupied above this probability")
+        .param_double("publish_rate", 0.0, 0.0, 1000.0, "Hz", "map publications per second (0: after every cloud)")
+        .param_bool("incremental", false, "publish the changed leaves between full maps")
+        .param_int("full_every", 10, 1, 1000000, "with incremental: every Nth publication is a full map")
+        .param_string("prior_map", std::string(), {}, "map to start from, .bt or .ot (empty: none)")
+        .param_string("save_path", std::string(), {}, ".bt written at cleanup and on 'save' (empty: none)")
+        .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
+        .param_string("geometry", std::string(), {}, "arm capsules for the self-filter (empty: no filter)")
+        .param_double("self_filter_padding", 0.02, 0.0, 1.0, "m", "points this close to a capsule are the arm")
+        .build();
+  }
+
+  Status configure(Context& ctx) override {
+    log_ = ctx.logger();
+    cloud_in_ = ctx.input<msg::PointCloud>("cloud");
+    joint_in_ = ctx.input<msg::JointState>("joint_state");
+    map_out_ = ctx.output<msg::MapUpdate>("map");
+    const Parameters& p = ctx.params();
+    if (p.get_double("clamping_min") >= p.get_double("clamping_max"))
+      return Status::Error("parameters clamping_min, clamping_max: expected min < max, got " +
+                           std::to_string(p.get_double("clamping_min")) + " >= " +
+                           std::to_string(p.get_double("clamping_max")));
+    tree_ = std::make_unique<octomap::OcTree>(p.get_double("resolution"));
+    if (Status s = load_prior(ctx.resolve_path(p.get_string("prior_map")), p.get_double("resolution")); !s) return s;
+    tree_->setProbHit(p.get_double("prob_hit"));
+    tree_->setProbMiss(p.get_double("prob_miss"));
+    tree_->setClampingThresMin(p.get_double("clamping_min"));
+    tree_->setClampingThresMax(p.get_double("clamping_max"));
+    tree_->setOccupancyThres(p.get_double("occupancy_threshold"));
+    max_range_ = p.get_double("max_range");
+    const double rate = p.get_double("publish_rate");
+    publish_period_ns_ = rate > 0.0 ? static_cast<std::int64_t>(1e9 / rate) : 0;
+    incremental_ = p.get_bool("incremental");
+    full_every_ = p.get_int("full_every");
+    inserter_.track_changes(incremental_);
+    const std::string save = p.get_string("save_path");
+    save_path_ = save.empty() ? std::string() : ctx.resolve_path(save);
+    padding_ = p.get_double("self_filter_padding");
+    return configure_self_filter(ctx, p);
+  }
+
+  Status activate() override {
+    last_publish_ns_.reset();
+    publications_ = 0;
+    return Status::Ok();
+  }
+
+  StepResult step(const StepInfo&) override {
+    if (have_model_) joint_in_->take(joint_state_);
+    std::lock_guard<std::mutex> lock(tree_mutex_);
+    cloud_in_->take_each(cloud_, [this](const msg::PointCloud& c) { fuse(c); });
+    return StepResult::kOk;
+  }
+
+  Status cleanup() override {
+    Status s = Status::Ok();
+    if (!save_path_.empty()) s = save(save_path_);
+    dds_sample_free(&cloud_, &selfmotion_msgs_PointCloud_desc, DDS_FREE_CONTENTS);
+    cloud_ = {};
+    return s;
+  }
+
+  Status on_request(const std::string& verb, const std::string& argument) override {
+    if (verb != "save") return Status::Error("octomap_fusion takes 'save [PATH]', not '" + verb + "'");
+    const std::string path = argument.empty() ? save_path_ : argument;
+    if (path.empty()) return Status::Error("save: expected a path (argument or parameter save_path), got none");
+    return save(path);
+  }
+
+ private:
+  Status load_prior(const std::string& path, double resolution) {
+    if (path.empty()) return Status::Ok();
+    const std::string ext = std::filesystem::path(path).extension().string();
+    if (ext == ".bt") {
+      if (!tree_->readBinary(path)) return Status::Error("parameter 'prior_map' (" + path + "): expected a readable .bt file");
+    } else if (ext == ".ot") {
+      std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path));
+      auto* ot = dynamic_cast<octomap::OcTree*>(any.get());
+      if (!ot) return Status::Error("parameter 'prior_map' (" + path + "): expected an OcTree .ot file");
+      any.release();
+      tree_.reset(ot);
+    } else {
+      return Status::Error("parameter 'prior_map': expected a .bt or .ot file, got '" + path + "'");
+    }
+    if (std::abs(tree_->getResolution() - resolution) > 1e-9)
+      return Status::Error("parameter 'prior_map' (" + path + "): expected resolution " + std::to_string(resolution) +
+                           ", got " + std::to_string(tree_->getResolution()));
+    log_->info("prior map {}: {} leaves", path, tree_->getNumLeafNodes());
+    return Status::Ok();
+  }
+
+  Status configure_self_filter(Context& ctx, const Parameters& p) {
+    const std::string geometry = p.get_string("geometry");
+    if (geometry.empty()) return Status::Ok();
+    const std::string geometry_path = ctx.resolve_path(geometry);
+    std::string urdf = p.get_string("urdf").empty() ? std::string() : ctx.resolve_path(p.get_string("urdf"));
+    try {
+      if (urdf.empty()) urdf = geometry::geometry_urdf_path(geometry_path);
+      if (urdf.empty()) return Status::Error("parameter 'urdf': expected a path (the geometry file names none), got none");
+      model_ = std::make_unique<arm::ArmModel>(arm::ArmModel::from_urdf_file(urdf));
+      geometry_ = geometry::load_arm_geometry(geometry_path, *model_);
+    } catch (const std::exception& e) {
+      return Status::Error(std::string("self-filter: ") + e.what());
+    }
+    data_ = std::make_unique<arm::ArmData>(*model_);
+    have_model_ = true;
+    return Status::Ok();
+  }
+
+  void fuse(const msg::PointCloud& c) {
+    const std::size_t n = c.xyz._length / 3;
+    const Eigen::Quaterniond quat(c.quat_B_sensor[0], c.quat_B_sensor[1], c.quat_B_sensor[2], c.quat_B_sensor[3]);
+    const Eigen::Vector3d origin(c.p_B_sensor[0], c.p_B_sensor[1], c.p_B_sensor[2]);
+    if (!origin.allFinite() || !(quat.norm() > 0.5)) {
+      log_->warn("cloud {}: expected a finite sensor pose with a unit quaternion, got none; dropped", c.stamp.cycle);
+      return;
+    }
+    const Eigen::Matrix3f R = quat.normalized().toRotationMatrix().cast<float>();
+    const Eigen::Vector3f t = origin.cast<float>();
+    points_.resize(n);
+    hit_.assign(n, 1);
+    for (std::size_t i = 0; i < n; ++i)
+      points_[i] = R * Eigen::Vector3f(c.xyz._buffer[3 * i], c.xyz._buffer[3 * i + 1], c.xyz._buffer[3 * i + 2]) + t;
+    std::size_t filtered = 0;
+    if (have_model_ && joint_in_->received() > 0) filtered = self_filter();
+    const perception::InsertStats stats = inserter_.insert(*tree_, origin, points_, hit_, max_range_);
+    log_->debug("cloud {}: {} points, {} self-filtered, {} rays, {} hit, {} missed", c.stamp.cycle, stats.points,
+                filtered, stats.rays, stats.hit_voxels, stats.missed_voxels);
+    const std::int64_t t_ns = c.stamp.time_ns;
+    if (!last_publish_ns_ || publish_period_ns_ == 0 || t_ns - *last_publish_ns_ >= publish_period_ns_) {
+      publish(c.stamp);
+      last_publish_ns_ = t_ns;
+    }
+  }
+
+  std::size_t self_filter() {
+    arm::Vector7 q;
+    for (int i = 0; i < arm::kDof; ++i) q[i] = joint_state_.q[i];
+    arm::forward_kinematics(*model_, *data_, q);
+    geometry::pose_arm(geometry_, *data_, pose_);
+    // A box around the capsules rejects most points with three comparisons.
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+    for (int i = 0; i < pose_.capsule_count; ++i) {
+      const auto& cap = pose_.capsules[i];
+      const double r = cap.radius + padding_;
+      lo = lo.cwiseMin(cap.axis.a.cwiseMin(cap.axis.b) - Eigen::Vector3d::Constant(r));
+      hi = hi.cwiseMax(cap.axis.a.cwiseMax(cap.axis.b) + Eigen::Vector3d::Constant(r));
+    }
+    const Eigen::Vector3f lo_f = lo.cast<float>(), hi_f = hi.cast<float>();
+    std::size_t filtered = 0;
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const Eigen::Vector3f& p = points_[i];
+      if ((p.array() < lo_f.array()).any() || (p.array() > hi_f.array()).any()) continue;
+      if (geometry::distance_to_capsules(pose_, p.cast<double>()) < padding_) {
+        hit_[i] = 0;
+        ++filtered;
+      }
+    }
+    return filtered;
+  }
+
+  void publish(const msg::Stamp& stamp) {
+    const bool full = !incremental_ || publications_ % full_every_ == 0;
+    if (incremental_) inserter_.take_changes(changed_);
+    if (full) perception::encode_full(*tree_, bytes_);
+    else perception::encode_changes(*tree_, changed_, bytes_);
+    ++publications_;
+    msg::MapUpdate m{};
+    m.stamp = stamp;
+    m.resolution = tree_->getResolution();
+    m.full = full;
+    m.octree._buffer = bytes_.data();
+    m.octree._length = static_cast<std::uint32_t>(bytes_.size());
+    m.octree._maximum = m.octree._length;
+    m.octree._release = false;
+    if (!map_out_->write(m)) log_->warn("map {}: DDS refused the sample ({} bytes)", stamp.cycle, bytes_.size());
+  }
+
+  Status save(const std::string& path) {
+    std::lock_guard<std::mutex> lock(tree_mutex_);
+    if (!tree_->writeBinaryConst(path)) return Status::Error("save: cannot write '" + path + "'");
+    log_->info("map saved to {} ({} leaves)", path, tree_->getNumLeafNodes());
+    return Status::Ok();
+  }
+
+  std::shared_ptr<spdlog::logger> log_;
+  InputPort<msg::PointCloud>* cloud_in_ = nullptr;
+  InputPort<msg::JointState>* joint_in_ = nullptr;
+  OutputPort<msg::MapUpdate>* map_out_ = nullptr;
+
+  std::mutex tree_mutex_;
+  std::unique_ptr<octomap::OcTree> tree_;
+  perception::ScanInserter inserter_;
+  double max_range_ = 0.0;
+  std::int64_t publish_period_ns_ = 0;
+  std::optional<std::int64_t> last_publish_ns_;
+  bool incremental_ = false;
+  std::int64_t full_every_ = 10;
+  std::int64_t publications_ = 0;
+  std::string save_path_;
+  std::vector<std::uint8_t> bytes_;
+  std::vector<octomap::OcTreeKey> changed_;
+
+  msg::PointCloud cloud_{};
+  std::vector<Eigen::Vector3f> points_;
+  std::vector<std::uint8_t> hit_;
+
+  bool have_model_ = false;
+  double padding_ = 0.0;
+  std::unique_ptr<arm::ArmModel> model_;
+  std::unique_ptr<arm::ArmData> data_;
+  geometry::ArmGeometry geometry_;
+  geometry::ArmPose pose_;
+  msg::JointState joint_state_{};
+};
+
+}  // namespace selfmotion::components
+
+SELFMOTION_COMPONENT(selfmotion::components::OctomapFusion);

@@ -1,0 +1,86 @@
+// ScanInserter: batched ray-casting insertion of one point cloud into an OctoMap OcTree.
+//
+// Semantics: those of OcTree::insertPointCloud(scan, origin, max_range, lazy_eval = false,
+// discretize = true), OctoMap's own discretised insertion: the points become the centres of
+// their voxels, each such voxel is hit once per scan, one ray runs from the sensor origin to
+// each centre and every voxel it crosses is missed once, a voxel both hit and crossed in one
+// scan counts as hit, a centre beyond max_range clears its ray up to max_range without a hit;
+// log-odds clamped, inner nodes the maximum of their children, collapsible nodes pruned. In
+// addition a point may be marked "no hit" (the self-filter's arm points): its ray clears space
+// up to its voxel's centre, the voxel itself is left alone.
+//
+// Why it is faster than insertPointCloud: rays are cast per endpoint voxel, not per point; the
+// voxels they cross are collected in a flat array behind a small direct-mapped cache (rays from
+// one origin share their first voxels), then sorted in Morton (the octree's depth-first) order
+// and applied in one walk down the tree that keeps the path of the previous key, so every
+// touched node is visited once and its inner value and pruning are settled once, when the walk
+// leaves it.
+//
+// Change tracking (for incremental map updates): every voxel whose state (unknown, free,
+// occupied) changed is remembered until take_changes().
+//
+// Not real-time (OctoMap allocates nodes). One inserter per thread; it keeps its scratch.
+#pragma once
+
+#include <octomap/OcTree.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "selfmotion/geometry/key_index.hpp"
+
+namespace selfmotion::perception {
+
+struct InsertStats {
+  std::size_t points = 0;         // finite points seen
+  std::size_t hit_voxels = 0;     // distinct endpoint voxels marked hit
+  std::size_t rays = 0;           // rays cast (one per distinct endpoint voxel)
+  std::size_t missed_voxels = 0;  // distinct voxels marked free
+};
+
+class ScanInserter {
+ public:
+  ScanInserter();
+
+  // points_B: endpoints in the tree's frame; hit: per point, false for a ray without a hit
+  // (empty: every point hits). max_range <= 0: unlimited.
+  InsertStats insert(octomap::OcTree& tree, const Eigen::Vector3d& origin_B,
+                     std::span<const Eigen::Vector3f> points_B, std::span<const std::uint8_t> hit,
+                     double max_range);
+
+  void track_changes(bool on) { track_changes_ = on; }
+  // The voxels whose state changed since the last call, and forgets them.
+  void take_changes(std::vector<octomap::OcTreeKey>& keys);
+
+ private:
+  void apply(octomap::OcTree& tree, InsertStats& stats);
+  void update_leaf(octomap::OcTree& tree, octomap::OcTreeNode* leaf, bool created, std::uint64_t code, float update);
+
+  geometry::KeyIndex hits_, ends_;      // distinct endpoint voxels (packed keys)
+  std::vector<std::uint64_t> hit_codes_, cells_;  // Morton codes
+  std::vector<octomap::point3d> clipped_;         // ends of the rays without a hit
+  std::vector<std::uint64_t> ray_cache_;
+  std::vector<std::uint64_t> sort_scratch_;
+  octomap::KeyRay ray_;
+  bool track_changes_ = false;
+  geometry::KeyIndex changed_;  // Morton codes
+};
+
+// Morton code of an octree key (x in the lowest bit of each triple: OctoMap's child order), and back.
+std::uint64_t morton_code(const octomap::OcTreeKey& k) noexcept;
+octomap::OcTreeKey morton_key(std::uint64_t code) noexcept;
+
+// The packing ScanInserter uses for octree keys in hash sets (16 bits per axis).
+inline std::uint64_t pack_octree_key(const octomap::OcTreeKey& k) {
+  return std::uint64_t{k[0]} | (std::uint64_t{k[1]} << 16) | (std::uint64_t{k[2]} << 32);
+}
+inline octomap::OcTreeKey unpack_octree_key(std::uint64_t v) {
+  return octomap::OcTreeKey(static_cast<octomap::key_type>(v & 0xffff), static_cast<octomap::key_type>((v >> 16) & 0xffff),
+                            static_cast<octomap::key_type>((v >> 32) & 0xffff));
+}
+
+}  // namespace selfmotion::perception

@@ -1,0 +1,7 @@
+# octomap_fusion tests: the inserter against OctoMap's own insertion (unit), and the plugin
+# in-process on DDS (domain 30): self-filter, moved obstacle, .bt files in octomap-tools,
+# incremental updates, prior maps.
+selfmotion_add_test(octomap_fusion_inserter_test
+  SOURCES test_scan_inserter.cpp
+  LIBRARIES selfmotion_octomap_fusion_core
+  TIMEOUT 60)

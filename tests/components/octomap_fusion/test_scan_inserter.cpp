@@ -1,0 +1,145 @@
+// ScanInserter against OctoMap's own discretised insertPointCloud on the same clouds (same
+// leaves, same log-odds), its change tracking against a before/after comparison of the trees,
+// and the rays of "no hit" points.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "scan_inserter.hpp"
+
+namespace sp = selfmotion::perception;
+
+namespace {
+
+void configure(octomap::OcTree& t) {
+  t.setProbHit(0.7);
+  t.setProbMiss(0.35);
+  t.setClampingThresMin(0.12);
+  t.setClampingThresMax(0.8);
+}
+
+// Log-odds of every finest voxel either tree knows (NaN: unknown).
+std::map<std::uint64_t, float> voxels_of(const octomap::OcTree& t) {
+  std::map<std::uint64_t, float> out;
+  for (auto it = t.begin_leafs(); it != t.end_leafs(); ++it) {
+    const octomap::OcTreeKey k0 = it.getIndexKey();
+    const int m = 1 << (t.getTreeDepth() - it.getDepth());
+    for (int dz = 0; dz < m; ++dz)
+      for (int dy = 0; dy < m; ++dy)
+        for (int dx = 0; dx < m; ++dx)
+          out[sp::pack_octree_key(octomap::OcTreeKey(k0[0] + dx, k0[1] + dy, k0[2] + dz))] = it->getLogOdds();
+  }
+  return out;
+}
+
+// Points on a few boxes and a back wall seen from `origin`, plus far points and NaNs.
+std::vector<Eigen::Vector3f> scene_cloud(std::mt19937_64& gen, const Eigen::Vector3f& origin, int n) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < n; ++i) {
+    const float kind = u(gen);
+    Eigen::Vector3f p;
+    if (kind < -0.6f) p = Eigen::Vector3f(1.2f, 0.8f * u(gen), 0.6f * u(gen));                      // wall
+    else if (kind < 0.2f) p = Eigen::Vector3f(0.6f + 0.02f * u(gen), 0.2f * u(gen), 0.2f * u(gen));  // box face
+    else if (kind < 0.9f) p = Eigen::Vector3f(0.4f + 0.1f * u(gen), -0.4f + 0.1f * u(gen), 0.1f * u(gen));
+    else p = origin + 4.0f * Eigen::Vector3f(1.0f, u(gen), u(gen));  // beyond max_range
+    pts.push_back(p);
+  }
+  pts.push_back(Eigen::Vector3f(NAN, 0, 0));
+  return pts;
+}
+
+}  // namespace
+
+TEST(ScanInserter, SameMapAsOctomapsDiscretisedInsertion) {
+  std::mt19937_64 gen(3);
+  octomap::OcTree ref(0.02), ours(0.02);
+  configure(ref);
+  configure(ours);
+  sp::ScanInserter inserter;
+  const Eigen::Vector3f origins[] = {{0, 0, 0}, {0.05f, 0.3f, 0.1f}, {-0.1f, -0.2f, 0.05f}, {0, 0, 0}, {0.02f, 0.01f, 0}};
+  for (const Eigen::Vector3f& o : origins) {
+    const std::vector<Eigen::Vector3f> cloud = scene_cloud(gen, o, 20000);
+    octomap::Pointcloud pc;  // OctoMap turns a NaN into an arbitrary key: it gets only the finite points
+    for (const auto& p : cloud)
+      if (p.allFinite()) pc.push_back(p.x(), p.y(), p.z());
+    ref.insertPointCloud(pc, octomap::point3d(o.x(), o.y(), o.z()), 2.0, false, true);
+    const sp::InsertStats s = inserter.insert(ours, o.cast<double>(), cloud, {}, 2.0);
+    EXPECT_EQ(s.points, cloud.size() - 1);
+    EXPECT_GT(s.missed_voxels, 10000u);
+  }
+  const auto a = voxels_of(ref), b = voxels_of(ours);
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t occupied = 0;
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    ASSERT_NE(it, b.end());
+    ASSERT_NEAR(it->second, v, 1e-5);
+    occupied += v > 0;
+  }
+  EXPECT_GT(occupied, 1000u);
+  // Inner nodes are the maximum of their children, and collapsible nodes are pruned.
+  EXPECT_NEAR(ours.getRoot()->getLogOdds(), ref.getRoot()->getLogOdds(), 1e-5);
+  EXPECT_EQ(ours.size(), ref.size());
+}
+
+TEST(ScanInserter, ReportsExactlyTheVoxelsWhoseStateChanged) {
+  std::mt19937_64 gen(4);
+  octomap::OcTree tree(0.02);
+  configure(tree);
+  sp::ScanInserter inserter;
+  inserter.track_changes(true);
+  std::vector<octomap::OcTreeKey> changed;
+  for (int round = 0; round < 4; ++round) {
+    const auto before = voxels_of(tree);
+    const Eigen::Vector3f o(0.1f * round, 0, 0);
+    inserter.insert(tree, o.cast<double>(), scene_cloud(gen, o, 5000), {}, 2.0);
+    inserter.take_changes(changed);
+    const auto after = voxels_of(tree);
+    auto state = [](const std::map<std::uint64_t, float>& m, std::uint64_t k) {
+      const auto it = m.find(k);
+      return it == m.end() ? -1 : int(it->second >= 0.0f);
+    };
+    std::set<std::uint64_t> expected;
+    for (const auto& [k, v] : after)
+      if (state(before, k) != state(after, k)) expected.insert(k);
+    std::set<std::uint64_t> got;
+    for (const auto& k : changed) got.insert(sp::pack_octree_key(k));
+    EXPECT_EQ(got, expected) << "round " << round;
+    EXPECT_FALSE(expected.empty());
+  }
+}
+
+TEST(ScanInserter, RayOnlyPointsClearButDoNotHit) {
+  octomap::OcTree tree(0.01);
+  configure(tree);
+  sp::ScanInserter inserter;
+  // A wall at x = 0.5 seen twice, then the same wall with every point marked "no hit".
+  std::vector<Eigen::Vector3f> wall;
+  for (int y = -10; y <= 10; ++y)
+    for (int z = -10; z <= 10; ++z) wall.emplace_back(0.505f, 0.01f * y + 0.005f, 0.01f * z + 0.005f);
+  inserter.insert(tree, Eigen::Vector3d::Zero(), wall, {}, 0.0);
+  const octomap::OcTreeNode* hit = tree.search(0.505, 0.005, 0.005);
+  ASSERT_TRUE(hit);
+  EXPECT_TRUE(tree.isNodeOccupied(hit));
+  const double after_hit = hit->getLogOdds();
+  const std::vector<std::uint8_t> none(wall.size(), 0);
+  inserter.insert(tree, Eigen::Vector3d::Zero(), wall, none, 0.0);
+  EXPECT_FLOAT_EQ(tree.search(0.505, 0.005, 0.005)->getLogOdds(), after_hit);  // its own voxel untouched
+  const octomap::OcTreeNode* before_wall = tree.search(0.3, 0.005, 0.005);
+  ASSERT_TRUE(before_wall);
+  EXPECT_NEAR(before_wall->getLogOdds(), 2 * tree.getProbMissLog(), 1e-6);  // crossed by both scans
+}
+
+TEST(ScanInserter, MortonCodesRoundTrip) {
+  std::mt19937_64 gen(5);
+  std::uniform_int_distribution<int> u(0, 65535);
+  for (int i = 0; i < 1000; ++i) {
+    const octomap::OcTreeKey k(u(gen), u(gen), u(gen));
+    EXPECT_EQ(sp::morton_key(sp::morton_code(k)), k);
+  }
+  // OctoMap's child order: x is the lowest bit of each triple.
+  EXPECT_EQ(sp::morton_code(octomap::OcTreeKey(1, 0, 0)), 1u);
+  EXPECT_EQ(sp::morton_code(octomap::OcTreeKey(0, 1, 0)), 2u);
+  EXPECT_EQ(sp::morton_code(octomap::OcTreeKey(0, 0, 1)), 4u);
+}
