@@ -42,7 +42,8 @@ void BusSimulator::reset(const Vector7& q0) noexcept {
   for (auto& d : delayed_) d.size = 0;
   for (auto* a : {&c_.rx_datagrams, &c_.rx_handled, &c_.rx_dropped, &c_.rx_corrupted, &c_.rx_invalid, &c_.rx_commands,
                   &c_.rx_enumerations, &c_.tx_status, &c_.tx_responses, &c_.tx_dropped, &c_.tx_corrupted,
-                  &c_.tx_delayed, &c_.tx_errors, &c_.catch_up_steps, &c_.skipped_cycles, &c_.late_ticks}) {
+                  &c_.tx_delayed, &c_.tx_errors, &c_.catch_up_steps, &c_.skipped_cycles, &c_.clock_resyncs,
+                  &c_.late_ticks}) {
     a->store(0, std::memory_order_relaxed);
   }
 }
@@ -65,6 +66,7 @@ BusCounters BusSimulator::counters() const noexcept {
   out.steps = load(steps_);
   out.catch_up_steps = load(c_.catch_up_steps);
   out.skipped_cycles = load(c_.skipped_cycles);
+  out.clock_resyncs = load(c_.clock_resyncs);
   out.late_ticks = load(c_.late_ticks);
   return out;
 }
@@ -101,6 +103,10 @@ void BusSimulator::tick() noexcept { physics_step(); }
 void BusSimulator::advance_to(std::uint64_t cycle) noexcept {
   if (!started_) {
     started_ = true;
+    last_cycle_ = cycle - 1;
+  }
+  if (cycle + kRestartBacklog < last_cycle_) {
+    count(c_.clock_resyncs);  // the host restarted its cycle counter: follow it
     last_cycle_ = cycle - 1;
   }
   if (cycle <= last_cycle_) return;  // an old cycle again: answered from the current state

@@ -8,7 +8,8 @@
 //             request) of cycle c first integrates the cycles whose frames never arrived, with
 //             the joints' last setpoints (their watchdog counting), then applies the frame,
 //             integrates cycle c and answers: the status of cycle c is the state at the end of
-//             cycle c. Simulated time is always (cycles since the first frame) x timestep.
+//             cycle c. Simulated time advances one timestep per host cycle. A frame far
+//             older than the newest (a host that restarted its counter) resets the clock to it.
 //   realtime  the joints have their own 1 ms clock (tick()); a frame is applied and answered
 //             on receipt with the state of the last tick, as the FPGA controllers do.
 //
@@ -61,6 +62,7 @@ struct BusCounters {
   std::uint64_t steps = 0;          // physics steps
   std::uint64_t catch_up_steps = 0; // lockstep: steps of cycles whose frame never arrived
   std::uint64_t skipped_cycles = 0; // lockstep: gaps too long to integrate, jumped over
+  std::uint64_t clock_resyncs = 0;  // lockstep: the host's cycle counter went far back (a restart)
   std::uint64_t late_ticks = 0;     // realtime: ticks that ran behind their deadline
 };
 
@@ -95,7 +97,8 @@ class BusSimulator {
 
  private:
   static constexpr int kDelaySlots = 32;
-  static constexpr std::uint64_t kMaxCatchUp = 10000;  // 10 s of missing frames
+  static constexpr std::uint64_t kMaxCatchUp = 10000;      // 10 s of missing frames
+  static constexpr std::uint64_t kRestartBacklog = 100;    // further back than any delayed frame
 
   struct Delayed {
     std::uint64_t due_step = 0;
@@ -136,7 +139,7 @@ class BusSimulator {
   struct AtomicCounters {
     std::atomic<std::uint64_t> rx_datagrams{0}, rx_handled{0}, rx_dropped{0}, rx_corrupted{0}, rx_invalid{0}, rx_commands{0},
         rx_enumerations{0}, tx_status{0}, tx_responses{0}, tx_dropped{0}, tx_corrupted{0}, tx_delayed{0},
-        tx_errors{0}, catch_up_steps{0}, skipped_cycles{0}, late_ticks{0};
+        tx_errors{0}, catch_up_steps{0}, skipped_cycles{0}, clock_resyncs{0}, late_ticks{0};
   } c_;
 };
 

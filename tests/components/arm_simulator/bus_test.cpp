@@ -282,6 +282,23 @@ TEST(Bus, RealtimeWatchdogBrakesWhenTheHostGoesQuiet) {
   EXPECT_GE(rig.counters().steps, 100u);
 }
 
+TEST(Bus, LockstepFollowsAHostThatRestartsItsCycles) {
+  Rig rig;
+  Host host;
+  bring_up(rig, host, 255);
+  rig.send(host.uniform(500, ppseco::JointMode::position_hold, 0, 255));
+  ASSERT_TRUE(rig.receive_status());
+  const std::uint64_t steps = rig.counters().steps;
+  rig.send(host.uniform(3, ppseco::JointMode::position_hold, 0, 255));  // a new driver, from the start
+  ASSERT_TRUE(rig.receive_status());
+  rig.send(host.uniform(4, ppseco::JointMode::position_hold, 0, 255));
+  const auto s = rig.receive_status();
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->cycle, 4u);
+  EXPECT_EQ(rig.counters().steps, steps + 2);  // one step per cycle again
+  EXPECT_EQ(rig.counters().clock_resyncs, 1u);
+}
+
 TEST(Bus, TorqueSetpointsAreClampedToTheEffortLimit) {
   Rig rig;
   Host host;
