@@ -11,7 +11,7 @@
 //
 // render() allocates nothing (the output buffer is the caller's); not thread-safe. Each ray
 // tests every geom, so the cost is width x height x geoms: 160 x 120 over the solar-panel scene
-// takes a few milliseconds, not the 1 kHz loop's business.
+// takes about 2 ms (bench_sim), not the 1 kHz loop's business.
 #pragma once
 
 #include <mujoco/mujoco.h>

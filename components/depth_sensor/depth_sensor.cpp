@@ -12,7 +12,7 @@
 //          stamped with the wall clock. Triggered (`trigger: [joint_state]`, lockstep graphs):
 //          one scan whenever a joint state's stamp enters the next 1/rate_hz slot of simulated
 //          time, stamped with that state's time and cycle, so lockstep runs repeat exactly.
-// Threading: the executor's. Not real-time: a scan takes milliseconds; it allocates only in
+// Threading: the executor's. Not real-time: a scan takes ~2 ms; it allocates only in
 //          configure().
 #include <cmath>
 #include <limits>
