@@ -58,7 +58,7 @@ class OctomapFusion final : public Component {
         .param_string("save_path", std::string(), {}, ".bt written at cleanup and on 'save' (empty: none)")
         .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
         .param_string("geometry", std::string(), {}, "arm capsules for the self-filter (empty: no filter)")
-        .param_double("self_filter_padding", 0.02, 0.0, 1.0, "m", "points this close to a capsule are the arm")
+        .param_double("self_filter_padding", 0.015, 0.0, 1.0, "m", "points this close to a capsule are the arm")
         .build();
   }
 
