@@ -1,12 +1,32 @@
-# Tests of the ppseco_driver component against a fake joint side (FakeJoints) on 127.0.0.1.
-# DDS domains 50-59 (one per binary).
+# Tests of the ppseco_driver component. DDS domains 50-59, one per binary.
 add_library(ppseco_driver_test_support STATIC fake_joints.cpp)
 target_link_libraries(ppseco_driver_test_support PUBLIC selfmotion::ppseco)
 target_compile_options(ppseco_driver_test_support PRIVATE ${SELFMOTION_WARNINGS})
 
-# The plugin through the real loader, stepped in-process (domain 50).
+add_subdirectory(fixtures)
+
+# The plugin through the real loader, stepped in-process against FakeJoints (domain 50).
 selfmotion_add_test(ppseco_driver_component_test
   SOURCES driver_component_test.cpp
   LIBRARIES selfmotion::runtime ppseco_driver_test_support
   TIMEOUT 120)
 add_dependencies(ppseco_driver_component_test selfmotion_ppseco_driver)
+
+# Graphs run by `selfmotion run` against FakeJoints (domain 51).
+selfmotion_add_test(ppseco_driver_graph_test
+  SOURCES driver_graph_test.cpp
+  LIBRARIES selfmotion::runtime ppseco_driver_test_support
+  TIMEOUT 120)
+target_include_directories(ppseco_driver_graph_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(ppseco_driver_graph_test selfmotion_cli selfmotion_ppseco_driver selfmotion_ppseco_test_linear_torque)
+
+# Closed loop through the bus with the arm simulator (domain 52).
+if(TARGET selfmotion_arm_simulator)
+  selfmotion_add_test(ppseco_driver_sim_test
+    SOURCES driver_sim_test.cpp
+    LIBRARIES selfmotion::runtime selfmotion::arm
+    TIMEOUT 180)
+  target_include_directories(ppseco_driver_sim_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  add_dependencies(ppseco_driver_sim_test selfmotion_cli selfmotion_ppseco_driver selfmotion_arm_simulator
+    selfmotion_recorder selfmotion_ppseco_test_gravity_compensation)
+endif()
