@@ -1,0 +1,216 @@
+// Acceptance of the driver with the colleague's arm_simulator on the other end of the bus (MuJoCo,
+// an independent physics engine), in graphs run by `selfmotion run` (domain 52):
+//  - gravity compensation from the project's own dynamics holds the simulated arm still: tip
+//    drift under 0.1 mm over 5 s (lockstep and realtime), while a 5 % mass mismatch in the plant
+//    makes it sag by far more (the measurement sees a wrong model);
+//  - lockstep runs give the same recorded trajectory (a swinging arm), bit for bit, on an idle
+//    machine and on one loaded with busy loops.
+// The tip position is the project's forward kinematics of the simulator's true joint angles.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "driver_harness.hpp"
+#include "graph_support.hpp"
+#include "selfmotion/arm/data.hpp"
+#include "selfmotion/arm/kinematics.hpp"
+
+namespace {
+
+using namespace selfmotion;
+using namespace selfmotion::testing;
+
+constexpr int kDomain = 52;
+constexpr std::uint64_t kFirstTorqueCycle = 501;  // the fixture holds states 1..499
+constexpr std::uint64_t kWindowCycles = 5000;     // 5 s at 1 ms
+constexpr std::uint64_t kLastCycle = 6000;        // the fixture stops the lockstep graph here
+
+std::vector<std::string> bus_sets(const std::string& out_dir) {
+  const std::uint16_t driver_port = free_udp_port();
+  std::uint16_t sim_port = free_udp_port();
+  while (sim_port == driver_port) sim_port = free_udp_port();
+  return {"sim.urdf=" + kHitArm,
+          "sim.local_port=" + std::to_string(sim_port),
+          "sim.peer_port=" + std::to_string(driver_port),
+          "driver.local_port=" + std::to_string(driver_port),
+          "driver.peer_port=" + std::to_string(sim_port),
+          "truth_recorder.output_dir=" + out_dir + "/truth",
+          "state_recorder.output_dir=" + out_dir + "/state"};
+}
+
+struct TipTrack {
+  std::size_t samples = 0;
+  double max_drift_m = 0;  // largest distance of the tip from where it was at the window's start
+};
+
+// Tip drift from the simulator's true joint states, over the samples selected by `in_window`
+// (given cycle and time_ns), relative to the first selected sample.
+template <class F>
+TipTrack tip_drift(const Csv& truth, F&& in_window) {
+  static const arm::ArmModel model = arm::ArmModel::from_urdf_file(kHitArm);
+  arm::ArmData data(model);
+  const int c_cycle = truth.column("cycle"), c_time = truth.column("time_ns"), c_q0 = truth.column("q0");
+  EXPECT_GE(c_q0, 0);
+  TipTrack t;
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
+  for (const auto& row : truth.rows) {
+    const std::uint64_t cycle = std::stoull(row[static_cast<std::size_t>(c_cycle)]);
+    const std::int64_t time_ns = std::stoll(row[static_cast<std::size_t>(c_time)]);
+    if (!in_window(cycle, time_ns)) continue;
+    arm::Vector7 q;
+    for (int i = 0; i < 7; ++i) q[i] = std::stod(row[static_cast<std::size_t>(c_q0 + i)]);
+    arm::forward_kinematics(model, data, q);
+    const Eigen::Vector3d p = data.X_BT.translation();
+    if (t.samples++ == 0) p0 = p;
+    t.max_drift_m = std::max(t.max_drift_m, (p - p0).norm());
+  }
+  return t;
+}
+
+TipTrack lockstep_drift(const Csv& truth) {
+  return tip_drift(truth, [](std::uint64_t c, std::int64_t) {
+    return c >= kFirstTorqueCycle && c <= kFirstTorqueCycle + kWindowCycles;
+  });
+}
+
+GraphRun run_lockstep(const std::string& out_dir, std::vector<std::string> extra = {}) {
+  std::filesystem::remove_all(out_dir);
+  std::vector<std::string> sets = bus_sets(out_dir);
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  return run_graph("sim_gravity_lockstep.yaml", kDomain, sets, 50.0, out_dir + "_summary.json", 80);
+}
+
+TEST(PpsecoDriverWithSimulator, GravityCompensationHoldsTheArmStillInLockstep) {
+  const std::string dir = "/tmp/ppseco_driver_sim_gravity";
+  const GraphRun r = run_lockstep(dir);
+  ASSERT_EQ(r.process.exit_code, 0) << r.process.out;
+  EXPECT_GE(summary_int(r.summary, "driver.operating_cycles"), static_cast<std::int64_t>(kLastCycle - 5));
+  EXPECT_EQ(summary_int(r.summary, "driver.safe_hold_cycles"), 0);
+  EXPECT_EQ(summary_int(r.summary, "driver.fault_cycles"), 0);
+  EXPECT_EQ(summary_int(r.summary, "driver.status_timeouts"), 0);
+  const TipTrack t = lockstep_drift(read_csv(dir + "/truth/joint_state.csv"));
+  EXPECT_EQ(t.samples, kWindowCycles + 1);
+  EXPECT_LT(t.max_drift_m, 1e-4);
+  std::printf("lockstep gravity compensation: tip drift %.3g m over %zu cycles\n", t.max_drift_m, t.samples);
+}
+
+TEST(PpsecoDriverWithSimulator, AMassMismatchInThePlantMakesTheArmSag) {
+  const std::string dir = "/tmp/ppseco_driver_sim_mismatch";
+  const GraphRun r = run_lockstep(dir, {"sim.mass_scale=1.05"});
+  ASSERT_EQ(r.process.exit_code, 0) << r.process.out;
+  const TipTrack t = tip_drift(read_csv(dir + "/truth/joint_state.csv"), [](std::uint64_t c, std::int64_t) {
+    return c >= kFirstTorqueCycle && c <= kFirstTorqueCycle + 500;
+  });
+  EXPECT_GT(t.max_drift_m, 1e-2);  // 5 % too little gravity compensation: the arm falls
+  std::printf("with 5 %% more mass: tip moved %.3g m in 0.5 s\n", t.max_drift_m);
+}
+
+TEST(PpsecoDriverWithSimulator, GravityCompensationHoldsTheArmStillInRealtime) {
+  const std::string dir = "/tmp/ppseco_driver_sim_gravity_rt";
+  std::filesystem::remove_all(dir);
+  // A shared test machine is no real-time system: let the joints' watchdog and the driver's
+  // link-loss bound ride out scheduling stalls of up to 50 ms instead of 5.
+  std::vector<std::string> sets = bus_sets(dir);
+  sets.insert(sets.end(), {"driver.watchdog_cycles=50", "driver.link_loss_cycles=100"});
+  const GraphRun r = run_graph("sim_gravity_realtime.yaml", kDomain, sets, 6.5, dir + "_summary.json", 60);
+  ASSERT_EQ(r.process.exit_code, 0) << r.process.out;
+  EXPECT_EQ(summary_int(r.summary, "driver.fault_cycles"), 0) << r.process.out;
+  const Csv truth = read_csv(dir + "/truth/joint_state.csv");
+  // The simulator stamps its samples with the host cycle it last heard and CLOCK_MONOTONIC.
+  std::int64_t t0 = -1;
+  for (const auto& row : truth.rows) {
+    if (std::stoull(row[static_cast<std::size_t>(truth.column("cycle"))]) >= kFirstTorqueCycle) {
+      t0 = std::stoll(row[static_cast<std::size_t>(truth.column("time_ns"))]);
+      break;
+    }
+  }
+  ASSERT_GE(t0, 0);
+  const TipTrack t = tip_drift(truth, [&](std::uint64_t, std::int64_t time_ns) {
+    return time_ns >= t0 && time_ns <= t0 + 5'000'000'000;
+  });
+  EXPECT_GT(t.samples, 4500u) << "the simulator ran behind";
+  EXPECT_LT(t.max_drift_m, 1e-4);
+  std::printf("realtime gravity compensation: tip drift %.3g m over %zu samples (5 s); %lld operating, "
+              "%lld safe-hold cycles, %lld status timeouts\n",
+              t.max_drift_m, t.samples, static_cast<long long>(summary_int(r.summary, "driver.operating_cycles")),
+              static_cast<long long>(summary_int(r.summary, "driver.safe_hold_cycles")),
+              static_cast<long long>(summary_int(r.summary, "driver.status_timeouts")));
+}
+
+// Busy loops in child processes, one more than there are cores, until destroyed.
+class CpuHog {
+ public:
+  explicit CpuHog(int processes) {
+    for (int i = 0; i < processes; ++i) {
+      const pid_t pid = fork();
+      if (pid == 0) {
+        volatile std::uint64_t x = 0;
+        for (;;) x = x + 1;
+      }
+      pids_.push_back(pid);
+    }
+  }
+  ~CpuHog() {
+    for (pid_t pid : pids_) kill(pid, SIGKILL);
+    for (pid_t pid : pids_) waitpid(pid, nullptr, 0);
+  }
+
+ private:
+  std::vector<pid_t> pids_;
+};
+
+// 1500 cycles (1.5 s): 500 of hold, then gravity compensation of a plant 5 % heavier than the
+// model, without joint limits, so the arm falls and swings: a trajectory that moves, where any
+// difference in what reached the plant, and when, would grow. Short enough for a loaded machine.
+constexpr std::uint64_t kShortLast = 1500;
+const std::vector<std::string> kSwingingRun = {"controller.stop_after_cycles=1500", "sim.mass_scale=1.05",
+                                               "sim.enforce_limits=false"};
+
+// The recorded rows of cycles 1..last, as text (shortest round-trip numbers).
+std::vector<std::string> rows_up_to(const Csv& csv, std::uint64_t last) {
+  std::vector<std::string> out;
+  const int c = csv.column("cycle");
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
+    if (std::stoull(csv.rows[i][static_cast<std::size_t>(c)]) <= last) out.push_back(csv.lines[i]);
+  }
+  return out;
+}
+
+TEST(PpsecoDriverWithSimulator, LockstepGivesTheSameTrajectoryOnAnIdleAndOnALoadedMachine) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const GraphRun idle = run_lockstep("/tmp/ppseco_driver_sim_idle", kSwingingRun);
+  const double idle_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(idle.process.exit_code, 0) << idle.process.out;
+  double loaded_s = 0;
+  GraphRun loaded;
+  {
+    CpuHog hog(static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
+    const auto t1 = std::chrono::steady_clock::now();
+    loaded = run_lockstep("/tmp/ppseco_driver_sim_loaded", kSwingingRun);
+    loaded_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  }
+  ASSERT_EQ(loaded.process.exit_code, 0) << loaded.process.out;
+  std::printf("lockstep run of %llu cycles: %.2f s idle, %.2f s with %ld busy loops\n",
+              static_cast<unsigned long long>(kShortLast), idle_s, loaded_s, sysconf(_SC_NPROCESSORS_ONLN));
+  for (const char* file : {"/state/joint_state.csv", "/truth/joint_state.csv"}) {
+    const auto a = rows_up_to(read_csv(std::string("/tmp/ppseco_driver_sim_idle") + file), kShortLast);
+    const auto b = rows_up_to(read_csv(std::string("/tmp/ppseco_driver_sim_loaded") + file), kShortLast);
+    ASSERT_GE(a.size(), kShortLast - 5) << file;
+    ASSERT_EQ(a.size(), b.size()) << file;
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) differing += a[i] == b[i] ? 0 : 1;
+    EXPECT_EQ(differing, 0u) << file << ": first rows " << a.front() << " / " << b.front();
+  }
+  const TipTrack swing = tip_drift(read_csv("/tmp/ppseco_driver_sim_idle/truth/joint_state.csv"),
+                                   [](std::uint64_t c, std::int64_t) { return c >= kFirstTorqueCycle; });
+  EXPECT_GT(swing.max_drift_m, 0.05) << "the compared trajectory should move";
+  std::printf("the compared trajectory: tip moved up to %.3f m\n", swing.max_drift_m);
+}
+
+}  // namespace
