@@ -30,3 +30,10 @@ if(TARGET selfmotion_arm_simulator)
   add_dependencies(ppseco_driver_sim_test selfmotion_cli selfmotion_ppseco_driver selfmotion_arm_simulator
     selfmotion_recorder selfmotion_ppseco_test_gravity_compensation)
 endif()
+
+# Its own binary: it replaces the global operator new to prove step() allocates nothing (domain 53).
+selfmotion_add_test(ppseco_driver_realtime_test
+  SOURCES driver_realtime_test.cpp
+  LIBRARIES selfmotion::runtime ppseco_driver_test_support
+  TIMEOUT 60)
+add_dependencies(ppseco_driver_realtime_test selfmotion_ppseco_driver)

@@ -1,0 +1,113 @@
+// The driver's step() allocates nothing: this binary replaces the global operator new and counts
+// the calls the stepping thread makes while a guard is armed around step(), in the steady
+// operating loop, in safe hold and while frames are dropped (and logged, unthrottled here). The plugin is loaded by the real PluginRegistry and talks
+// to FakeJoints over UDP on 127.0.0.1 (domain 53). Its C libraries (Cyclone DDS) allocate with
+// malloc, which this does not count; every C++ allocation, ours, spdlog's and fmt's, is counted.
+#include <gtest/gtest.h>
+#include <spdlog/sinks/null_sink.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <new>
+#include <thread>
+
+#include "driver_harness.hpp"
+#include "fake_joints.hpp"
+
+namespace {
+
+// Per thread: FakeJoints and Cyclone's threads allocate as they like.
+thread_local bool guard_armed = false;
+std::atomic<long> guarded_allocations{0};
+
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (guard_armed) guarded_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* memory = std::malloc(size == 0 ? 1 : size)) return memory;
+  throw std::bad_alloc();
+}
+void operator delete(void* memory) noexcept { std::free(memory); }
+void operator delete(void* memory, std::size_t) noexcept { std::free(memory); }
+
+namespace {
+
+using namespace selfmotion;
+using namespace selfmotion::testing;
+
+constexpr std::uint32_t kDomain = 53;
+
+TEST(PpsecoDriverRealtime, TheGuardSeesAnAllocation) {
+  guarded_allocations = 0;
+  guard_armed = true;
+  void* volatile memory = ::operator new(16);
+  guard_armed = false;
+  ::operator delete(memory);
+  EXPECT_EQ(guarded_allocations.load(), 1);
+}
+
+TEST(PpsecoDriverRealtime, StepsAllocateNothing) {
+  FakeJoints peer({});
+  const std::uint16_t driver_port = free_udp_port();
+  peer.connect(driver_port);
+  auto library = registry().find("ppseco_driver", PluginKind::kComponent);
+  PluginInstance<Component> driver(library, static_cast<Component*>(library->create()));
+  TestContext ctx(library->manifest(),
+                  {{"urdf", std::string("configs/robots/hit_arm.urdf")},
+                   {"local_port", static_cast<std::int64_t>(driver_port)},
+                   {"peer_port", static_cast<std::int64_t>(peer.port())},
+                   {"health_rate_hz", 100.0},
+                   {"log_throttle_s", 0.0}},
+                  ClockMode::kRealtime, participant(kDomain));
+  ctx.logger()->sinks().clear();
+  ctx.logger()->sinks().push_back(std::make_shared<spdlog::sinks::null_sink_mt>());
+  Endpoint<msg::JointState> states(participant(kDomain), "sm/dut/joint_state", false);
+  Endpoint<msg::JointCommand> commands(participant(kDomain), "sm/ctl/command", true);
+  ASSERT_TRUE(driver->configure(ctx).ok());
+  ASSERT_TRUE(driver->activate().ok());
+  peer.start();
+
+  long allocations = 0;
+  std::uint32_t last_state = 0;
+  std::array<int, 6> cycles_in{};
+  auto run = [&](int n, bool answer) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < n; ++k) {
+      std::this_thread::sleep_until(t0 + std::chrono::microseconds(1000 * k));
+      guarded_allocations = 0;
+      guard_armed = true;
+      driver->step(StepInfo{0, static_cast<std::uint64_t>(k), 1000000, false});
+      guard_armed = false;
+      allocations += guarded_allocations.load();
+      const auto fresh = states.take_all();
+      if (fresh.empty()) continue;
+      last_state = fresh.back().driver_state;
+      ++cycles_in[last_state];
+      if (!answer) continue;
+      msg::JointCommand c{};
+      c.state_cycle = fresh.back().stamp.cycle;
+      c.mode = selfmotion_msgs_kCommandModeTorque;
+      for (std::size_t i = 0; i < 7; ++i) c.tau[i] = FakeJoints::tau_of(i, fresh.back().q[i]);
+      commands.write(c);
+    }
+  };
+  run(200, true);  // enumeration, enable, first logs: allocations allowed
+  ASSERT_EQ(last_state, 3u);
+  allocations = 0;
+  cycles_in = {};
+  run(500, true);
+  EXPECT_EQ(allocations, 0) << "operating";
+  EXPECT_GT(cycles_in[3], 450);
+  peer.set_drops(0.05, 0.05);
+  run(500, true);
+  EXPECT_EQ(allocations, 0) << "operating with lost frames, counted and logged";
+  peer.set_drops(0, 0);
+  run(100, false);  // the controller falls silent
+  EXPECT_EQ(last_state, 4u);
+  EXPECT_EQ(allocations, 0) << "safe hold";
+  driver->deactivate();
+  driver->cleanup();
+}
+
+}  // namespace
