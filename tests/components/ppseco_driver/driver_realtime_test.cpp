@@ -1,8 +1,9 @@
 // The driver's step() allocates nothing: this binary replaces the global operator new and counts
 // the calls the stepping thread makes while a guard is armed around step(), in the steady
-// operating loop, in safe hold and while frames are dropped (and logged, unthrottled here). The plugin is loaded by the real PluginRegistry and talks
-// to FakeJoints over UDP on 127.0.0.1 (domain 53). Its C libraries (Cyclone DDS) allocate with
-// malloc, which this does not count; every C++ allocation, ours, spdlog's and fmt's, is counted.
+// operating loop, in safe hold and while frames are dropped (and logged, unthrottled here).
+// The plugin is loaded by the real PluginRegistry and talks to FakeJoints over UDP on 127.0.0.1
+// (domain 53). Cyclone DDS (C) allocates with malloc, which this does not count; every C++
+// allocation, ours, spdlog's and fmt's, is counted.
 #include <gtest/gtest.h>
 #include <spdlog/sinks/null_sink.h>
 
