@@ -7,7 +7,7 @@
 //                                          physics steps
 //          joint_state_truth (JointState)  the simulated joints (q, q_dot, torque, status bits),
 //                                          same rate; for tests and recorders, not for control
-// Params:  urdf, scene, geometry, link_radius, q0_deg, local_port, peer_port, timestep,
+// Params:  urdf, scene, geometry (relative to the graph file's folder), link_radius, q0_deg, local_port, peer_port, timestep,
 //          integrator, gravity, mass_scale, inertia_scale, viscous_friction, coulomb_friction,
 //          armature, enforce_limits, hold_timeconst, watchdog_cycles, the fault injection
 //          (command_/status_ drop, corrupt, delay probabilities, status_delay_cycles,
@@ -49,6 +49,12 @@ std::uint32_t status_bits(ppseco::ServoState state, std::uint16_t faults) {
   return bits;
 }
 
+// A path parameter relative to the graph file's folder; empty stays empty.
+std::string path_param(const Context& ctx, const char* name) {
+  const std::string& v = ctx.params().get_string(name);
+  return v.empty() ? v : ctx.resolve_path(v);
+}
+
 std::int64_t monotonic_ns() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -64,8 +70,8 @@ class ArmSimulator final : public Component, private sim::StepObserver {
                            "the arm on the PPSeCo bus, simulated with MuJoCo; ground truth on DDS")
         .output<msg::SimTruth>("truth", "true arm-obstacle distances and contacts")
         .output<msg::JointState>("joint_state_truth", "the simulated joints, for tests and recorders")
-        .param_string("urdf", "", {}, "robot description; empty: the scene's robot.urdf")
-        .param_string("scene", "", {}, "scene file (docs/SCENES.md); empty: no obstacles")
+        .param_string("urdf", "", {}, "robot description (relative: to the graph's folder); empty: the scene's robot.urdf")
+        .param_string("scene", "", {}, "scene file, docs/SCENES.md (relative: to the graph's folder); empty: no obstacles")
         .param_string("geometry", "", {},
                       "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
         .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
@@ -102,14 +108,16 @@ class ArmSimulator final : public Component, private sim::StepObserver {
 
   Status configure(Context& ctx) override {
     const Parameters& p = ctx.params();
+    ctx_ = &ctx;
     logger_ = ctx.logger();
     lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
     truth_out_ = ctx.output<msg::SimTruth>("truth");
     joints_out_ = ctx.output<msg::JointState>("joint_state_truth");
     truth_every_ = static_cast<std::uint64_t>(p.get_int("truth_every"));
     try {
-      const scene::Scene scene = sim::load_scene_or_empty(p.get_string("scene"));
-      const sim::RobotDescription robot = sim::load_robot(p.get_string("urdf"), scene, p.get_string("geometry"));
+      const scene::Scene scene = sim::load_scene_or_empty(path_param(ctx, "scene"));
+      const std::string geometry = p.get_string("geometry") == "none" ? "none" : path_param(ctx, "geometry");
+      const sim::RobotDescription robot = sim::load_robot(path_param(ctx, "urdf"), scene, geometry);
       sim::ModelOptions mo;
       mo.timestep = p.get_double("timestep");
       mo.integrator = p.get_string("integrator");
@@ -187,6 +195,19 @@ class ArmSimulator final : public Component, private sim::StepObserver {
   Status deactivate() override {
     running_.store(false);
     if (thread_.joinable()) thread_.join();
+    if (!bus_) return Status::Ok();
+    const sim::BusCounters c = bus_->counters();
+    const std::string n = ctx_->node_name() + ".";
+    for (const auto& [key, value] : {std::pair<const char*, std::uint64_t>{"steps", c.steps},
+                                     {"commands", c.rx_commands},
+                                     {"enumerations", c.rx_enumerations},
+                                     {"refused_frames", c.rx_invalid},
+                                     {"injected_drops", c.rx_dropped + c.tx_dropped},
+                                     {"injected_corruptions", c.rx_corrupted + c.tx_corrupted},
+                                     {"injected_delays", c.tx_delayed},
+                                     {"late_ticks", c.late_ticks}}) {
+      ctx_->report(n + key, static_cast<std::int64_t>(value));
+    }
     return Status::Ok();
   }
 
@@ -234,6 +255,7 @@ class ArmSimulator final : public Component, private sim::StepObserver {
     joints_out_->write(js);
   }
 
+  Context* ctx_ = nullptr;
   std::shared_ptr<spdlog::logger> logger_;
   bool lockstep_ = false;
   OutputPort<msg::SimTruth>* truth_out_ = nullptr;

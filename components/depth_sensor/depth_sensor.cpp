@@ -5,7 +5,8 @@
 // Ports:   joint_state (JointState, optional)  poses the arm; until one arrives the arm is at q0_deg
 //          points      (PointCloud)            hits in the sensor frame S (z forward, x right,
 //                                              y down) and the sensor pose p_B_sensor, quat_B_sensor
-// Params:  urdf, scene, geometry, link_radius (as the arm simulator's), position, look_at, up
+// Params:  urdf, scene, geometry (relative to the graph file's folder), link_radius (as the
+//          arm simulator's), position, look_at, up
 //          (base frame), width, height, fov_deg, min_range, max_range, noise_sigma, seed,
 //          see_arm, rate_hz, q0_deg
 // Activity: periodic (`rate:`, realtime graphs): one scan per step with the newest joint state,
@@ -29,6 +30,12 @@ namespace {
 
 Eigen::Vector3d vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
+// A path parameter relative to the graph file's folder; empty stays empty.
+std::string path_param(const Context& ctx, const char* name) {
+  const std::string& v = ctx.params().get_string(name);
+  return v.empty() ? v : ctx.resolve_path(v);
+}
+
 }  // namespace
 
 class DepthSensor final : public Component {
@@ -38,8 +45,8 @@ class DepthSensor final : public Component {
                            "simulated depth camera ray-casting the scene and the arm (MuJoCo)")
         .input<msg::JointState>("joint_state", "arm pose; the arm is at q0_deg until one arrives", false)
         .output<msg::PointCloud>("points", "hits in the sensor frame, with the sensor pose")
-        .param_string("urdf", "", {}, "robot description; empty: the scene's robot.urdf")
-        .param_string("scene", "", {}, "scene file (docs/SCENES.md); empty: no obstacles")
+        .param_string("urdf", "", {}, "robot description (relative: to the graph's folder); empty: the scene's robot.urdf")
+        .param_string("scene", "", {}, "scene file, docs/SCENES.md (relative: to the graph's folder); empty: no obstacles")
         .param_string("geometry", "", {},
                       "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
         .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
@@ -70,8 +77,9 @@ class DepthSensor final : public Component {
     const auto& q0 = p.get_doubles("q0_deg");
     for (int j = 0; j < sim::kArmJoints; ++j) q_[j] = q0[j] * M_PI / 180.0;
     try {
-      const scene::Scene scene = sim::load_scene_or_empty(p.get_string("scene"));
-      const sim::RobotDescription robot = sim::load_robot(p.get_string("urdf"), scene, p.get_string("geometry"));
+      const scene::Scene scene = sim::load_scene_or_empty(path_param(ctx, "scene"));
+      const std::string geometry = p.get_string("geometry") == "none" ? "none" : path_param(ctx, "geometry");
+      const sim::RobotDescription robot = sim::load_robot(path_param(ctx, "urdf"), scene, geometry);
       sim::ModelOptions mo;
       mo.link_radius = p.get_double("link_radius");
       sim::CameraConfig c;

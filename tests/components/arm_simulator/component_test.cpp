@@ -45,8 +45,9 @@ TEST(ArmSimulatorPlugin, DescribesItself) {
 TEST(ArmSimulatorPlugin, RefusesABadSceneWithItsPlace) {
   const std::string scene = "/tmp/selfmotion_sim_bad_scene.yaml";
   selfmotion::testing::write_file(scene, "obstacles:\n  - {name: a, type: cube}\n");
-  const auto r = run_process("SELFMOTION_DOMAIN=41 " + kCli + " run " + graph_file() + " --set sim.scene=" + scene +
-                                 " --duration 2",
+  // Relative: taken from the graph file's folder, /tmp.
+  const auto r = run_process("SELFMOTION_DOMAIN=41 " + kCli + " run " + graph_file() +
+                                 " --set sim.scene=selfmotion_sim_bad_scene.yaml --duration 2",
                              30);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find(scene + ":2:21: error: obstacle 'a'.type"), std::string::npos) << r.out;
