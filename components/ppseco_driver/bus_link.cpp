@@ -158,16 +158,19 @@ bool BusLink::handle_status() noexcept {
   if (machine_.counters().refused_status_frames != refused_before || machine_.counters().bad_frames != bad_before) {
     return false;
   }
+  std::uint64_t oldest = f.cycle;
+  for (std::size_t i = 0; i < kJoints; ++i) {
+    const std::uint32_t applied = f.joints[i].applied_sequence;
+    std::uint64_t c = cycle_of(applied);
+    // A joint silent for longer than the ring remembers keeps the cycle it last had.
+    if (c == 0 && newest_.valid && newest_.frame.joints[i].applied_sequence == applied) c = newest_.joint_cycle[i];
+    newest_.joint_cycle[i] = std::min(f.cycle, c);
+    oldest = std::min(oldest, newest_.joint_cycle[i]);
+  }
   newest_.valid = true;
   newest_.frame = f;
   newest_.received_ns = monotonic_ns();
   newest_.host_cycle = machine_.cycle();
-  std::uint64_t oldest = f.cycle;
-  for (std::size_t i = 0; i < kJoints; ++i) {
-    const std::uint64_t c = std::min(f.cycle, cycle_of(f.joints[i].applied_sequence));
-    newest_.joint_cycle[i] = c;
-    oldest = std::min(oldest, c);
-  }
   newest_.effective_cycle = oldest;
   if (f.cycle != machine_.cycle()) return false;
   answered_cycle_ = f.cycle;
