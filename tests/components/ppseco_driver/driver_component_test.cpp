@@ -264,6 +264,9 @@ TEST(PpsecoDriverPlugin, ASilentJointLeadsToSafeHoldAndIsNamed) {
   EXPECT_EQ(late_torques, 0u);
   EXPECT_GT(holds, 300u);
   EXPECT_EQ(rig.healths.back().state, kSafeHold);
+  // Commands built on the stale state are kept (they age into the hold), not refused, even once
+  // the silence outlasts the driver's memory of sent frames (256).
+  EXPECT_EQ(rig.healths.back().rejected, 0u);
   EXPECT_NE(rig.ctx->log().find("joint 3 silent"), std::string::npos) << rig.ctx->log();
 
   // Joint 3 answers again: a state with every joint fresh brings torque control back.

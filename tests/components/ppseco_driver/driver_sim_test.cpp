@@ -3,6 +3,8 @@
 //  - gravity compensation from the project's own dynamics holds the simulated arm still: tip
 //    drift under 0.1 mm over 5 s (lockstep and realtime), while a 5 % mass mismatch in the plant
 //    makes it sag by far more (the measurement sees a wrong model);
+//  - a joint of the simulator that falls silent (frozen status) brings the driver to safe hold,
+//    naming the joint;
 //  - lockstep runs give the same recorded trajectory (a swinging arm), bit for bit, on an idle
 //    machine and on one loaded with busy loops.
 // The tip position is the project's forward kinematics of the simulator's true joint angles.
@@ -109,6 +111,25 @@ TEST(PpsecoDriverWithSimulator, AMassMismatchInThePlantMakesTheArmSag) {
   });
   EXPECT_GT(t.max_drift_m, 1e-2);  // 5 % too little gravity compensation: the arm falls
   std::printf("with 5 %% more mass: tip moved %.3g m in 0.5 s\n", t.max_drift_m);
+}
+
+TEST(PpsecoDriverWithSimulator, AJointOfTheSimulatorFallingSilentLeadsToSafeHoldAndIsNamed) {
+  const std::string dir = "/tmp/ppseco_driver_sim_silent";
+  const GraphRun r = run_lockstep(dir, {"sim.silent_joint=3", "sim.silent_after_cycles=1000", "sim.silent_mode=frozen",
+                                        "controller.stop_after_cycles=2000"});
+  ASSERT_EQ(r.process.exit_code, 0) << r.process.out;
+  EXPECT_EQ(r.summary.value("driver.final_state", std::string()), "safe_hold") << r.process.out;
+  EXPECT_GT(summary_int(r.summary, "driver.safe_hold_cycles"), 900);
+  EXPECT_EQ(summary_int(r.summary, "driver.fault_cycles"), 0);
+  EXPECT_EQ(summary_int(r.summary, "driver.rejected_commands"), 0);
+  EXPECT_NE(r.process.out.find("joint 3 silent"), std::string::npos) << r.process.out;
+  // The published states mark joint 3, and only joint 3, as stale.
+  const Csv state = read_csv(dir + "/state/joint_state.csv");
+  const auto& last = state.rows.back();
+  for (int i = 0; i < 7; ++i) {
+    const auto bits = std::stoul(last[static_cast<std::size_t>(state.column("status" + std::to_string(i)))]);
+    EXPECT_EQ((bits & selfmotion_msgs_kJointStatusStale) != 0, i == 2) << "joint " << i + 1;
+  }
 }
 
 TEST(PpsecoDriverWithSimulator, GravityCompensationHoldsTheArmStillInRealtime) {
