@@ -183,6 +183,7 @@ Status PpsecoDriver::activate() {
   last_rejection_ = {};
   histogram_.fill(0);
   histogram_count_ = 0;
+  step_time_max_ns_ = 0;
   next_health_ns_ = 0;
   logged_state_ = DriverState::disconnected;
   logged_crc_ = logged_malformed_ = logged_lost_ = logged_stale_ = logged_timeouts_ = 0;
@@ -217,7 +218,9 @@ Status PpsecoDriver::deactivate() {
   report("command_timeouts", command_timeouts_);
   report("step_overruns", overruns_);
   ctx_->report(node_name_ + ".final_state", std::string(ppseco::to_string(link_->machine().state())));
-  ctx_->report(node_name_ + ".step_time_p99_s", step_time_p99_s());
+  ctx_->report(node_name_ + ".step_time_p50_s", step_time_quantile_s(0.50));
+  ctx_->report(node_name_ + ".step_time_p99_s", step_time_quantile_s(0.99));
+  ctx_->report(node_name_ + ".step_time_max_s", static_cast<double>(step_time_max_ns_) * 1e-9);
   log_->info("stopped after {} cycles ({} operating, {} safe hold, {} fault): {} CRC errors, {} lost, {} timeouts, "
              "{} refused commands",
              cycles_, state_cycles_[3], state_cycles_[4], state_cycles_[5], lc.crc_errors, lc.lost_frames, lc.timeouts,
@@ -379,6 +382,7 @@ void PpsecoDriver::finish_step(std::int64_t start_ns, std::int64_t now_ns, std::
   const std::int64_t took = now_ns - start_ns;
   ++histogram_[static_cast<std::size_t>(std::min<std::int64_t>(took / kHistogramBinNs, kHistogramBins))];
   ++histogram_count_;
+  step_time_max_ns_ = std::max(step_time_max_ns_, took);
   if (period_ns > 0 && took > period_ns) ++overruns_;
   // Lockstep health follows simulated time, so a run gives the same samples on any machine.
   const std::int64_t t = lockstep_ ? static_cast<std::int64_t>(link_->machine().cycle()) * period_ns_ : now_ns;
@@ -389,12 +393,12 @@ void PpsecoDriver::finish_step(std::int64_t start_ns, std::int64_t now_ns, std::
   log_changes(now_ns);
 }
 
-double PpsecoDriver::step_time_p99_s() const {
-  const std::uint64_t rank = histogram_count_ - histogram_count_ / 100;  // the 99th percentile's sample
+double PpsecoDriver::step_time_quantile_s(double q) const {
+  const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(histogram_count_)));
   std::uint64_t seen = 0;
   for (std::size_t b = 0; b <= kHistogramBins; ++b) {
     seen += histogram_[b];
-    if (seen >= rank) return static_cast<double>((static_cast<std::int64_t>(b) + 1) * kHistogramBinNs) * 1e-9;
+    if (seen >= rank && seen > 0) return static_cast<double>((static_cast<std::int64_t>(b) + 1) * kHistogramBinNs) * 1e-9;
   }
   return 0.0;
 }
@@ -412,7 +416,7 @@ void PpsecoDriver::publish_health(std::int64_t stamp_ns) {
   h.rejected = rejected_;
   h.crc_errors = lc.crc_errors;
   h.timeouts = lc.timeouts;
-  h.step_time_p99_s = step_time_p99_s();
+  h.step_time_p99_s = step_time_quantile_s(0.99);
   health_out_->write(h);
 }
 

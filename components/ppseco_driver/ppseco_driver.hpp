@@ -101,7 +101,7 @@ class PpsecoDriver final : public Component {
   void note_fault();
   void publish_state();
   void finish_step(std::int64_t start_ns, std::int64_t now_ns, std::int64_t period_ns);
-  double step_time_p99_s() const;
+  double step_time_quantile_s(double q) const;  // from the histogram: the bin's upper edge
   void publish_health(std::int64_t stamp_ns);
   void log_changes(std::int64_t now_ns);
   void log_joints(std::int64_t now_ns);
@@ -144,6 +144,7 @@ class PpsecoDriver final : public Component {
   std::uint64_t last_rejected_state_cycle_ = 0;
   std::array<std::uint32_t, kHistogramBins + 1> histogram_{};
   std::uint64_t histogram_count_ = 0;
+  std::int64_t step_time_max_ns_ = 0;
   std::int64_t next_health_ns_ = 0;
 
   // Logging (throttled), with the counter values last reported.
