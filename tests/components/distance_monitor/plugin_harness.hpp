@@ -34,8 +34,9 @@ inline dds_qos_t* reliable_qos(int depth) {
 
 class HarnessContext final : public Context {
  public:
+  // Outputs listed in `unwired` get no DDS writer (their writes fail and are counted).
   HarnessContext(const PluginManifest& manifest, const std::map<std::string, ParamValue>& set, dds::Participant& p,
-                 const std::vector<std::string>& connected, ClockMode clock)
+                 const std::vector<std::string>& connected, ClockMode clock, const std::vector<std::string>& unwired = {})
       : clock_(clock) {
     std::map<std::string, ParamValue> values;
     for (const auto& spec : manifest.params) {
@@ -63,6 +64,10 @@ class HarnessContext final : public Context {
       inputs_.emplace_back(port.type->new_input(port, reader));
     }
     for (const auto& port : manifest.outputs) {
+      if (std::find(unwired.begin(), unwired.end(), port.name) != unwired.end()) {
+        outputs_.emplace_back(port.type->new_output(port, 0));
+        continue;
+      }
       dds_qos_t* qos = reliable_qos(64);
       const dds_entity_t writer = dds_create_writer(p.get(), p.topic("sm/dut/" + port.name, port.type->descriptor), qos, nullptr);
       dds_delete_qos(qos);
@@ -114,10 +119,11 @@ inline const PluginRegistry& registry() {
 class Dut {
  public:
   Dut(const std::string& plugin, const std::map<std::string, ParamValue>& set, dds::Participant& p,
-      const std::vector<std::string>& connected, ClockMode clock = ClockMode::kRealtime)
+      const std::vector<std::string>& connected, ClockMode clock = ClockMode::kRealtime,
+      const std::vector<std::string>& unwired = {})
       : library_(registry().find(plugin, PluginKind::kComponent)),
         instance_(library_, static_cast<Component*>(library_->create())),
-        ctx_(library_->manifest(), set, p, connected, clock) {}
+        ctx_(library_->manifest(), set, p, connected, clock, unwired) {}
   ~Dut() { stop(); }
   Status start() {
     Status s = instance_->configure(ctx_);

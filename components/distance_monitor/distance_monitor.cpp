@@ -1,0 +1,267 @@
+// distance_monitor: the arm's distance to every distinct obstacle, once per joint state, for the
+// controller's repulsion (AVOIDANCE.md §5).
+//
+// Ports:   joint_state (JointState)     in, required; triggers the step
+//          map         (MapUpdate)      in, optional: the fused OctoMap, full or incremental
+//          distance    (DistanceReport) out: state_cycle = joint_state.stamp.cycle, the minimum
+//                                       and up to max_witnesses witness pairs, nearest first
+// Params:  geometry (arm capsules), urdf (empty: the geometry file's urdf:), arm_plane,
+//          d_max, max_witnesses, known_obstacles + scene, block_size, cluster_reach,
+//          wait_for_map, map_poll_ms.
+// Trigger: `trigger: [joint_state]`, dispatch inline or thread.
+// Threading: the step is the real-time path (no allocation, no locks, no exceptions): forward
+//          kinematics, the capsules and the arm plane, one DistanceQuery over the newest obstacle
+//          snapshot. A map thread (started in activate) takes map updates, rebuilds the
+//          VoxelObstacles (blocks, obstacles as connected components) and hands a new snapshot to
+//          the step through an atomic slot; the step hands the old one back through another.
+//
+// Obstacle ids: a scene obstacle reports its scene id, a map obstacle kVoxelObstacleId + its
+// component number (renumbered with every map).
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <thread>
+
+#include "map_state.hpp"
+#include "selfmotion/arm/kinematics.hpp"
+#include "selfmotion/geometry/distance_query.hpp"
+#include "selfmotion/runtime/component.hpp"
+#include "selfmotion/scene/scene.hpp"
+
+namespace selfmotion::components {
+namespace {
+
+static_assert(static_cast<int>(geometry::ArmPart::kUpperArm) == selfmotion_msgs_kArmPartUpperArm);
+static_assert(static_cast<int>(geometry::ArmPart::kForearm) == selfmotion_msgs_kArmPartForearm);
+static_assert(static_cast<int>(geometry::ArmPart::kArmPlane) == selfmotion_msgs_kArmPartArmPlane);
+static_assert(static_cast<int>(geometry::ArmPart::kWrist) == selfmotion_msgs_kArmPartWrist);
+static_assert(static_cast<int>(geometry::ArmPart::kOther) == selfmotion_msgs_kArmPartOther);
+static_assert(geometry::kMaxWitnesses == sizeof(msg::DistanceReport{}.witnesses) / sizeof(msg::Witness));
+
+geometry::KnownObstacle to_known(const scene::Obstacle& o, const Eigen::Isometry3d& X_BW) {
+  using Shape = geometry::KnownObstacle::Shape;
+  geometry::KnownObstacle k;
+  k.id = o.id;
+  k.name = o.name;
+  k.X_BO = X_BW * o.X_WO;
+  k.half_size = 0.5 * o.box_size;
+  k.radius = o.radius;
+  k.length = o.length;
+  switch (o.shape) {
+    case scene::Shape::kBox: k.shape = Shape::kBox; break;
+    case scene::Shape::kSphere: k.shape = Shape::kSphere; break;
+    case scene::Shape::kCapsule: k.shape = Shape::kCapsule; break;
+    case scene::Shape::kCylinder: k.shape = Shape::kCylinder; break;
+    case scene::Shape::kPlane: k.shape = Shape::kPlane; break;
+  }
+  return k;
+}
+
+void copy3(double (&dst)[3], const Eigen::Vector3d& v) {
+  for (int i = 0; i < 3; ++i) dst[i] = v[i];
+}
+
+}  // namespace
+
+class DistanceMonitor final : public Component {
+ public:
+  static PluginManifest manifest() {
+    return ManifestBuilder("distance_monitor", PluginKind::kComponent,
+                           "distances from the arm's capsules and arm plane to the map's obstacles, every cycle")
+        .input<msg::JointState>("joint_state", "arm pose; triggers the step")
+        .input<msg::MapUpdate>("map", "occupancy map from octomap_fusion", false)
+        .output<msg::DistanceReport>("distance", "minimum distance and one witness pair per obstacle")
+        .param_string("geometry", std::nullopt, {}, "arm capsules, configs/robots/NAME.geometry.yaml")
+        .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
+        .param_bool("arm_plane", true, "include the triangle S-E-W between upper arm and forearm")
+        .param_double("d_max", 0.2, 1e-3, 10.0, "m", "report range: obstacles farther away are not reported")
+        .param_int("max_witnesses", 8, 0, 8, "K: witness pairs per report, one per obstacle")
+        .param_bool("known_obstacles", false, "also measure the scene's primitives exactly")
+        .param_string("scene", std::string(), {}, "scene file with the known obstacles")
+        .param_int("block_size", 8, 1, 64, "voxels per broad-phase block edge (a power of two)")
+        .param_int("cluster_reach", 2, 1, 4, "voxels this close (Chebyshev, in voxels) are one obstacle")
+        .param_bool("wait_for_map", false, "publish nothing until the first map has arrived")
+        .param_double("map_poll_ms", 2.0, 0.1, 1000.0, "ms", "how often the map thread looks for updates")
+        .build();
+  }
+
+  Status configure(Context& ctx) override {
+    log_ = ctx.logger();
+    lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
+    joint_in_ = ctx.input<msg::JointState>("joint_state");
+    map_in_ = ctx.input<msg::MapUpdate>("map");
+    distance_out_ = ctx.output<msg::DistanceReport>("distance");
+    const Parameters& p = ctx.params();
+    options_.d_max = p.get_double("d_max");
+    options_.max_witnesses = static_cast<int>(p.get_int("max_witnesses"));
+    const int block = static_cast<int>(p.get_int("block_size"));
+    if ((block & (block - 1)) != 0) return Status::Error("parameter 'block_size': expected a power of two, got " + std::to_string(block));
+    voxel_options_ = {block, static_cast<int>(p.get_int("cluster_reach"))};
+    wait_for_map_ = p.get_bool("wait_for_map");
+    poll_ = std::chrono::microseconds(static_cast<std::int64_t>(p.get_double("map_poll_ms") * 1e3));
+
+    const std::string geometry_path = ctx.resolve_path(p.get_string("geometry"));
+    std::string urdf = p.get_string("urdf").empty() ? std::string() : ctx.resolve_path(p.get_string("urdf"));
+    try {
+      if (urdf.empty()) urdf = geometry::geometry_urdf_path(geometry_path);
+      if (urdf.empty()) return Status::Error("parameter 'urdf': expected a path (the geometry file names none), got none");
+      model_ = std::make_unique<arm::ArmModel>(arm::ArmModel::from_urdf_file(urdf));
+      geometry_ = geometry::load_arm_geometry(geometry_path, *model_);
+    } catch (const std::exception& e) {
+      return Status::Error("arm geometry: " + std::string(e.what()));
+    }
+    if (!p.get_bool("arm_plane")) geometry_.arm_plane = false;
+    data_ = std::make_unique<arm::ArmData>(*model_);
+
+    if (p.get_bool("known_obstacles")) {
+      const std::string scene_path = p.get_string("scene");
+      if (scene_path.empty()) return Status::Error("parameter 'scene': expected a scene file with known_obstacles, got none");
+      try {
+        const scene::Scene s = scene::load_scene_file(ctx.resolve_path(scene_path));
+        const Eigen::Isometry3d X_BW = s.robot.X_WB.inverse();
+        for (const scene::Obstacle& o : s.obstacles) known_.push_back(to_known(o, X_BW));
+      } catch (const std::exception& e) {
+        return Status::Error("parameter 'scene': " + std::string(e.what()));
+      }
+      log_->info("{} known obstacles from the scene", known_.size());
+    }
+    current_ = new Snapshot{nullptr, geometry::DistanceQuery(nullptr, known_)};
+    return Status::Ok();
+  }
+
+  Status activate() override {
+    stop_.store(false);
+    map_thread_ = std::thread([this] { map_loop(); });
+    return Status::Ok();
+  }
+
+  StepResult step(const StepInfo& info) override {
+    msg::JointState js;
+    if (!joint_in_->take(js)) return StepResult::kOk;
+    adopt_new_snapshot();
+    if (wait_for_map_ && !current_->voxels) return StepResult::kOk;
+    arm::Vector7 q;
+    for (int i = 0; i < arm::kDof; ++i) q[i] = js.q[i];
+    if (!q.allFinite()) {
+      if (rejected_++ % 1000 == 0) log_->warn("joint state {}: expected finite q, got NaN or inf ({} so far)", js.stamp.cycle, rejected_);
+      return StepResult::kOk;
+    }
+    arm::forward_kinematics(*model_, *data_, q);
+    geometry::pose_arm(geometry_, *data_, pose_);
+    current_->query.run(pose_, options_, result_);
+
+    msg::DistanceReport r{};
+    r.stamp.time_ns = lockstep_ ? js.stamp.time_ns : info.time_ns;
+    r.stamp.cycle = info.cycle;
+    r.state_cycle = js.stamp.cycle;
+    r.min_distance = result_.min_distance;
+    r.count = static_cast<std::uint32_t>(result_.count);
+    for (int i = 0; i < result_.count; ++i) {
+      const geometry::Witness& w = result_.witnesses[i];
+      msg::Witness& o = r.witnesses[i];
+      copy3(o.p_B_arm, w.p_arm);
+      copy3(o.p_B_obstacle, w.p_obstacle);
+      o.distance = w.distance;
+      o.arm_part = static_cast<std::uint8_t>(w.part);
+      o.obstacle_id = w.obstacle_id;
+    }
+    distance_out_->write(r);
+    return StepResult::kOk;
+  }
+
+  Status deactivate() override {
+    stop_.store(true);
+    if (map_thread_.joinable()) map_thread_.join();
+    delete pending_.exchange(nullptr);
+    delete retired_.exchange(nullptr);
+    return Status::Ok();
+  }
+
+  Status cleanup() override {
+    delete current_;
+    current_ = nullptr;
+    return Status::Ok();
+  }
+
+  ~DistanceMonitor() override {
+    deactivate();
+    cleanup();
+  }
+
+ private:
+  struct Snapshot {
+    std::shared_ptr<const geometry::VoxelObstacles> voxels;
+    geometry::DistanceQuery query;
+  };
+
+  // Real-time side of the hand-over: take the newest snapshot once the old one's slot is free.
+  void adopt_new_snapshot() {
+    if (retired_.load(std::memory_order_acquire) != nullptr) return;
+    Snapshot* next = pending_.exchange(nullptr, std::memory_order_acq_rel);
+    if (!next) return;
+    retired_.store(current_, std::memory_order_release);
+    current_ = next;
+  }
+
+  void map_loop() {
+    msg::MapUpdate update{};
+    std::vector<geometry::VoxelKey> keys;
+    while (!stop_.load()) {
+      delete retired_.exchange(nullptr, std::memory_order_acq_rel);
+      bool changed = false;
+      map_in_->take_each(update, [&](const msg::MapUpdate& u) {
+        if (Status s = map_.apply(u); !s) log_->warn("{}", s.reason());
+        else changed = true;
+      });
+      if (changed) publish_snapshot(keys);
+      else std::this_thread::sleep_for(poll_);
+    }
+    dds_sample_free(&update, &selfmotion_msgs_MapUpdate_desc, DDS_FREE_CONTENTS);
+  }
+
+  void publish_snapshot(std::vector<geometry::VoxelKey>& keys) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      perception::occupied_voxels(*map_.tree(), keys);
+      auto voxels = std::make_shared<const geometry::VoxelObstacles>(map_.tree()->getResolution(), keys, voxel_options_);
+      auto* s = new Snapshot{voxels, geometry::DistanceQuery(voxels, known_)};
+      delete pending_.exchange(s, std::memory_order_acq_rel);  // one the step never took
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      log_->debug("map {}: {} voxels, {} obstacles, {} blocks, built in {:.1f} ms", map_.updates(),
+                  voxels->voxel_count(), voxels->cluster_count(), voxels->block_count(), ms);
+    } catch (const std::exception& e) {
+      log_->warn("map {}: {}", map_.updates(), e.what());
+    }
+  }
+
+  std::shared_ptr<spdlog::logger> log_;
+  bool lockstep_ = false;
+  InputPort<msg::JointState>* joint_in_ = nullptr;
+  InputPort<msg::MapUpdate>* map_in_ = nullptr;
+  OutputPort<msg::DistanceReport>* distance_out_ = nullptr;
+
+  std::unique_ptr<arm::ArmModel> model_;
+  std::unique_ptr<arm::ArmData> data_;
+  geometry::ArmGeometry geometry_;
+  geometry::ArmPose pose_;
+  geometry::DistanceOptions options_;
+  geometry::DistanceResult result_;
+  geometry::VoxelObstaclesOptions voxel_options_;
+  std::vector<geometry::KnownObstacle> known_;
+  bool wait_for_map_ = false;
+  std::uint64_t rejected_ = 0;
+
+  // Snapshot hand-over: the map thread fills pending_, the step moves it to current_ and the
+  // previous one to retired_, the map thread deletes retired_.
+  Snapshot* current_ = nullptr;
+  std::atomic<Snapshot*> pending_{nullptr};
+  std::atomic<Snapshot*> retired_{nullptr};
+  std::atomic<bool> stop_{false};
+  std::thread map_thread_;
+  std::chrono::microseconds poll_{2000};
+  perception::MapState map_;
+};
+
+}  // namespace selfmotion::components
+
+SELFMOTION_COMPONENT(selfmotion::components::DistanceMonitor);

@@ -1,0 +1,333 @@
+// The distance_monitor plugin through the real loader, in-process on DDS (domain 31): reports
+// against brute force (every voxel of the map as an FCL box against each capsule, the arm plane
+// by Minkowski enumeration), one report per joint state with its cycle, map updates full and
+// incremental, the scene's known obstacles, wait_for_map, configuration errors, and a step that
+// allocates nothing.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <sstream>
+
+#include "alloc_counter.h"
+#include "components/distance_monitor/plugin_harness.hpp"
+#include "framework/geometry/fcl_oracle.hpp"
+#include "selfmotion/arm/kinematics.hpp"
+#include "selfmotion/geometry/arm_geometry.hpp"
+#include "selfmotion/geometry/distance_query.hpp"
+#include <octomap/OcTree.h>
+
+namespace {
+
+using namespace perception_test;
+namespace sg = selfmotion::geometry;
+namespace sa = selfmotion::arm;
+
+constexpr double kRes = 0.01;
+const std::string kGeometry = "configs/robots/hit_arm.geometry.yaml";
+
+dds::Participant& participant() {
+  static dds::Participant p(31, dds::loopback_config_xml());
+  return p;
+}
+
+const sa::ArmModel& model() {
+  static const sa::ArmModel m = sa::ArmModel::from_urdf_file(SELFMOTION_SOURCE_DIR "/configs/robots/hit_arm.urdf");
+  return m;
+}
+
+sa::Vector7 paper_q0() {
+  sa::Vector7 q;
+  q << 100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3;
+  return q * M_PI / 180.0;
+}
+
+// The monitor with the test's ends of its ports.
+struct Monitor {
+  explicit Monitor(std::map<std::string, ParamValue> set, bool with_map = true, bool wired = true)
+      : dut("distance_monitor", set, participant(),
+            with_map ? std::vector<std::string>{"joint_state", "map"} : std::vector<std::string>{"joint_state"},
+            ClockMode::kRealtime, wired ? std::vector<std::string>{} : std::vector<std::string>{"distance"}),
+        joints_out(participant(), "sm/src/joint_state", true),
+        map_out(participant(), "sm/src/map", true),
+        report_in(participant(), "sm/dut/distance", false) {
+    start = dut.start();
+    EXPECT_TRUE(wait_matched(joints_out.get(), true));
+    if (wired) {
+      EXPECT_TRUE(wait_matched(report_in.get(), false));
+    }
+    if (with_map) {
+      EXPECT_TRUE(wait_matched(map_out.get(), true));
+    }
+  }
+
+  void send_map(const octomap::OcTree& tree, bool full, std::uint64_t map_cycle) {
+    std::ostringstream s(std::ios::binary);
+    tree.writeBinaryConst(s);
+    bytes = s.str();
+    msg::MapUpdate m{};
+    m.stamp.cycle = map_cycle;
+    m.resolution = tree.getResolution();
+    m.full = full;
+    m.octree._buffer = reinterpret_cast<std::uint8_t*>(bytes.data());
+    m.octree._length = static_cast<std::uint32_t>(bytes.size());
+    m.octree._maximum = m.octree._length;
+    m.octree._release = false;
+    ASSERT_TRUE(map_out.write(m));
+  }
+
+  // One joint state in, stepped until its report is out (false: none came).
+  bool query(const sa::Vector7& q, msg::DistanceReport& out, int tries = 2000) {
+    ++cycle;
+    msg::JointState js{};
+    js.stamp.cycle = cycle;
+    for (int i = 0; i < 7; ++i) js.q[i] = q[i];
+    joints_out.write(js);
+    for (int i = 0; i < tries; ++i) {
+      dut.step(cycle);
+      bool got = false;
+      report_in.take_each([&](const msg::DistanceReport& r) {
+        out = r;
+        got = true;
+      });
+      if (got) return true;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    return false;
+  }
+
+  // Queries until the report's minimum changes from `before` (the map thread swapped a map in).
+  bool wait_for_change(const sa::Vector7& q, double before, msg::DistanceReport& out) {
+    for (int i = 0; i < 500; ++i) {
+      if (query(q, out) && std::abs(out.min_distance - before) > 1e-9) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  }
+
+  Dut dut;
+  Status start = Status::Ok();
+  Endpoint<msg::JointState> joints_out;
+  Endpoint<msg::MapUpdate> map_out;
+  Endpoint<msg::DistanceReport> report_in;
+  std::string bytes;
+  std::uint64_t cycle = 100;
+};
+
+// The paper's panel (0.4 x 0.4 x 0.01 at (-0.1425, 0.2468, -0.2), normal (-0.5, 0.866, 0)) as voxels.
+octomap::OcTree panel_map(std::vector<sg::VoxelKey>& keys) {
+  octomap::OcTree tree(kRes);
+  const Eigen::Vector3d c(-0.1425, 0.2468, -0.2), n(-0.5, 0.866, 0);
+  const Eigen::Vector3d e1 = n.cross(Eigen::Vector3d::UnitZ()).normalized();
+  for (double a = -0.2; a <= 0.2; a += 0.004)
+    for (double b = -0.2; b <= 0.2; b += 0.004) {
+      const Eigen::Vector3d p = c + a * e1 + b * Eigen::Vector3d::UnitZ();
+      tree.updateNode(octomap::point3d(p.x(), p.y(), p.z()), true);
+    }
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    const octomap::OcTreeKey k = it.getKey();
+    keys.push_back({int(k[0]) - 32768, int(k[1]) - 32768, int(k[2]) - 32768});
+  }
+  return tree;
+}
+
+// Brute force over every voxel and every part of the arm at q.
+double brute_force(const std::vector<sg::VoxelKey>& keys, const sa::Vector7& q, const sg::ArmGeometry& g) {
+  sa::ArmData data(model());
+  sa::forward_kinematics(model(), data, q);
+  sg::ArmPose pose;
+  sg::pose_arm(g, data, pose);
+  double best = 1e9;
+  for (const auto& k : keys) {
+    const Eigen::Vector3d lo = Eigen::Vector3d(k.x, k.y, k.z) * kRes, hi = lo + Eigen::Vector3d::Constant(kRes);
+    for (int i = 0; i < pose.capsule_count; ++i)
+      best = std::min(best, oracle::box_capsule(lo, hi, pose.capsules[i].axis.a, pose.capsules[i].axis.b,
+                                                 pose.capsules[i].radius));
+    if (pose.has_plane && (0.5 * (lo + hi) - pose.plane.b).norm() < 0.6)
+      best = std::min(best, std::max(0.0, oracle::triangle_box_minkowski(lo, hi, pose.plane.a, pose.plane.b, pose.plane.c) -
+                                              pose.plane_radius));
+  }
+  return best;
+}
+
+TEST(DistanceMonitor, ReportsMatchBruteForceOnePerJointState) {
+  std::vector<sg::VoxelKey> keys;
+  const octomap::OcTree tree = panel_map(keys);
+  const sg::ArmGeometry g = sg::load_arm_geometry(SELFMOTION_SOURCE_DIR "/" + kGeometry, model());
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.3}});
+  ASSERT_TRUE(m.start.ok()) << m.start.reason();
+  msg::DistanceReport r{};
+  ASSERT_TRUE(m.query(paper_q0(), r));
+  EXPECT_EQ(r.count, 0u);  // no map yet: nothing known
+  EXPECT_DOUBLE_EQ(r.min_distance, 0.3);
+  m.send_map(tree, true, 1);
+  ASSERT_TRUE(m.wait_for_change(paper_q0(), 0.3, r));
+  std::mt19937_64 gen(2);
+  std::normal_distribution<double> jitter(0.0, 0.15);
+  int compared = 0;
+  for (int i = 0; i < 15; ++i) {
+    sa::Vector7 q = paper_q0();
+    if (i > 0)
+      for (int j = 0; j < 7; ++j) q[j] += jitter(gen);
+    ASSERT_TRUE(m.query(q, r));
+    EXPECT_EQ(r.state_cycle, m.cycle);
+    const double truth = brute_force(keys, q, g);
+    if (truth < 0.3) {
+      ASSERT_GE(r.count, 1u);
+      EXPECT_NEAR(r.min_distance, truth, 2e-6) << "pose " << i;
+      const auto& w = r.witnesses[0];
+      EXPECT_NEAR(w.distance, r.min_distance, 1e-12);
+      EXPECT_GE(w.obstacle_id, sg::kVoxelObstacleId);
+      if (w.distance > 0) {
+        // p_obstacle is the nearest point of the map to p_arm, and its voxel lies behind the
+        // plane through it normal to c = (p_arm - p_obstacle) / d: c points away.
+        const Eigen::Vector3d p_arm(w.p_B_arm), p_obs(w.p_B_obstacle);
+        const Eigen::Vector3d c = (p_arm - p_obs) / w.distance;
+        bool supporting = false;
+        for (const auto& k : keys) {
+          const Eigen::Vector3d lo = Eigen::Vector3d(k.x, k.y, k.z) * kRes, hi = lo + Eigen::Vector3d::Constant(kRes);
+          ASSERT_GE((p_arm - p_arm.cwiseMax(lo).cwiseMin(hi)).norm(), w.distance - 1e-9);
+          if ((p_obs - p_obs.cwiseMax(lo).cwiseMin(hi)).norm() > 1e-12) continue;
+          bool behind = true;
+          for (int corner = 0; corner < 8; ++corner) {
+            const Eigen::Vector3d x((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(), (corner & 4) ? hi.z() : lo.z());
+            behind = behind && c.dot(x - p_obs) <= 1e-9;
+          }
+          supporting = supporting || behind;
+        }
+        EXPECT_TRUE(supporting) << "pose " << i;
+      }
+      ++compared;
+    } else {
+      EXPECT_EQ(r.count, 0u);
+    }
+  }
+  EXPECT_GT(compared, 8);
+}
+
+TEST(DistanceMonitor, IncrementalUpdatesAddAndRemoveObstacles) {
+  std::vector<sg::VoxelKey> keys;
+  const octomap::OcTree tree = panel_map(keys);
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.3}});
+  ASSERT_TRUE(m.start.ok()) << m.start.reason();
+  m.send_map(tree, true, 1);
+  msg::DistanceReport r{};
+  ASSERT_TRUE(m.wait_for_change(paper_q0(), 0.3, r));
+  const double panel = r.min_distance;
+  // A block of voxels right next to the elbow, as an incremental update, then freed again.
+  sa::ArmData data(model());
+  sa::forward_kinematics(model(), data, paper_q0());
+  const Eigen::Vector3d elbow = data.X_BL[4].translation();
+  octomap::OcTree delta(kRes);
+  const Eigen::Vector3d block = elbow + Eigen::Vector3d(0.0, 0.0, -0.07);
+  for (int dx = -2; dx <= 2; ++dx)
+    for (int dy = -2; dy <= 2; ++dy)
+      delta.updateNode(octomap::point3d(block.x() + dx * kRes, block.y() + dy * kRes, block.z()), true);
+  m.send_map(delta, false, 2);
+  ASSERT_TRUE(m.wait_for_change(paper_q0(), panel, r));
+  EXPECT_LT(r.min_distance, panel);
+  EXPECT_GE(r.count, 2u);  // the block and the panel
+  for (auto it = delta.begin_leafs(); it != delta.end_leafs(); ++it) it->setLogOdds(delta.getClampingThresMinLog());
+  m.send_map(delta, false, 3);
+  const double with_block = r.min_distance;
+  ASSERT_TRUE(m.wait_for_change(paper_q0(), with_block, r));
+  EXPECT_NEAR(r.min_distance, panel, 1e-12);
+  EXPECT_EQ(r.count, 1u);
+}
+
+TEST(DistanceMonitor, KnownObstaclesFromTheSceneAreExact) {
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.5}, {"known_obstacles", true},
+             {"scene", std::string("configs/scenes/solar_panel.yaml")}},
+            false);
+  ASSERT_TRUE(m.start.ok()) << m.start.reason();
+  const sg::ArmGeometry g = sg::load_arm_geometry(SELFMOTION_SOURCE_DIR "/" + kGeometry, model());
+  // The panel as an FCL box, against every capsule and the arm plane.
+  const Eigen::Vector3d c(-0.1425, 0.2468, -0.2), n = Eigen::Vector3d(-0.5, 0.866, 0).normalized();
+  for (int i = 0; i < 5; ++i) {
+    sa::Vector7 q = paper_q0();
+    q[0] += 0.05 * i;
+    msg::DistanceReport r{};
+    ASSERT_TRUE(m.query(q, r));
+    sa::ArmData data(model());
+    sa::forward_kinematics(model(), data, q);
+    sg::ArmPose pose;
+    sg::pose_arm(g, data, pose);
+    // Panel frame: z along the normal, y as close to world up as the normal allows.
+    Eigen::Matrix3d R;
+    R.col(2) = n;
+    R.col(1) = (Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ().dot(n) * n).normalized();
+    R.col(0) = R.col(1).cross(R.col(2));
+    Eigen::Isometry3d X_BO = Eigen::Isometry3d::Identity();
+    X_BO.linear() = R;
+    X_BO.translation() = c;
+    const fcl::Boxd box(0.4, 0.4, 0.01);
+    double truth = 1e9;
+    for (int k = 0; k < pose.capsule_count; ++k) {
+      const auto& cap = pose.capsules[k];
+      const double length = (cap.axis.b - cap.axis.a).norm();
+      fcl::Transform3d tc = fcl::Transform3d::Identity();
+      tc.translation() = 0.5 * (cap.axis.a + cap.axis.b);
+      tc.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (cap.axis.b - cap.axis.a) / length).toRotationMatrix();
+      truth = std::min(truth, oracle::fcl_distance(box, fcl::Transform3d(X_BO.matrix()), fcl::Capsuled(cap.radius, length), tc));
+    }
+    const Eigen::Isometry3d X_OB = X_BO.inverse();
+    truth = std::min(truth, oracle::triangle_box_minkowski(Eigen::Vector3d(-0.2, -0.2, -0.005), Eigen::Vector3d(0.2, 0.2, 0.005),
+                                                           X_OB * pose.plane.a, X_OB * pose.plane.b, X_OB * pose.plane.c) -
+                                pose.plane_radius);
+    ASSERT_EQ(r.count, 1u);
+    EXPECT_EQ(r.witnesses[0].obstacle_id, 1u);  // the scene's id of the panel
+    EXPECT_NEAR(r.min_distance, truth, 2e-6) << "pose " << i;
+  }
+}
+
+TEST(DistanceMonitor, WaitForMapPublishesNothingBeforeTheFirstMap) {
+  std::vector<sg::VoxelKey> keys;
+  const octomap::OcTree tree = panel_map(keys);
+  Monitor m({{"geometry", kGeometry}, {"wait_for_map", true}});
+  ASSERT_TRUE(m.start.ok()) << m.start.reason();
+  msg::DistanceReport r{};
+  EXPECT_FALSE(m.query(paper_q0(), r, 50));
+  m.send_map(tree, true, 1);
+  bool got = false;
+  for (int i = 0; i < 100 && !got; ++i) got = m.query(paper_q0(), r, 20);
+  EXPECT_TRUE(got);
+  EXPECT_GE(r.count, 1u);
+}
+
+TEST(DistanceMonitor, ConfigurationErrorsSayWhat) {
+  Monitor missing({{"geometry", std::string("configs/robots/nope.geometry.yaml")}});
+  EXPECT_FALSE(missing.start.ok());
+  EXPECT_NE(missing.start.reason().find("nope.geometry.yaml"), std::string::npos) << missing.start.reason();
+  Monitor no_scene({{"geometry", kGeometry}, {"known_obstacles", true}});
+  EXPECT_FALSE(no_scene.start.ok());
+  EXPECT_NE(no_scene.start.reason().find("scene"), std::string::npos) << no_scene.start.reason();
+  Monitor bad_block({{"geometry", kGeometry}, {"block_size", int64_t{6}}});
+  EXPECT_FALSE(bad_block.start.ok());
+  EXPECT_NE(bad_block.start.reason().find("power of two"), std::string::npos) << bad_block.start.reason();
+}
+
+TEST(DistanceMonitor, StepAllocatesNothing) {
+  // The report output unwired: Cyclone's dds_write allocates its serialised copy of every sample
+  // (2-3 blocks, measured), which is the runtime's business; the monitor's own work is measured.
+  std::vector<sg::VoxelKey> keys;
+  const octomap::OcTree tree = panel_map(keys);
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.3}}, true, false);
+  ASSERT_TRUE(m.start.ok()) << m.start.reason();
+  m.send_map(tree, true, 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the map thread builds its snapshot
+  long calls = 0;
+  for (int i = 0; i < 100; ++i) {
+    msg::JointState js{};
+    js.stamp.cycle = 1000 + i;
+    sa::Vector7 q = paper_q0();
+    q[1] += 0.002 * i;
+    for (int j = 0; j < 7; ++j) js.q[j] = q[j];
+    m.joints_out.write(js);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // delivered before the counted step
+    alloc_counter_arm();
+    m.dut.step(1000 + i);
+    calls += alloc_counter_disarm();
+  }
+  EXPECT_EQ(calls, 0);
+}
+
+}  // namespace
