@@ -24,6 +24,9 @@ std::atomic<long> guarded_allocations{0};
 
 }  // namespace
 
+// GCC cannot see that the replaced operator new below takes its memory from malloc.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t size) {
   if (guard_armed) guarded_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* memory = std::malloc(size == 0 ? 1 : size)) return memory;
