@@ -14,6 +14,9 @@
 // the releases it skipped) and report the cycle time (wake-up to end of the cycle's work): the
 // baseline exactly, the driver from its own step-time histogram (5 us bins, upper edge).
 //
+// The two loops alternate in slices of about 2 s (a fresh simulator each), so that the load of
+// a shared machine, which changes over time, weighs on both alike.
+//
 // usage: bench_bus [SECONDS]   (default 10 per loop)
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -198,30 +201,63 @@ void print_row(const char* name, const Figures& f) {
               num(f.max_us).c_str(), f.final_state.c_str());
 }
 
+// Sums the counts; p50 and p99 are the median of the slices' figures, max the largest.
+Figures combine(const std::vector<Figures>& slices) {
+  Figures f;
+  std::vector<double> p50, p99;
+  for (const Figures& s : slices) {
+    f.cycles += s.cycles;
+    f.misses += s.misses;
+    f.timeouts += s.timeouts;
+    f.operating += s.operating;
+    f.max_us = std::max(f.max_us, s.max_us);
+    p50.push_back(s.p50_us);
+    p99.push_back(s.p99_us);
+    f.final_state = s.final_state;
+  }
+  std::sort(p50.begin(), p50.end());
+  std::sort(p99.begin(), p99.end());
+  f.p50_us = p50[p50.size() / 2];
+  f.p99_us = p99[p99.size() / 2];
+  return f;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::stod(argv[1]) : 10.0;
+  // The two loops alternate in slices, so a change in the machine's load hits both alike.
+  const int slices = std::max(1, static_cast<int>(seconds / 2.0));
+  const double slice_s = seconds / slices;
   const std::uint16_t host_port = free_udp_port();
   std::uint16_t sim_port = free_udp_port();
   while (sim_port == host_port) sim_port = free_udp_port();
 
-  std::thread sim = start_simulator(seconds + 2, sim_port, host_port);
-  const Figures bare = bare_loop(seconds, host_port, sim_port);
-  sim.join();
-  sim = start_simulator(seconds + 3, sim_port, host_port);
-  const Figures driver = driver_loop(seconds, host_port, sim_port);
-  sim.join();
-
-  std::printf("PPSeCo bus at 1 kHz against arm_simulator (own process, realtime clock), %.0f s each, this machine\n",
-              seconds);
-  std::printf("%-34s %7s %7s %9s %10s %7s %7s %7s  %s\n", "loop", "cycles", "misses", "timeouts", "in control",
+  std::vector<Figures> bare, driver;
+  std::printf("%-34s %7s %7s %9s %10s %7s %7s %7s  %s\n", "slice", "cycles", "misses", "timeouts", "in control",
               "p50 us", "p99 us", "max us", "final state");
-  print_row("bare loop (ppseco library only)", bare);
-  print_row("ppseco_driver in the runtime", driver);
+  for (int i = 0; i < slices; ++i) {
+    std::thread sim = start_simulator(slice_s + 2, sim_port, host_port);
+    bare.push_back(bare_loop(slice_s, host_port, sim_port));
+    sim.join();
+    print_row("  bare loop", bare.back());
+    sim = start_simulator(slice_s + 3, sim_port, host_port);
+    driver.push_back(driver_loop(slice_s, host_port, sim_port));
+    sim.join();
+    print_row("  ppseco_driver", driver.back());
+  }
+
+  std::printf("\nPPSeCo bus at 1 kHz against arm_simulator (own process, realtime clock), %.0f s per loop in %d "
+              "alternating slices, this machine\n",
+              seconds, slices);
+  std::printf("%-34s %7s %7s %9s %10s %7s %7s %7s  %s\n", "loop", "cycles", "misses", "timeouts", "in control",
+              "p50 us", "p99 us", "max us", "last final state");
+  print_row("bare loop (ppseco library only)", combine(bare));
+  print_row("ppseco_driver in the runtime", combine(driver));
   std::printf("in control: cycles holding (bare loop, no controller) / operating on torques (driver)\n"
-              "cycle time: wake-up to the end of the cycle's work, the status wait included; driver p50 and p99\n"
-              "from its step histogram (5 us bins, upper edge); misses counted the runtime's way in both\n"
-              "final state fault: the joints' 5 ms watchdog tripped during a scheduling stall of this machine\n");
-  return driver.cycles > 0 ? 0 : 1;
+              "cycle time: wake-up to the end of the cycle's work, the status wait included; p50 and p99 are\n"
+              "the median over the slices; the driver's from its step histogram (5 us bins, upper edge);\n"
+              "misses counted the runtime's way in both. A final state fault: the joints' 5 ms watchdog\n"
+              "tripped during a scheduling stall of this machine.\n");
+  return combine(driver).cycles > 0 ? 0 : 1;
 }
