@@ -106,6 +106,7 @@ class PpsecoDriver final : public Component {
   void log_changes(std::int64_t now_ns);
   void log_joints(std::int64_t now_ns);
   void log_state_change(std::int64_t now_ns);
+  void report_summary();
   StepResult result() const;
 
   // Ports and context.
