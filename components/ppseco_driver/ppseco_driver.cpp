@@ -65,7 +65,8 @@ PluginManifest PpsecoDriver::manifest() {
                      "7 torque limits; with urdf the smaller of the two applies")
       .param_int("max_state_age_cycles", 3, 1, 1000, "K: a torque command is sent only if built on a state this recent")
       .param_int("command_timeout_cycles", 3, 1, 1000,
-                 "cycles without a valid controller command before the safe hold (bounds K from above)")
+                 "cycles without a valid controller command before the safe hold (bounds K from above); "
+                 "lockstep: timed-out steps the driver waits before running cycles without the controller")
       .param_int("link_loss_cycles", 20, 2, 100000, "L: cycles without any accepted frame before the link is lost")
       .param_int("enable_timeout_cycles", 200, 1, 100000, "E: enable frames before all joints must report holding")
       .param_int("fault_clear_cycles", 50, 1, 100000, "clear-fault frames one operator reset sends at most")
@@ -133,6 +134,7 @@ Status PpsecoDriver::configure(Context& ctx) {
   limits.enable_timeout_cycles = static_cast<std::uint32_t>(p.get_int("enable_timeout_cycles"));
   limits.fault_clear_cycles = static_cast<std::uint32_t>(p.get_int("fault_clear_cycles"));
   startup_cycles_ = limits.enable_timeout_cycles + kStartupExtraCycles;
+  command_timeout_steps_ = static_cast<std::uint32_t>(p.get_int("command_timeout_cycles"));
   const auto watchdog = p.get_int("watchdog_cycles");
   if (watchdog >= p.get_int("link_loss_cycles")) {
     return Status::Error("parameter 'watchdog_cycles': expected below link_loss_cycles (" +
@@ -169,6 +171,7 @@ Status PpsecoDriver::activate() {
   state_published_ = false;
   warned_timing_ = false;
   cycles_ = rejected_ = command_timeouts_ = overruns_ = 0;
+  silent_steps_ = 0;
   state_cycles_.fill(0);
   last_rejection_ = {};
   histogram_.fill(0);
@@ -238,8 +241,15 @@ StepResult PpsecoDriver::step_lockstep(const StepInfo& info, std::int64_t start_
     return result();
   }
   const bool answered = take_commands(last_published_cycle_);
-  if (!answered && !info.timed_out) return StepResult::kOk;  // not an answer to the newest state
-  if (!answered) ++command_timeouts_;
+  if (answered) {
+    silent_steps_ = 0;
+  } else {
+    if (!info.timed_out) return StepResult::kOk;  // not an answer to the newest state
+    ++command_timeouts_;
+    // The plant is paused until our next frame: waiting a little longer costs nothing and keeps
+    // a slow controller's run identical to a fast one's.
+    if (++silent_steps_ < command_timeout_steps_) return StepResult::kOk;
+  }
   run_cycle(monotonic_ns() + lockstep_wait_ns_);
   publish_state();
   finish_step(start_ns, monotonic_ns(), 0);

@@ -29,8 +29,10 @@
 // from JointState c starts cycle c + 1: the driver sends command frame c + 1, blocks (at most
 // lockstep_wait_ms) for status c + 1, publishes JointState c + 1 and returns. A missing status
 // is counted as a timeout and JointState c is published again (stale), so the loop goes on and
-// the machine ages the command into a safe hold after K cycles; a step timed out by the graph's
-// timeout_ms (the controller did not answer) runs one cycle with the kept command, which also
+// the machine ages the command into a safe hold after K cycles. A step timed out by the graph's
+// timeout_ms (the controller did not answer) does nothing at first: the simulated plant is paused
+// until the next frame, so waiting is safe and keeps a slow run identical to a fast one. After
+// command_timeout_cycles such steps in a row, each one runs a cycle with the kept command, which
 // ends in a safe hold after K such cycles. stamp.time_ns = status cycle x period_us.
 //
 // Safety: a torque command goes out only if built on a state at most K cycles old, K =
@@ -139,6 +141,8 @@ class PpsecoDriver final : public Component {
   std::uint64_t cycles_ = 0;
   std::uint64_t rejected_ = 0;            // commands refused by our checks or by the machine
   std::uint64_t command_timeouts_ = 0;    // lockstep: steps timed out waiting for the controller
+  std::uint32_t silent_steps_ = 0;        // lockstep: of those, in a row
+  std::uint32_t command_timeout_steps_ = 3;
   std::uint64_t overruns_ = 0;            // realtime: steps longer than the period
   std::array<std::uint64_t, 6> state_cycles_{};  // cycles spent in each DriverState
   ppseco_driver::CommandCheck last_rejection_;

@@ -27,7 +27,8 @@ using namespace selfmotion::testing;
 using ppseco::JointMode;
 
 constexpr std::uint32_t kDomain = 50;
-constexpr std::uint64_t kK = 3;  // the default max_state_age_cycles
+constexpr std::uint64_t kK = 3;               // the default max_state_age_cycles
+constexpr std::uint64_t kCommandTimeout = 3;  // the default command_timeout_cycles
 const std::string kUrdf = "configs/robots/hit_arm.urdf";
 
 enum DriverStateValue : std::uint32_t { kDisconnected = 0, kEnumerating, kEnabled, kOperating, kSafeHold, kFault };
@@ -381,12 +382,14 @@ TEST(PpsecoDriverPlugin, LockstepRunsExactlyOneCyclePerCommand) {
     }
   }
   EXPECT_GE(torque_frames, 295u);
-  // The controller falls silent: a step without a command does nothing, timed-out steps run
-  // cycles with the kept command, which ages into a safe hold after K cycles.
+  // The controller falls silent: a step without a command does nothing; so do the first
+  // command_timeout_cycles - 1 timed-out steps (the plant waits, paused); then each timed-out
+  // step runs a cycle with the kept command, which ages into a safe hold after K cycles.
   rig.step(false);  // consumes the last answer
   rig.states.take_all();
   const std::size_t frames = rig.peer->commands().size();
   rig.step(false);
+  for (std::uint64_t k = 0; k + 1 < kCommandTimeout; ++k) rig.step(true);
   EXPECT_EQ(rig.peer->commands().size(), frames);
   EXPECT_TRUE(rig.states.take_all().empty());
   std::vector<msg::JointState> held;
