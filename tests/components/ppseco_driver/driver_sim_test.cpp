@@ -135,10 +135,14 @@ TEST(PpsecoDriverWithSimulator, AJointOfTheSimulatorFallingSilentLeadsToSafeHold
 TEST(PpsecoDriverWithSimulator, GravityCompensationHoldsTheArmStillInRealtime) {
   const std::string dir = "/tmp/ppseco_driver_sim_gravity_rt";
   std::filesystem::remove_all(dir);
-  // A shared test machine is no real-time system: let the joints' watchdog and the driver's
-  // link-loss bound ride out scheduling stalls of up to 50 ms instead of 5.
+  // A shared test machine is no real-time system. A stall longer than K cycles makes the driver
+  // hold (rightly), and the hold's transient leaves the arm a small velocity that pure gravity
+  // compensation, which has no damping, never takes out again: a few mm over 5 s. So here K, the
+  // joints' watchdog and the link-loss bound ride out stalls of 20-50 ms instead of 3-5 (for an
+  // arm at rest a 20 ms old state is as good as a new one); the state bound has its own tests.
   std::vector<std::string> sets = bus_sets(dir);
-  sets.insert(sets.end(), {"driver.watchdog_cycles=50", "driver.link_loss_cycles=100"});
+  sets.insert(sets.end(), {"driver.max_state_age_cycles=20", "driver.command_timeout_cycles=20",
+                           "driver.watchdog_cycles=50", "driver.link_loss_cycles=100"});
   const GraphRun r = run_graph("sim_gravity_realtime.yaml", kDomain, sets, 6.5, dir + "_summary.json", 60);
   ASSERT_EQ(r.process.exit_code, 0) << r.process.out;
   EXPECT_EQ(summary_int(r.summary, "driver.fault_cycles"), 0) << r.process.out;
