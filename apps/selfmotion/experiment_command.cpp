@@ -7,6 +7,8 @@
 //   runs:
 //     - {name: baseline, label: "...", graph: solar_panel_baseline.yaml, set: [node.param=v, ...],
 //        expect: {collided: true, min_distance_m: ">= 0.045"}}
+//   agree:
+//     - {runs: [set1, set2, set3], key: final_distance_m, within: 0.001}
 //   plots:
 //     - {file: distance.png, title: "...", input: truth, column: min_distance, scale: 1000,
 //        ylabel: "...", lines: {d_safe: 50}, runs: [names...]}
@@ -117,6 +119,16 @@ long long first_time(const fs::path& csv) {
   return std::stoll(line.substr(0, line.find(',')));
 }
 
+// A gnuplot string literal.
+std::string gp_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
 // One PNG with every run's series overlaid.
 bool plot(const YAML::Node& p, const std::vector<Run>& runs, const fs::path& out, std::string& error) {
   const std::string file = p["file"].as<std::string>();
@@ -124,10 +136,10 @@ bool plot(const YAML::Node& p, const std::vector<Run>& runs, const fs::path& out
   const std::string column = p["column"].as<std::string>();
   const double scale = p["scale"] ? p["scale"].as<double>() : 1.0;
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1000,600 font 'sans,11'\nset output " << quote((out / file).string()) << "\n"
+  gp << "set terminal pngcairo size 1000,600 font 'sans,11'\nset output " << gp_string((out / file).string()) << "\n"
      << "set datafile separator ','\nset grid\nset key outside right\nset xlabel 'time [s]'\n"
-     << "set title " << quote(p["title"] ? p["title"].as<std::string>() : column) << "\n"
-     << "set ylabel " << quote(p["ylabel"] ? p["ylabel"].as<std::string>() : column) << "\n";
+     << "set title " << gp_string(p["title"] ? p["title"].as<std::string>() : column) << "\n"
+     << "set ylabel " << gp_string(p["ylabel"] ? p["ylabel"].as<std::string>() : column) << "\n";
   std::vector<std::string> series;
   for (const auto& r : runs) {
     if (p["runs"]) {
@@ -144,14 +156,14 @@ bool plot(const YAML::Node& p, const std::vector<Run>& runs, const fs::path& out
     }
     const long long t0 = first_time(csv);
     std::ostringstream s;
-    s << quote(csv.string()) << " every ::1 using (($1-" << t0 << ")*1e-9):($" << col << "*" << scale
-      << ") with lines lw 2 title " << quote(r.label.empty() ? r.name : r.label);
+    s << gp_string(csv.string()) << " every ::1 using (($1-" << t0 << ")*1e-9):($" << col << "*" << scale
+      << ") with lines lw 2 title " << gp_string(r.label.empty() ? r.name : r.label);
     series.push_back(s.str());
   }
   if (p["lines"]) {
     for (auto it = p["lines"].begin(); it != p["lines"].end(); ++it) {
       std::ostringstream s;
-      s << it->second.as<double>() << " with lines dt 2 lc rgb 'gray40' title " << quote(it->first.as<std::string>());
+      s << it->second.as<double>() << " with lines dt 2 lc rgb 'gray40' title " << gp_string(it->first.as<std::string>());
       series.push_back(s.str());
     }
   }
@@ -264,7 +276,32 @@ int experiment_command(int argc, char** argv) {
                 num("max_ee_error_m", 1e3), num("final_ee_error_m", 1e3), num("arm_angle_change_deg", 1),
                 num("final_repulsion_N", 1), num("deadline_misses", 1));
   }
-  std::ofstream(out / "summary.json") << json{{"experiment", name}, {"runs", all}}.dump(2) << "\n";
+  // Runs that must reach the same figure, e.g. the same steady state.
+  json agreements = json::array();
+  for (const auto& a : spec["agree"]) {
+    const std::string key = a["key"].as<std::string>();
+    const double within = a["within"].as<double>();
+    double lo = INFINITY, hi = -INFINITY;
+    std::string names;
+    for (const auto& n : a["runs"]) {
+      const std::string run = n.as<std::string>();
+      names += (names.empty() ? "" : ", ") + run;
+      if (!all.contains(run) || !all[run].contains(key) || !all[run][key].is_number()) {
+        lo = INFINITY;
+        hi = INFINITY;
+        break;
+      }
+      lo = std::min(lo, all[run][key].get<double>());
+      hi = std::max(hi, all[run][key].get<double>());
+    }
+    const bool ok = std::isfinite(hi - lo) && hi - lo <= within;
+    std::printf("agree %-22s over [%s]: spread %.4g (within %.4g): %s\n", key.c_str(), names.c_str(), hi - lo, within,
+                ok ? "ok" : "FAILED");
+    if (!ok) ++failures;
+    agreements.push_back({{"key", key}, {"runs", names}, {"spread", hi - lo}, {"within", within}, {"ok", ok}});
+  }
+  std::ofstream(out / "summary.json") << json{{"experiment", name}, {"runs", all}, {"agreements", agreements}}.dump(2)
+                                      << "\n";
 
   for (const auto& p : spec["plots"]) {
     std::string error;

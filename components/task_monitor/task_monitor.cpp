@@ -5,7 +5,7 @@
 //             truth      SimTruth            optional; the simulator's true distances and contacts
 //             reference  CartesianReference  optional; the task's phase (moving, holding, done)
 // Params      settle_s (stop this long after the task is done), max_duration_s, progress_period_s
-// Summary     min_distance_m, collided (from truth), controller_min_distance_m, max_ee_error_m
+// Summary     min_distance_m, final_distance_m, collided (from truth), controller_min_distance_m, max_ee_error_m
 //             (while moving), final_ee_error_m, final_ee_orientation_error_rad,
 //             arm_angle_change_deg, arm_angle_max_deg, final_repulsion_N, max_repulsion_N,
 //             task_done, stalled, emergency_cycles, safe_hold_cycles, fallback_requested_cycles
@@ -66,6 +66,7 @@ class TaskMonitor final : public Component {
     auto& c = *ctx_;
     if (have_truth_) {
       c.report("min_distance_m", min_true_distance_);
+      c.report("final_distance_m", last_true_distance_);
       c.report("collided", collided_);
     }
     c.report("controller_min_distance_m", min_controller_distance_);

@@ -73,3 +73,8 @@ plots:
     scale: 1000
     ylabel: "error [mm]"
     runs: [baseline, set1, set2, set3, paper_hardware]
+agree:
+  - {runs: [set1, set2, set3], key: final_distance_m, within: 0.001}
+  - {runs: [set1, set2, set3], key: arm_angle_change_deg, within: 2.0}
+  - {runs: [stiff20_set1, stiff20_set2, stiff20_set3], key: final_distance_m, within: 0.001}
+  - {runs: [stiff20_set1, stiff20_set2, stiff20_set3], key: arm_angle_change_deg, within: 0.1}

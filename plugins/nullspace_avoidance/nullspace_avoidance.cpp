@@ -8,6 +8,19 @@
 // psi_ddot_des from M_N x_N_ddot + D_N x_N_dot + K_N x_N = f_N (or its M_N = 0 form); then the
 // shared extended inverse dynamics realises the task and psi_ddot_des (decoupling exact|paper).
 //
+// Self-motion speed: the paper's terminal elbow speed is f_N / D_N (1 m/s per newton at
+// D_N = 1), far above what the joints can do when a stiffness or a sliding contact keeps a net
+// force on x_N. The arm-angle rate is therefore bounded so that the self-motion alone uses at
+// most max_joint_speed_ratio of every joint's velocity limit (psi_dot_max = ratio min_i
+// v_i / |n_q,i|), approached with time constant speed_limit_ms. A deviation from the paper;
+// it changes transients only, never where the null space comes to rest.
+//
+// Null-space disturbance observer (a deviation from the paper, off with observer_ms = 0):
+// what the model does not know (5 % more mass, friction) accelerates the arm angle apart from
+// the command, psi_ddot_measured - psi_ddot_commanded; low-passed over observer_ms and
+// subtracted from the command, it makes the null space behave as the mass-damper it is asked to
+// be, so that the (M_N, D_N) sets no longer drift apart by delta M_N / D_N.
+//
 // Emergency (d_min < d_lim): the task gains ramp to zero within emergency_ramp_ms, the
 // trajectory is asked to hold, the repulsion stays at f_max; once d_min > d_lim + hysteresis
 // the gains ramp back. "Fallback requested": d_min < d_safe while self-motion cannot help
@@ -43,7 +56,12 @@ class NullspaceAvoidance final : public control::ControlLaw {
         .param_double("emergency_ramp_ms", 30.0, 1.0, 1000.0, "ms", "task gains ramp to zero / back within this")
         .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this")
         .param_double("fallback_window_ms", 200.0, 1.0, 1e5, "ms", "how long self-motion must be stuck")
-        .param_double("fallback_q_ratio", 0.05, 0.0, 1.0, "", "self-motion is stuck when |Q| is below this share of sum f |dp/dpsi|");
+        .param_double("fallback_q_ratio", 0.05, 0.0, 1.0, "", "self-motion is stuck when |Q| is below this share of sum f |dp/dpsi|")
+        .param_double("max_joint_speed_ratio", 0.5, 0.0, 1.0, "",
+                      "share of each joint's velocity limit the self-motion may use (0: unbounded, the paper's law)")
+        .param_double("speed_limit_ms", 10.0, 1.0, 1000.0, "ms", "time constant of the self-motion speed bound")
+        .param_double("observer_ms", 50.0, 0.0, 1e4, "ms",
+                      "null-space disturbance observer time constant (0: off, the paper's law)");
     control::ExtendedInverseDynamics::declare_params(m);
     return m.build();
   }
@@ -71,6 +89,10 @@ class NullspaceAvoidance final : public control::ControlLaw {
     hysteresis_ = p.get_double("resume_hysteresis");
     fallback_window_s_ = p.get_double("fallback_window_ms") * 1e-3;
     fallback_q_ratio_ = p.get_double("fallback_q_ratio");
+    observer_s_ = p.get_double("observer_ms") * 1e-3;
+    speed_ratio_ = p.get_double("max_joint_speed_ratio");
+    speed_tau_s_ = p.get_double("speed_limit_ms") * 1e-3;
+    for (int i = 0; i < arm::kDof; ++i) joint_speed_limit_[i] = model.joints()[static_cast<std::size_t>(i)].velocity;
     return Status::Ok();
   }
 
@@ -80,6 +102,9 @@ class NullspaceAvoidance final : public control::ControlLaw {
     gain_scale_ = 1.0;
     stuck_s_ = 0.0;
     stuck_d_ = 1e9;
+    disturbance_ = 0.0;
+    last_command_ = 0.0;
+    have_last_ = false;
   }
 
   void update(const ControlInput& in, ControlOutput& out) noexcept override {
@@ -110,6 +135,22 @@ class NullspaceAvoidance final : public control::ControlLaw {
       psi_ddot_des = M_N_ > 0 ? mass_damper_psi_ddot(f_N, M_N_, D_N_, K_N_, rho0, o, psi_dot)
                               : damper_psi_ddot(f_N, D_N_, K_N_, k_v_, rho0, o, psi_dot);
     }
+    if (observer_s_ > 0) {
+      if (have_last_) {
+        const double measured = (psi_dot - last_psi_dot_) / in.dt;
+        disturbance_ += std::min(1.0, in.dt / observer_s_) * ((measured - last_command_) - disturbance_);
+      }
+      psi_ddot_des -= disturbance_;
+    }
+    if (speed_ratio_ > 0) {
+      // The fastest arm-angle rate the joints allow along n_q; approach it, never pass it.
+      double psi_dot_max = 1e9;
+      for (int i = 0; i < arm::kDof; ++i) {
+        const double n = std::abs(aa.n_q[i]);
+        if (n > 1e-9 && joint_speed_limit_[i] > 0) psi_dot_max = std::min(psi_dot_max, speed_ratio_ * joint_speed_limit_[i] / n);
+      }
+      psi_ddot_des = std::clamp(psi_ddot_des, (-psi_dot_max - psi_dot) / speed_tau_s_, (psi_dot_max - psi_dot) / speed_tau_s_);
+    }
     if (std::abs(psi) > psi_limit_) {
       // Past the o-function's range: stop and hold psi at the limit, stiffly.
       psi_ddot_des = -400.0 * (psi - psi_c) - 40.0 * psi_dot;
@@ -122,6 +163,9 @@ class NullspaceAvoidance final : public control::ControlLaw {
     gain_scale_ = emergency_ ? std::max(0.0, gain_scale_ - ramp_step) : std::min(1.0, gain_scale_ + ramp_step);
 
     core_.finish(in, psi_ddot_des, gain_scale_, out);
+    last_command_ = psi_ddot_des;
+    last_psi_dot_ = psi_dot;
+    have_last_ = true;
 
     // Self-motion stuck: close, little leverage, and not getting farther away.
     const bool close = d_min < rep_.d_safe;
@@ -154,6 +198,10 @@ class NullspaceAvoidance final : public control::ControlLaw {
   OFunction o_ = OFunction::kSimple;
   double M_N_ = 0.02, D_N_ = 1.0, K_N_ = 0.0, k_v_ = 1000.0, psi_limit_ = 1e9;
   double ramp_s_ = 0.03, hysteresis_ = 0.005, fallback_window_s_ = 0.2, fallback_q_ratio_ = 0.05;
+  double speed_ratio_ = 0.5, speed_tau_s_ = 0.01, observer_s_ = 0.05;
+  double disturbance_ = 0.0, last_command_ = 0.0, last_psi_dot_ = 0.0;
+  bool have_last_ = false;
+  Vector7 joint_speed_limit_ = Vector7::Zero();
   bool emergency_ = false;
   double gain_scale_ = 1.0;
   double stuck_s_ = 0.0, stuck_d_ = 1e9;

@@ -1,0 +1,132 @@
+# The paper's experiment (Jiang et al. 2013, section 4; AVOIDANCE.md section 7), in lockstep
+# simulation: the tool pulls a solar panel from (0.2, 0, -0.5) to (0, 0, -0.5) m in 6 s after a
+# 2 s hold, while the elbow swings away from the fixed panel by self-motion.
+#
+#   arm_simulator (MuJoCo) --PPSeCo/UDP--> driver --joint_state--> controller --command--> driver
+#   depth camera --points--> octomap_fusion --map--> distance_monitor --distance--> controller
+#   trajectory --reference--> controller --status--> trajectory (holds in emergencies), task, recorder
+#
+# Plant: 5 % more mass and inertia than the controller's model, joint friction 0.5 N m s/rad
+# viscous and 0.3 N m Coulomb. Inner loop: PID at omega = 50 rad/s (K_P = 3 omega^2,
+# K_D = 3 omega, K_I = omega^3): against this plant a PD loop leaves millimetres (AVOIDANCE.md 6).
+# The null space follows the paper's eq. 21 (K_N = 0) unless a run sets K_N.
+graph: solar_panel
+clock: lockstep
+domain: 0
+nodes:
+  sim:
+    plugin: arm_simulator
+    rate: 10
+    params:
+      scene: scenes/solar_panel.yaml
+      geometry: robots/hit_arm.geometry.yaml
+      q0_deg: [100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3]
+      mass_scale: 1.05
+      inertia_scale: 1.05
+      viscous_friction: 0.5
+      coulomb_friction: 0.3
+      local_port: 47302
+      peer_port: 47301
+  driver:
+    plugin: ppseco_driver
+    trigger: [command]
+    timeout_ms: 200
+    params:
+      urdf: robots/hit_arm.urdf
+      local_port: 47301
+      peer_port: 47302
+  camera:
+    plugin: depth_sensor
+    trigger: [joint_state]
+    params:
+      scene: scenes/solar_panel.yaml
+      geometry: robots/hit_arm.geometry.yaml
+      q0_deg: [100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3]
+      position: [0.45, -0.55, 0.05]
+      look_at: [-0.12, 0.22, -0.30]
+      width: 160
+      height: 120
+      fov_deg: 60
+      rate_hz: 10
+  fusion:
+    plugin: octomap_fusion
+    trigger: [cloud]
+    params:
+      resolution: 0.005
+      geometry: robots/hit_arm.geometry.yaml
+      self_filter_padding: 0.02
+  monitor:
+    plugin: distance_monitor
+    trigger: [joint_state]
+    dispatch: inline
+    params:
+      geometry: robots/hit_arm.geometry.yaml
+      d_max: 0.2
+  trajectory:
+    plugin: trajectory
+    trigger: [joint_state]
+    dispatch: inline
+    params:
+      waypoints: [0.2, 0.0, -0.5, 0.0, 0.0, -0.5]
+      durations: [6.0]
+      orientation_wxyz: [0.0, 1.0, 0.0, 0.0]
+      start_hold_s: 2.0
+  controller:
+    plugin: controller
+    trigger: [joint_state, reference, distance]
+    params:
+      urdf: robots/hit_arm.urdf
+      law: nullspace_avoidance
+    laws:
+      nullspace_avoidance:
+        K: 6.0
+        d_safe: 0.05
+        d_lim: 0.01
+        M_N: 0.02
+        D_N: 1.0
+        K_N: 0.0
+        kp_position: 7500
+        kd_position: 150
+        ki_position: 125000
+        kp_orientation: 7500
+        kd_orientation: 150
+        ki_orientation: 125000
+      inverse_dynamics:
+        kp_position: 7500
+        kd_position: 150
+        ki_position: 125000
+        kp_orientation: 7500
+        kd_orientation: 150
+        ki_orientation: 125000
+  task:
+    plugin: task_monitor
+    trigger: [status]
+    params:
+      settle_s: 4.0
+      max_duration_s: 20.0
+  recorder:
+    plugin: recorder
+    trigger: [status, truth, distance, joint_state, reference]
+    params:
+      output_dir: recordings/solar_panel
+      decimation: 1
+connections:
+  - driver.joint_state -> controller.joint_state
+  - driver.joint_state -> monitor.joint_state
+  - driver.joint_state -> trajectory.joint_state
+  - {from: driver.joint_state, to: camera.joint_state, qos: {depth: 2000}}
+  - driver.joint_state -> fusion.joint_state
+  - controller.command -> driver.command
+  - camera.points -> fusion.cloud
+  - fusion.map -> monitor.map
+  - monitor.distance -> controller.distance
+  - trajectory.reference -> controller.reference
+  - controller.status -> trajectory.status
+  - controller.status -> task.status
+  - trajectory.reference -> task.reference
+  - sim.truth -> task.truth
+  - {from: controller.status, to: recorder.status, qos: {depth: 2000}}
+  - {from: sim.truth, to: recorder.truth, qos: {depth: 2000}}
+  - {from: monitor.distance, to: recorder.distance, qos: {depth: 2000}}
+  - {from: driver.joint_state, to: recorder.joint_state, qos: {depth: 2000}}
+  - {from: trajectory.reference, to: recorder.reference, qos: {depth: 2000}}

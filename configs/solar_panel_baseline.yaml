@@ -1,0 +1,11 @@
+# The paper's baseline in the same scene: the same graph with the inverse_dynamics law (eq. 12,
+# the arm angle held, no avoidance). Its elbow runs into the panel.
+include: solar_panel.yaml
+graph: solar_panel_baseline
+nodes:
+  controller:
+    params:
+      law: inverse_dynamics
+  recorder:
+    params:
+      output_dir: recordings/solar_panel_baseline
