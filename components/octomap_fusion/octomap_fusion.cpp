@@ -112,6 +112,8 @@ class OctomapFusion final : public Component {
     return s;
   }
 
+  ~OctomapFusion() override { dds_sample_free(&cloud_, &selfmotion_msgs_PointCloud_desc, DDS_FREE_CONTENTS); }
+
   Status on_request(const std::string& verb, const std::string& argument) override {
     if (verb != "save") return Status::Error("octomap_fusion takes 'save [PATH]', not '" + verb + "'");
     const std::string path = argument.empty() ? save_path_ : argument;

@@ -15,7 +15,7 @@ add_dependencies(distance_monitor_component_test selfmotion_distance_monitor)
 if(TARGET selfmotion_arm_simulator AND TARGET selfmotion_depth_sensor AND TARGET selfmotion_cli)
   selfmotion_add_test(perception_simulator_test
     SOURCES test_simulator_end_to_end.cpp
-    LIBRARIES selfmotion::runtime
+    LIBRARIES selfmotion::runtime selfmotion::scene
     TIMEOUT 120)
   target_include_directories(perception_simulator_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   add_dependencies(perception_simulator_test selfmotion_cli selfmotion_arm_simulator selfmotion_depth_sensor

@@ -1,7 +1,8 @@
 // The perception chain in the simulator, through the real CLI (DDS domain 32): the arm simulator
 // (MuJoCo, the paper's solar-panel scene, the arm holding its start pose), the simulated depth
-// camera, octomap_fusion and distance_monitor. Checks against the simulator's ground truth:
-// the panel is in the distance report within 2 camera frames of the first one, and the
+// camera, octomap_fusion and distance_monitor; the paper's panel, and the panel with a ball by
+// the wrist. Checks against the simulator's ground truth: the obstacles are in the distance
+// report within 2 camera frames of the first one, every witness lies on a real obstacle, and the
 // reported minimum is never more than 1 mm above the true distance nor more than one voxel
 // diagonal below it (AVOIDANCE.md §5).
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include <thread>
 
 #include "components/distance_monitor/plugin_harness.hpp"
+#include "selfmotion/scene/scene.hpp"
 #include "support/process.hpp"
 
 namespace {
@@ -23,9 +25,26 @@ const std::string kRoot = SELFMOTION_SOURCE_DIR;
 const std::string kCli = std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion";
 constexpr double kRes = 0.01;
 
-std::string graph_file() {
+// Distance from p to the surface of a scene box or sphere (0 inside).
+double to_obstacle(const selfmotion::scene::Obstacle& o, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d local = o.X_WO.inverse() * p;
+  if (o.shape == selfmotion::scene::Shape::kSphere) return std::max(0.0, local.norm() - o.radius);
+  const Eigen::Vector3d h = 0.5 * o.box_size;
+  return (local.cwiseAbs() - h).cwiseMax(0.0).norm();
+}
+
+// The paper's panel and a ball 6 cm beside the wrist, on the camera's side.
+std::string panel_and_ball_scene() {
+  const std::string path = "/tmp/selfmotion_perception_ball_" + std::to_string(getpid()) + ".yaml";
+  write_file(path, "scene: panel_and_ball\nrobot: {urdf: " + kRoot + "/configs/robots/hit_arm.urdf}\nobstacles:\n"
+                   "  - {name: panel, id: 1, type: box, size: [0.40, 0.40, 0.01], position: [-0.1425, 0.2468, -0.200],"
+                   " normal: [-0.5, 0.866, 0]}\n"
+                   "  - {name: ball, id: 2, type: sphere, radius: 0.05, position: [0.336, 0.062, -0.43]}\n");
+  return path;
+}
+
+std::string graph_file(const std::string& scene) {
   const std::string q0 = "[100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3]";
-  const std::string scene = kRoot + "/configs/scenes/solar_panel.yaml";
   const std::string geometry = kRoot + "/configs/robots/hit_arm.geometry.yaml";
   const std::string path = "/tmp/selfmotion_perception_e2e_" + std::to_string(getpid()) + ".yaml";
   write_file(path,
@@ -50,12 +69,16 @@ std::string graph_file() {
   return path;
 }
 
-TEST(PerceptionInTheSimulator, PanelReportedWithinTwoFramesAndNeverOverstated) {
-  dds::Participant participant(32, dds::loopback_config_xml());
+class PerceptionInTheSimulator : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PerceptionInTheSimulator, ObstacleReportedWithinTwoFramesAndNeverOverstated) {
+  static dds::Participant participant(32, dds::loopback_config_xml());
   Endpoint<msg::PointCloud> clouds(participant, "sm/camera/points", false);
   Endpoint<msg::DistanceReport> reports(participant, "sm/monitor/distance", false);
   Endpoint<msg::SimTruth> truths(participant, "sm/sim/truth", false);
-  const std::string graph = graph_file();
+  const std::string scene = GetParam() == "panel" ? kRoot + "/configs/scenes/solar_panel.yaml" : panel_and_ball_scene();
+  const std::string graph = graph_file(scene);
+  const selfmotion::scene::Scene world = selfmotion::scene::load_scene_file(scene);  // base frame = world here
   std::atomic<bool> done{false};
   std::thread runner([&] {
     const auto r = run_process("SELFMOTION_DOMAIN=32 " + kCli + " run " + graph + " --duration 8", 90);
@@ -63,7 +86,9 @@ TEST(PerceptionInTheSimulator, PanelReportedWithinTwoFramesAndNeverOverstated) {
     done = true;
   });
 
-  int clouds_seen = 0, clouds_before_panel = -1, compared = 0;
+  int clouds_seen = 0, clouds_before_witness = -1, compared = 0, most_witnesses = 0;
+  double farthest_off = 0.0;                        // a witness's obstacle point from every real obstacle
+  std::vector<int> witnessed(world.obstacles.size(), 0);
   double truth = NAN, worst_above = -1e9, worst_below = -1e9;
   std::uint64_t reports_seen = 0;
   while (!done) {
@@ -72,7 +97,18 @@ TEST(PerceptionInTheSimulator, PanelReportedWithinTwoFramesAndNeverOverstated) {
     reports.take_each([&](const msg::DistanceReport& r) {
       ++reports_seen;
       if (r.count == 0) return;
-      if (clouds_before_panel < 0) clouds_before_panel = clouds_seen;
+      most_witnesses = std::max(most_witnesses, static_cast<int>(r.count));
+      for (std::uint32_t i = 0; i < r.count; ++i) {
+        const Eigen::Vector3d p(r.witnesses[i].p_B_obstacle);
+        double nearest = 1e9;
+        for (std::size_t k = 0; k < world.obstacles.size(); ++k) {
+          const double d = to_obstacle(world.obstacles[k], p);
+          nearest = std::min(nearest, d);
+          if (d <= std::sqrt(3.0) * kRes) ++witnessed[k];
+        }
+        farthest_off = std::max(farthest_off, nearest);
+      }
+      if (clouds_before_witness < 0) clouds_before_witness = clouds_seen;
       // Once the map has settled (three frames), against the simulator's truth.
       if (clouds_seen < 3 || !std::isfinite(truth)) return;
       worst_above = std::max(worst_above, r.min_distance - truth);
@@ -82,17 +118,25 @@ TEST(PerceptionInTheSimulator, PanelReportedWithinTwoFramesAndNeverOverstated) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   runner.join();
-  std::printf("clouds %d, reports %llu, first panel witness after %d clouds; true distance %.4f m;\n"
-              "reported minus true: at most %+.2f mm above, at most %.2f mm below, over %d reports\n",
-              clouds_seen, static_cast<unsigned long long>(reports_seen), clouds_before_panel, truth,
-              1e3 * worst_above, 1e3 * worst_below, compared);
+  std::printf("%s: clouds %d, reports %llu, first witness after %d clouds, up to %d witnesses (%.1f mm off the nearest\n"
+              "real obstacle at most); true distance %.4f m; reported minus true: at most %+.2f mm above, at most\n"
+              "%.2f mm below, over %d reports\n",
+              GetParam().c_str(), clouds_seen, static_cast<unsigned long long>(reports_seen), clouds_before_witness,
+              most_witnesses, 1e3 * farthest_off, truth, 1e3 * worst_above, 1e3 * worst_below, compared);
   ASSERT_GE(clouds_seen, 20);
   ASSERT_GT(compared, 1000);
-  EXPECT_GE(clouds_before_panel, 1);
-  EXPECT_LE(clouds_before_panel, 2) << "the panel took more than 2 camera frames to reach the report";
+  EXPECT_GE(clouds_before_witness, 1);
+  EXPECT_LE(clouds_before_witness, 2) << "the obstacle took more than 2 camera frames to reach the report";
+  // Every witness lies on a real obstacle (no residue of the arm), and every obstacle is seen.
+  EXPECT_LE(farthest_off, std::sqrt(3.0) * kRes) << "a witness off every real obstacle";
+  for (std::size_t k = 0; k < world.obstacles.size(); ++k)
+    EXPECT_GT(witnessed[k], 1000) << world.obstacles[k].name << " never witnessed";
   EXPECT_LE(worst_above, 1e-3) << "the monitor overstated the distance";
   EXPECT_LE(worst_below, std::sqrt(3.0) * kRes) << "more than one voxel diagonal below the truth";
   std::remove(graph.c_str());
+  if (GetParam() != "panel") std::remove(scene.c_str());
 }
+
+INSTANTIATE_TEST_SUITE_P(Scenes, PerceptionInTheSimulator, ::testing::Values("panel", "panel_and_ball"));
 
 }  // namespace
