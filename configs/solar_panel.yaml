@@ -30,7 +30,7 @@ nodes:
   driver:
     plugin: ppseco_driver
     trigger: [command]
-    timeout_ms: 200
+    timeout_ms: 1000
     params:
       urdf: robots/hit_arm.urdf
       local_port: 47301
@@ -106,7 +106,7 @@ nodes:
       max_duration_s: 20.0
   recorder:
     plugin: recorder
-    trigger: [status, truth, distance, joint_state, reference]
+    trigger: [status, truth, distance, joint_state, reference, command]
     params:
       output_dir: recordings/solar_panel
       decimation: 1
@@ -130,3 +130,4 @@ connections:
   - {from: monitor.distance, to: recorder.distance, qos: {depth: 2000}}
   - {from: driver.joint_state, to: recorder.joint_state, qos: {depth: 2000}}
   - {from: trajectory.reference, to: recorder.reference, qos: {depth: 2000}}
+  - {from: controller.command, to: recorder.command, qos: {depth: 2000}}

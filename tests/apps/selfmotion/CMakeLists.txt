@@ -1,0 +1,8 @@
+# End-to-end runs of the CLI on the project's own graphs.
+selfmotion_add_test(experiment_test SOURCES experiment_test.cpp TIMEOUT 900 LABELS e2e)
+target_include_directories(experiment_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(experiment_test selfmotion_cli)
+
+selfmotion_add_test(law_switch_test SOURCES law_switch_test.cpp TIMEOUT 300 LABELS e2e)
+target_include_directories(law_switch_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(law_switch_test selfmotion_cli)

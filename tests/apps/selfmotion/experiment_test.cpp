@@ -1,0 +1,44 @@
+// The paper's experiment end to end, as the README's first command runs it: the baseline must
+// hit the panel, every avoidance run must keep its distance and track the task, the sets must
+// agree on their steady state, and the four figures must be drawn. Lockstep, so the result
+// does not depend on how loaded the machine is.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "support/process.hpp"
+
+namespace {
+
+using nlohmann::json;
+using selfmotion::testing::read_file;
+using selfmotion::testing::run_process;
+
+TEST(Experiment, SolarPanelMeetsThePapersFigures) {
+  const std::string out = "/tmp/selfmotion_experiment_test";
+  std::filesystem::remove_all(out);
+  const auto r = run_process("SELFMOTION_DOMAIN=70 " + std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion experiment " +
+                                 SELFMOTION_SOURCE_DIR + "/configs/experiments/solar_panel.yaml --out " + out + " 2>&1",
+                             880);
+  ASSERT_EQ(r.exit_code, 0) << r.out.substr(r.out.size() > 6000 ? r.out.size() - 6000 : 0);
+  const json s = json::parse(read_file(out + "/summary.json"));
+  const json& runs = s["runs"];
+  EXPECT_TRUE(runs["baseline"]["collided"].get<bool>());
+  for (const char* name : {"set1", "set2", "set3"}) {
+    const json& run = runs[name];
+    EXPECT_FALSE(run["collided"].get<bool>()) << name;
+    EXPECT_GE(run["min_distance_m"].get<double>(), 0.045) << name;
+    EXPECT_LE(run["max_ee_error_m"].get<double>(), 0.001) << name;
+    EXPECT_LE(run["final_ee_error_m"].get<double>(), 0.0001) << name;
+    EXPECT_EQ(run["deadline_misses"].get<int>(), 0) << name;
+  }
+  for (const auto& a : s["agreements"]) EXPECT_TRUE(a["ok"].get<bool>()) << a.dump();
+  for (const char* png : {"fig5a_distance.png", "fig5b_repulsion.png", "fig5c_arm_angle.png", "fig6_ee_error.png"}) {
+    const std::string bytes = read_file(out + "/" + png);
+    ASSERT_GT(bytes.size(), 1000u) << png;
+    EXPECT_EQ(bytes.substr(1, 3), "PNG") << png;
+  }
+}
+
+}  // namespace
