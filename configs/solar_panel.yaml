@@ -115,7 +115,7 @@ connections:
   - driver.joint_state -> monitor.joint_state
   - driver.joint_state -> trajectory.joint_state
   - {from: driver.joint_state, to: camera.joint_state, qos: {depth: 2000}}
-  - driver.joint_state -> fusion.joint_state
+  - {from: driver.joint_state, to: fusion.joint_state, qos: {depth: 2000}}
   - controller.command -> driver.command
   - camera.points -> fusion.cloud
   - fusion.map -> monitor.map
