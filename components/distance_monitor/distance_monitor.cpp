@@ -16,9 +16,11 @@
 //          the step through an atomic slot; the step hands the old one back through another.
 //
 // Obstacle ids: a scene obstacle reports its scene id, a map obstacle kVoxelObstacleId + its
-// component number (renumbered with every map).
+// component number (renumbered with every map). With known obstacles, the map's voxels within a
+// voxel diagonal of one are dropped: they are that obstacle, seen.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <thread>
 
@@ -223,6 +225,7 @@ class DistanceMonitor final : public Component {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       perception::occupied_voxels(*map_.tree(), keys);
+      if (!known_.empty()) drop_known(keys, map_.tree()->getResolution());
       auto voxels = std::make_shared<const geometry::VoxelObstacles>(map_.tree()->getResolution(), keys, voxel_options_);
       auto* s = new Snapshot{voxels, geometry::DistanceQuery(voxels, known_)};
       delete pending_.exchange(s, std::memory_order_acq_rel);  // one the step never took
@@ -232,6 +235,18 @@ class DistanceMonitor final : public Component {
     } catch (const std::exception& e) {
       log_->warn("map {}: {}", map_.updates(), e.what());
     }
+  }
+
+  // The map's view of a known obstacle is the same obstacle: keep only the exact one. A voxel
+  // within a diagonal of a known surface is that surface seen.
+  void drop_known(std::vector<geometry::VoxelKey>& keys, double res) const {
+    const double near = std::sqrt(3.0) * res;
+    std::erase_if(keys, [&](const geometry::VoxelKey& k) {
+      const Eigen::Vector3d c = (Eigen::Vector3d(k.x, k.y, k.z) + Eigen::Vector3d::Constant(0.5)) * res;
+      for (const geometry::KnownObstacle& o : known_)
+        if (geometry::distance_to(o, c) <= near) return true;
+      return false;
+    });
   }
 
   std::shared_ptr<spdlog::logger> log_;

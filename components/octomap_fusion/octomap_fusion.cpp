@@ -2,26 +2,33 @@
 //
 // Ports:   cloud       (PointCloud)  in, required: points in the sensor frame and the sensor pose
 //                                    in base frame B; every waiting cloud is fused, oldest first
-//          joint_state (JointState)  in, optional: the arm's pose for the self-filter
+//          joint_state (JointState)  in, optional: the arm's poses for the self-filter; give the
+//                                    connection a deep queue (qos depth >= joint rate / cloud rate)
 //          map         (MapUpdate)   out: OcTree::writeBinaryConst bytes, full or incremental
 // Params:  resolution, max_range, prob_hit, prob_miss, clamping_min, clamping_max,
 //          occupancy_threshold: the OcTree's sensor model;
 //          publish_rate (0: after every fused cloud), incremental, full_every;
 //          prior_map (.bt or .ot loaded at configure), save_path (.bt written on the request
 //          "save [PATH]" and at cleanup);
-//          urdf, geometry, self_filter_padding: the self-filter (off when geometry is empty).
+//          urdf, geometry, self_filter_padding, self_filter_wait_ms: the self-filter (off when
+//          geometry is empty).
 // Trigger: `trigger: [cloud]` (or a rate; each step fuses whatever clouds wait).
 // Threading: the step and on_request("save") share the tree under a mutex. Not real-time: OctoMap
 //          allocates, and one cloud costs milliseconds.
 //
-// Self-filter: a point within self_filter_padding of an arm capsule (at the newest joint state)
-// is no hit; its ray still clears the space up to it. Insertion: ScanInserter (OctoMap's
+// Self-filter: a point within self_filter_padding of an arm capsule, posed at the joint state
+// whose stamp is nearest the cloud's (the camera saw the arm there, not where it is now), is no
+// hit; its ray still clears the space up to it. A cloud newer than every joint state waits up to
+// self_filter_wait_ms for its own. Insertion: ScanInserter (OctoMap's
 // discretised insertPointCloud semantics, batched).
 #include <octomap/OcTree.h>
 
 #include <Eigen/Geometry>
 
+#include <cstdlib>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -59,6 +66,8 @@ class OctomapFusion final : public Component {
         .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
         .param_string("geometry", std::string(), {}, "arm capsules for the self-filter (empty: no filter)")
         .param_double("self_filter_padding", 0.015, 0.0, 1.0, "m", "points this close to a capsule are the arm")
+        .param_double("self_filter_wait_ms", 200.0, 0.0, 10000.0, "ms",
+                      "how long a cloud waits for the joint state of its time stamp")
         .build();
   }
 
@@ -88,6 +97,7 @@ class OctomapFusion final : public Component {
     const std::string save = p.get_string("save_path");
     save_path_ = save.empty() ? std::string() : ctx.resolve_path(save);
     padding_ = p.get_double("self_filter_padding");
+    joint_wait_ = std::chrono::milliseconds(static_cast<std::int64_t>(p.get_double("self_filter_wait_ms")));
     return configure_self_filter(ctx, p);
   }
 
@@ -98,7 +108,7 @@ class OctomapFusion final : public Component {
   }
 
   StepResult step(const StepInfo&) override {
-    if (have_model_) joint_in_->take(joint_state_);
+    take_joint_states();
     std::lock_guard<std::mutex> lock(tree_mutex_);
     cloud_in_->take_each(cloud_, [this](const msg::PointCloud& c) { fuse(c); });
     return StepResult::kOk;
@@ -176,7 +186,8 @@ class OctomapFusion final : public Component {
     for (std::size_t i = 0; i < n; ++i)
       points_[i] = R * Eigen::Vector3f(c.xyz._buffer[3 * i], c.xyz._buffer[3 * i + 1], c.xyz._buffer[3 * i + 2]) + t;
     std::size_t filtered = 0;
-    if (have_model_ && joint_in_->received() > 0) filtered = self_filter();
+    if (have_model_ && joint_in_->connected()) wait_for_joint_state(c.stamp);
+    if (have_model_ && joint_count_ > 0) filtered = self_filter(c.stamp);
     const perception::InsertStats stats = inserter_.insert(*tree_, origin, points_, hit_, max_range_);
     log_->debug("cloud {}: {} points, {} self-filtered, {} rays, {} hit, {} missed", c.stamp.cycle, stats.points,
                 filtered, stats.rays, stats.hit_voxels, stats.missed_voxels);
@@ -187,9 +198,43 @@ class OctomapFusion final : public Component {
     }
   }
 
-  std::size_t self_filter() {
+  void take_joint_states() {
+    if (!have_model_) return;
+    joint_in_->take_each(joint_scratch_, [this](const msg::JointState& js) {
+      joint_history_[joint_count_++ % joint_history_.size()] = js;
+      newest_joint_ns_ = std::max(newest_joint_ns_, js.stamp.time_ns);
+    });
+  }
+
+  // Joint states can arrive after the cloud that was taken at them: wait (bounded) for the
+  // arm's pose at the cloud's time before filtering.
+  void wait_for_joint_state(const msg::Stamp& stamp) {
+    const auto deadline = std::chrono::steady_clock::now() + joint_wait_;
+    while ((joint_count_ == 0 || newest_joint_ns_ < stamp.time_ns) && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      take_joint_states();
+    }
+  }
+
+  // The joint state nearest in time to `stamp`.
+  const msg::JointState& joint_state_at(const msg::Stamp& stamp) {
+    const std::size_t n = std::min<std::size_t>(joint_count_, joint_history_.size());
+    const msg::JointState* best = &joint_history_[0];
+    for (std::size_t i = 0; i < n; ++i) {
+      const msg::JointState& js = joint_history_[i];
+      if (std::llabs(js.stamp.time_ns - stamp.time_ns) < std::llabs(best->stamp.time_ns - stamp.time_ns)) best = &js;
+    }
+    const double off_ms = 1e-6 * static_cast<double>(std::llabs(best->stamp.time_ns - stamp.time_ns));
+    if (off_ms > 10.0 && stale_warnings_++ % 100 == 0)
+      log_->warn("cloud {}: the nearest joint state is {:.1f} ms off its stamp; the self-filter may miss a moving arm "
+                 "(deepen the joint_state connection's queue)", stamp.cycle, off_ms);
+    return *best;
+  }
+
+  std::size_t self_filter(const msg::Stamp& stamp) {
+    const msg::JointState& js = joint_state_at(stamp);
     arm::Vector7 q;
-    for (int i = 0; i < arm::kDof; ++i) q[i] = joint_state_.q[i];
+    for (int i = 0; i < arm::kDof; ++i) q[i] = js.q[i];
     arm::forward_kinematics(*model_, *data_, q);
     geometry::pose_arm(geometry_, *data_, pose_);
     // A box around the capsules rejects most points with three comparisons.
@@ -265,7 +310,12 @@ class OctomapFusion final : public Component {
   std::unique_ptr<arm::ArmData> data_;
   geometry::ArmGeometry geometry_;
   geometry::ArmPose pose_;
-  msg::JointState joint_state_{};
+  msg::JointState joint_scratch_{};
+  std::vector<msg::JointState> joint_history_ = std::vector<msg::JointState>(4096);  // 4 s at 1 kHz
+  std::uint64_t joint_count_ = 0;
+  std::int64_t newest_joint_ns_ = 0;
+  std::chrono::milliseconds joint_wait_{200};
+  std::uint64_t stale_warnings_ = 0;
 };
 
 }  // namespace selfmotion::components

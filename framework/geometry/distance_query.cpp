@@ -43,6 +43,23 @@ struct DistanceQuery::Core {
   }
 };
 
+double distance_to(const KnownObstacle& k, const Vec3& x) noexcept {
+  using Shape = KnownObstacle::Shape;
+  const Vec3 local = k.X_BO.inverse() * x;
+  switch (k.shape) {
+    case Shape::kSphere: return std::max(0.0, local.norm() - k.radius);
+    case Shape::kCapsule:
+      return std::max(0.0, segment_point({Vec3(0, 0, -0.5 * k.length), Vec3(0, 0, 0.5 * k.length)}, local).distance - k.radius);
+    case Shape::kPlane: return std::max(0.0, local.z());
+    case Shape::kBox: return point_aabb(local, {-k.half_size, k.half_size}).distance;
+    case Shape::kCylinder: {
+      const Vec3 h(k.radius, k.radius, 0.5 * k.length);
+      return point_aabb(local, {-h, h}).distance;
+    }
+  }
+  return kInf;
+}
+
 DistanceQuery::DistanceQuery(std::shared_ptr<const VoxelObstacles> voxels, std::vector<KnownObstacle> known)
     : voxels_(std::move(voxels)), known_(std::move(known)) {
   const std::size_t clusters = voxels_ ? voxels_->cluster_count() : 0;

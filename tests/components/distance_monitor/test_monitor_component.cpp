@@ -279,6 +279,37 @@ TEST(DistanceMonitor, KnownObstaclesFromTheSceneAreExact) {
   }
 }
 
+TEST(DistanceMonitor, MapVoxelsOfAKnownObstacleGiveWayToIt) {
+  // The panel both in the scene and in the map: one witness, the exact one; a block elsewhere in
+  // the map stays an obstacle of its own.
+  std::vector<sg::VoxelKey> keys;
+  octomap::OcTree tree = panel_map(keys);
+  sa::ArmData data(model());
+  sa::forward_kinematics(model(), data, paper_q0());
+  const Eigen::Vector3d block = data.X_BL[4].translation() + Eigen::Vector3d(0.0, -0.02, -0.12);
+  for (int dx = -2; dx <= 2; ++dx)
+    for (int dy = -2; dy <= 2; ++dy) tree.updateNode(octomap::point3d(block.x() + dx * kRes, block.y() + dy * kRes, block.z()), true);
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.5}, {"known_obstacles", true},
+             {"scene", std::string("configs/scenes/solar_panel.yaml")}});
+  ASSERT_TRUE(m.start.ok()) << m.start.reason();
+  msg::DistanceReport before{}, after{};
+  ASSERT_TRUE(m.query(paper_q0(), before));
+  ASSERT_EQ(before.count, 1u);
+  m.send_map(tree, true, 1);
+  for (int i = 0; i < 200 && after.count != 2; ++i) {
+    ASSERT_TRUE(m.query(paper_q0(), after));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_EQ(after.count, 2u) << "the map's block should join the scene's panel";
+  int panels = 0, blocks = 0;
+  for (std::uint32_t i = 0; i < after.count; ++i) {
+    panels += after.witnesses[i].obstacle_id == 1u;
+    blocks += after.witnesses[i].obstacle_id >= sg::kVoxelObstacleId;
+  }
+  EXPECT_EQ(panels, 1);
+  EXPECT_EQ(blocks, 1);
+}
+
 TEST(DistanceMonitor, WaitForMapPublishesNothingBeforeTheFirstMap) {
   std::vector<sg::VoxelKey> keys;
   const octomap::OcTree tree = panel_map(keys);

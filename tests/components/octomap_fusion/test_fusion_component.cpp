@@ -50,16 +50,17 @@ struct Fusion {
     EXPECT_TRUE(wait_matched(map_in.get(), false));
   }
 
-  void send_joints(const sa::Vector7& q) {
+  void send_joints(const sa::Vector7& q, std::int64_t time_ns = 0) {
     msg::JointState js{};
+    js.stamp.time_ns = time_ns;
     for (int i = 0; i < 7; ++i) js.q[i] = q[i];
     joints_out.write(js);
   }
 
   // Sends one cloud, steps the plugin until it has published the map, applies every map update.
-  int fuse(std::vector<float>& xyz, const Camera& cam) {
+  int fuse(std::vector<float>& xyz, const Camera& cam, std::int64_t time_ns = -1) {
     ++frame;
-    msg::PointCloud c = cloud_message(xyz, cam, frame, frame * 100000000);
+    msg::PointCloud c = cloud_message(xyz, cam, frame, time_ns >= 0 ? time_ns : frame * 100000000);
     cloud_out.write(c);
     int got = 0;
     for (int i = 0; i < 4000 && got == 0; ++i) {
@@ -107,9 +108,11 @@ struct ArmScene {
   Eigen::Vector3d sphere_centre;
   double sphere_radius = 0.06;
 
-  ArmScene() {
+  // The arm at the paper's start pose, turned by `joint1_offset` about joint 1.
+  explicit ArmScene(double joint1_offset = 0.0) {
     q << 100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3;  // the paper's start pose
     q *= M_PI / 180.0;
+    q[0] += joint1_offset;
     sa::ArmData data(model);
     sa::forward_kinematics(model, data, q);
     sg::pose_arm(geometry, data, pose);
@@ -171,6 +174,34 @@ TEST(OctomapFusion, SelfFilterRemovesTheArmAndKeepsAnObstacleTwoVoxelsAway) {
     }
     EXPECT_GT(ball, 100);
   }
+}
+
+int voxels_inside(const octomap::OcTree& t, const sg::ArmPose& pose) {
+  int n = 0;
+  for (const Eigen::Vector3d& c : occupied_centres(t)) n += sg::distance_to_capsules(pose, c) < 0.0;
+  return n;
+}
+
+TEST(OctomapFusion, SelfFilterUsesTheJointStateOfTheCloudsTime) {
+  // A moving arm: the cloud shows the arm where it was at the cloud's stamp, not where the newest
+  // joint state puts it.
+  const ArmScene then(0.0), now(0.25), later(0.5);
+  Fusion f({{"resolution", kRes}, {"geometry", kGeometry}});
+  f.send_joints(then.q, 1000000000);
+  f.send_joints(now.q, 1500000000);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::vector<float> xyz = render(then.scene, then.camera());
+  f.fuse(xyz, then.camera(), 1000000000);
+  EXPECT_EQ(voxels_inside(*f.map.tree(), then.pose), 0) << "filtered at the newest pose, not the cloud's";
+  // A cloud newer than every joint state waits for its own.
+  std::vector<float> xyz_later = render(later.scene, later.camera());
+  std::thread late([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    f.send_joints(later.q, 2000000000);
+  });
+  f.fuse(xyz_later, later.camera(), 2000000000);
+  late.join();
+  EXPECT_EQ(voxels_inside(*f.map.tree(), later.pose), 0) << "did not wait for the cloud's joint state";
 }
 
 SdfScene wall_and_box(const Eigen::Vector3d& box_centre) {

@@ -54,6 +54,9 @@ struct KnownObstacle {
   double length = 0.0;            // capsule (between the caps' centres), cylinder
 };
 
+// Distance from x to the obstacle's surface, 0 inside (a cylinder as its bounding box).
+double distance_to(const KnownObstacle& obstacle, const Vec3& x) noexcept;
+
 struct Witness {
   Vec3 p_arm = Vec3::Zero();
   Vec3 p_obstacle = Vec3::Zero();
