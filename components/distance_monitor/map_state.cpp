@@ -15,9 +15,30 @@ std::unique_ptr<octomap::OcTree> read_tree(const msg::MapUpdate& update, std::st
   }
   std::istringstream in(std::string(reinterpret_cast<const char*>(update.octree._buffer), update.octree._length),
                         std::ios::binary);
-  auto tree = std::make_unique<octomap::OcTree>(update.resolution);
-  if (!tree->readBinary(in)) {
+  // The .bt header (OcTree::readBinary would also print progress lines to stderr).
+  std::string line, id;
+  double res = 0.0;
+  std::size_t size = 0;
+  if (!std::getline(in, line) || line.rfind("# Octomap OcTree binary file", 0) != 0) {
     error = "expected an OctoMap binary stream (" + std::to_string(update.octree._length) + " bytes), got none";
+    return nullptr;
+  }
+  while (std::getline(in, line) && line != "data") {
+    std::istringstream fields(line);
+    std::string key;
+    fields >> key;
+    if (key == "id") fields >> id;
+    if (key == "res") fields >> res;
+    if (key == "size") fields >> size;
+  }
+  if (line != "data" || id != "OcTree") {
+    error = "expected an OcTree binary stream, got id '" + id + "'";
+    return nullptr;
+  }
+  auto tree = std::make_unique<octomap::OcTree>(res > 0.0 ? res : update.resolution);
+  if (size > 0) tree->readBinaryData(in);
+  if (!in && !in.eof()) {
+    error = "the octree stream ends early";
     return nullptr;
   }
   if (std::abs(tree->getResolution() - update.resolution) > 1e-9) {

@@ -1,5 +1,6 @@
-// The octree bytes of a MapUpdate: OctoMap's binary stream (OcTree::writeBinaryConst, the .bt
-// format), of the whole map or of the leaves that changed since the last update.
+// The octree bytes of a MapUpdate: OctoMap's binary stream (the bytes of OcTree::writeBinaryConst,
+// the .bt format, written without the library's progress line on stderr), of the whole map or
+// of the leaves that changed since the last update.
 //
 // An incremental update is a small OcTree of the same resolution holding only the changed
 // leaves, each occupied or free as it now is; a receiver sets each of its leaves to that

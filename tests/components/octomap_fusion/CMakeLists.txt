@@ -3,7 +3,7 @@
 # incremental updates, prior maps.
 selfmotion_add_test(octomap_fusion_inserter_test
   SOURCES test_scan_inserter.cpp
-  LIBRARIES selfmotion_octomap_fusion_core
+  LIBRARIES selfmotion_octomap_fusion_core selfmotion_distance_monitor_core
   TIMEOUT 60)
 
 selfmotion_add_test(octomap_fusion_component_test

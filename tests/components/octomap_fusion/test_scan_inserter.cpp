@@ -5,7 +5,11 @@
 
 #include <random>
 
+#include "map_codec.hpp"
+#include "map_state.hpp"
 #include "scan_inserter.hpp"
+
+#include <sstream>
 
 namespace sp = selfmotion::perception;
 
@@ -142,4 +146,43 @@ TEST(ScanInserter, MortonCodesRoundTrip) {
   EXPECT_EQ(sp::morton_code(octomap::OcTreeKey(1, 0, 0)), 1u);
   EXPECT_EQ(sp::morton_code(octomap::OcTreeKey(0, 1, 0)), 2u);
   EXPECT_EQ(sp::morton_code(octomap::OcTreeKey(0, 0, 1)), 4u);
+}
+
+TEST(MapCodec, FullMapsAreOctomapsOwnBytesAndReadBack) {
+  std::mt19937_64 gen(6);
+  octomap::OcTree tree(0.02);
+  configure(tree);
+  sp::ScanInserter inserter;
+  inserter.insert(tree, Eigen::Vector3d::Zero(), scene_cloud(gen, Eigen::Vector3f::Zero(), 5000), {}, 2.0);
+  std::vector<std::uint8_t> ours;
+  sp::encode_full(tree, ours);
+  std::ostringstream s(std::ios::binary);
+  tree.writeBinaryConst(s);
+  const std::string theirs = s.str();
+  ASSERT_EQ(std::string(ours.begin(), ours.end()), theirs);
+  selfmotion::msg::MapUpdate m{};
+  m.resolution = 0.02;
+  m.full = true;
+  m.octree._buffer = ours.data();
+  m.octree._length = static_cast<std::uint32_t>(ours.size());
+  sp::MapState state;
+  ASSERT_TRUE(state.apply(m).ok());
+  EXPECT_EQ(state.tree()->size(), tree.size());
+  std::size_t agree = 0, total = 0;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it, ++total) {
+    const octomap::OcTreeNode* n = state.tree()->search(it.getKey(), it.getDepth());
+    agree += n && state.tree()->isNodeOccupied(n) == tree.isNodeOccupied(*it);
+  }
+  EXPECT_EQ(agree, total);
+  // An empty tree, and bytes that are no map.
+  octomap::OcTree empty(0.02);
+  sp::encode_full(empty, ours);
+  m.octree._buffer = ours.data();
+  m.octree._length = static_cast<std::uint32_t>(ours.size());
+  ASSERT_TRUE(state.apply(m).ok());
+  EXPECT_EQ(state.tree()->size(), 0u);
+  std::uint8_t junk[] = {'n', 'o', '\n'};
+  m.octree._buffer = junk;
+  m.octree._length = 3;
+  EXPECT_FALSE(state.apply(m).ok());
 }
