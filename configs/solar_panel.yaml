@@ -4,6 +4,7 @@
 #
 #   arm_simulator (MuJoCo) --PPSeCo/UDP--> driver --joint_state--> controller --command--> driver
 #   depth camera --points--> octomap_fusion --map--> distance_monitor --distance--> controller
+#   (the monitor also measures the scene's panel exactly: a known fixture)
 #   trajectory --reference--> controller --status--> trajectory (holds in emergencies), task, recorder
 #
 # Plant: 5 % more mass and inertia than the controller's model, joint friction 0.5 N m s/rad
@@ -62,6 +63,11 @@ nodes:
     params:
       geometry: robots/hit_arm.geometry.yaml
       d_max: 0.2
+      # The fixed panel is a known fixture: measured exactly from the scene, its voxels dropped
+      # from the map. Everything else the camera sees comes from the map. With the map alone the
+      # elbow hides the panel's nearest part from the camera (docs/PERCEPTION.md).
+      known_obstacles: true
+      scene: scenes/solar_panel.yaml
   trajectory:
     plugin: trajectory
     trigger: [joint_state]

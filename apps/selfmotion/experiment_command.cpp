@@ -65,7 +65,7 @@ std::string quote(const std::string& s) {
   return out + "'";
 }
 
-// "expect" entries: true/false, or ">= 0.045", "<= 0.001", "== 3".
+// "expect" entries: true/false, ">= 0.045", "<= 0.001", "== 3", or "0.040 .. 0.044" (inclusive).
 bool check(const json& summary, const std::string& key, const YAML::Node& want, std::string& why) {
   if (!summary.contains(key)) {
     why = key + ": missing from the summary";
@@ -77,6 +77,19 @@ bool check(const json& summary, const std::string& key, const YAML::Node& want, 
     const bool ok = got.is_boolean() && got.get<bool>() == (text == "true");
     why = key + " = " + got.dump() + ", expected " + text;
     return ok;
+  }
+  if (const auto dots = text.find(".."); dots != std::string::npos && text.find('.', dots + 2) != dots + 2) {
+    const double lo = std::stod(text.substr(0, dots));
+    const double hi = std::stod(text.substr(dots + 2));
+    if (!got.is_number()) {
+      why = key + " = " + got.dump() + ", expected a number in " + text;
+      return false;
+    }
+    const double v = got.get<double>();
+    std::ostringstream s;
+    s << key << " = " << v << ", expected in [" << lo << ", " << hi << "]";
+    why = s.str();
+    return v >= lo && v <= hi;
   }
   std::string op = "==";
   std::string number = text;
@@ -137,7 +150,7 @@ bool plot(const YAML::Node& p, const std::vector<Run>& runs, const fs::path& out
   const double scale = p["scale"] ? p["scale"].as<double>() : 1.0;
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1000,600 font 'sans,11'\nset output " << gp_string((out / file).string()) << "\n"
-     << "set datafile separator ','\nset grid\nset key outside right\nset xlabel 'time [s]'\n"
+     << "set termoption noenhanced\nset datafile separator ','\nset grid\nset key outside right\nset xlabel 'time [s]'\n"
      << "set title " << gp_string(p["title"] ? p["title"].as<std::string>() : column) << "\n"
      << "set ylabel " << gp_string(p["ylabel"] ? p["ylabel"].as<std::string>() : column) << "\n";
   std::vector<std::string> series;

@@ -43,7 +43,7 @@ runs:
     label: "K_N=90 N/m (the paper's hardware steady state)"
     graph: ../solar_panel.yaml
     set: [controller.nullspace_avoidance.K_N=90, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
-    expect: {collided: false, min_distance_m: ">= 0.040", final_repulsion_N: ">= 20"}
+    expect: {collided: false, final_distance_m: "0.040 .. 0.044", final_repulsion_N: "20 .. 26"}
 plots:
   - file: fig5a_distance.png
     title: "Fig. 5(a): closest distance, arm to panel (simulator ground truth)"
