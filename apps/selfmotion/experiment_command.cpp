@@ -150,7 +150,7 @@ bool plot(const YAML::Node& p, const std::vector<Run>& runs, const fs::path& out
   const double scale = p["scale"] ? p["scale"].as<double>() : 1.0;
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1000,600 font 'sans,11'\nset output " << gp_string((out / file).string()) << "\n"
-     << "set termoption noenhanced\nset datafile separator ','\nset grid\nset key outside right\nset xlabel 'time [s]'\n"
+     << "set termoption noenhanced\nset datafile separator ','\nset grid\nset key top right opaque box\nset xlabel 'time [s]'\n"
      << "set title " << gp_string(p["title"] ? p["title"].as<std::string>() : column) << "\n"
      << "set ylabel " << gp_string(p["ylabel"] ? p["ylabel"].as<std::string>() : column) << "\n";
   std::vector<std::string> series;
