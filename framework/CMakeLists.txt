@@ -5,8 +5,11 @@ idlc_generate(TARGET selfmotion_msgs_idl
   FILES ${CMAKE_CURRENT_SOURCE_DIR}/msgs/selfmotion_msgs.idl
   DEFAULT_EXTENSIBILITY final
   WARNINGS no-implicit-extensibility)
+# Compiled once into libselfmotion_msgs; linking the idlc target publicly would compile the
+# generated C into every plugin again.
 add_library(selfmotion_msgs SHARED)
-target_link_libraries(selfmotion_msgs PUBLIC selfmotion_msgs_idl CycloneDDS::ddsc)
+target_link_libraries(selfmotion_msgs PRIVATE selfmotion_msgs_idl PUBLIC CycloneDDS::ddsc)
+target_include_directories(selfmotion_msgs PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
 set_target_properties(selfmotion_msgs PROPERTIES LINKER_LANGUAGE C)
 
 add_subdirectory(runtime)
