@@ -13,7 +13,8 @@
 //     - {file: distance.png, title: "...", input: truth, column: min_distance, scale: 1000,
 //        ylabel: "...", lines: {d_safe: 50}, runs: [names...]}
 // Paths are relative to the spec file. Every run records into OUT/<run>/ (recorder node
-// `recorder`'s output_dir is set for it) and writes OUT/<run>/summary.json.
+// `recorder`'s output_dir is set for it) and writes OUT/<run>/summary.json. Run i (from 1) uses
+// DDS domain $SELFMOTION_DOMAIN + i, so runs never see each other's topics.
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>

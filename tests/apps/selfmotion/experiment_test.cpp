@@ -17,8 +17,9 @@ using selfmotion::testing::run_process;
 
 TEST(Experiment, SolarPanelMeetsThePapersFigures) {
   const std::string out = "/tmp/selfmotion_experiment_test";
+  // The runs take DDS domains 81..88 (the base plus the run's number): no other test uses them.
   std::filesystem::remove_all(out);
-  const auto r = run_process("SELFMOTION_DOMAIN=70 " + std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion experiment " +
+  const auto r = run_process("SELFMOTION_DOMAIN=80 " + std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion experiment " +
                                  SELFMOTION_SOURCE_DIR + "/configs/experiments/solar_panel.yaml --out " + out + " 2>&1",
                              880);
   ASSERT_EQ(r.exit_code, 0) << r.out.substr(r.out.size() > 6000 ? r.out.size() - 6000 : 0);

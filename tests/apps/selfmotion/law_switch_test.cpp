@@ -48,8 +48,11 @@ TEST(LawSwitch, InverseDynamicsToNullspaceAvoidanceIsBumpless) {
   const std::string cli = std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion";
   const std::string out = "/tmp/selfmotion_law_switch";
   std::filesystem::remove_all(out);
+  // Ports of its own; and a slow task (60 s instead of 6 s), so that however late the switch
+  // comes on a loaded machine, it comes mid-motion and long before the elbow reaches the panel.
   const std::string ports =
-      " --set sim.local_port=47312 --set sim.peer_port=47311 --set driver.local_port=47311 --set driver.peer_port=47312";
+      " --set sim.local_port=47312 --set sim.peer_port=47311 --set driver.local_port=47311 --set driver.peer_port=47312"
+      " --set trajectory.durations=[60.0] --set task.max_duration_s=12";
   std::thread run([&] {
     const auto r = run_process("SELFMOTION_DOMAIN=71 " + cli + " run " + SELFMOTION_SOURCE_DIR +
                                    "/configs/solar_panel.yaml --set controller.law=inverse_dynamics --set "
