@@ -1,0 +1,3 @@
+selfmotion_add_test(controller_stale_input_test SOURCES stale_input_test.cpp TIMEOUT 120)
+target_include_directories(controller_stale_input_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(controller_stale_input_test selfmotion_cli)
