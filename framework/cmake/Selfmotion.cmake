@@ -33,6 +33,8 @@ function(selfmotion_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBRARIES})
+  # tests/support/ (process runner, allocation and lock counters) is shared by every test.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_options(${name} PRIVATE ${SELFMOTION_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     SELFMOTION_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

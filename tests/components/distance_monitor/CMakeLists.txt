@@ -3,7 +3,7 @@
 find_package(fcl REQUIRED)
 
 selfmotion_add_test(distance_monitor_component_test
-  SOURCES test_monitor_component.cpp ${PROJECT_SOURCE_DIR}/tests/framework/geometry/alloc_counter.c
+  SOURCES test_monitor_component.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
   LIBRARIES selfmotion::geometry selfmotion::runtime octomap octomath fcl
   TIMEOUT 120)
 target_include_directories(distance_monitor_component_test PRIVATE ${PROJECT_SOURCE_DIR}/tests

@@ -8,7 +8,7 @@
 #include <random>
 #include <sstream>
 
-#include "alloc_counter.h"
+#include "support/malloc_counter.h"
 #include "components/distance_monitor/plugin_harness.hpp"
 #include "framework/geometry/fcl_oracle.hpp"
 #include "selfmotion/arm/kinematics.hpp"
@@ -354,9 +354,9 @@ TEST(DistanceMonitor, StepAllocatesNothing) {
     for (int j = 0; j < 7; ++j) js.q[j] = q[j];
     m.joints_out.write(js);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));  // delivered before the counted step
-    alloc_counter_arm();
+    malloc_counter_start();
     m.dut.step(1000 + i);
-    calls += alloc_counter_disarm();
+    calls += malloc_counter_stop();
   }
   EXPECT_EQ(calls, 0);
 }

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "alloc_counter.h"
+#include "support/malloc_counter.h"
 #include "components/trajectory/test_context.hpp"
 #include "selfmotion/runtime/plugin_loader.hpp"
 
@@ -307,17 +307,17 @@ TEST(TrajectoryPlugin, StepAllocatesNothingBeyondCycloneWrite) {
   // Moving (150-550 ms) and done (700-1300 ms): no event, so no log line, in either stretch.
   long steps = 0;
   for (std::uint64_t k = 0; k < 1300; ++k) {
-    if (k == 150 || k == 700) alloc_counter_start();
+    if (k == 150 || k == 700) malloc_counter_start();
     d.step(k);
-    if (k == 549 || k == 1299) steps += alloc_counter_stop();
+    if (k == 549 || k == 1299) steps += malloc_counter_stop();
   }
   // Baseline in the same run: what Cyclone's dds_write of one reference costs on this topic.
   Endpoint<msg::CartesianReference> writer(participant(), "sm/dut/reference", true);
   msg::CartesianReference ref{};
   for (int k = 0; k < 100; ++k) writer.write(ref);
-  alloc_counter_start();
+  malloc_counter_start();
   for (int k = 0; k < 1000; ++k) writer.write(ref);
-  const long writes = alloc_counter_stop();
+  const long writes = malloc_counter_stop();
   d.reference.take_all();
   std::printf("1000 steps: %ld allocations; 1000 dds_write: %ld\n", steps, writes);
   EXPECT_LE(steps, writes);

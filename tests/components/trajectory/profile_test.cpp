@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "alloc_counter.h"
+#include "support/malloc_counter.h"
 #include "cartesian_path.hpp"
 #include "joint_path_spline.hpp"
 #include "rest_to_rest.hpp"
@@ -415,7 +415,7 @@ TEST(TrajectoryGenerator, UpdateAndJointReferenceNeverAllocate) {
   CartesianSample s;
   JointSample j;
   Phase ph;
-  alloc_counter_start();
+  malloc_counter_start();
   g.start(0.0);
   for (int k = 0; k < 15000; ++k) {
     const double t = k * 1e-3;
@@ -427,7 +427,7 @@ TEST(TrajectoryGenerator, UpdateAndJointReferenceNeverAllocate) {
     g.update(t, s, ph);
     (void)g.joint_reference(t, j);
   }
-  EXPECT_EQ(alloc_counter_stop(), 0);
+  EXPECT_EQ(malloc_counter_stop(), 0);
   EXPECT_EQ(ph, Phase::kDone);
 }
 

@@ -16,7 +16,7 @@ selfmotion_add_test(test_arm
   TIMEOUT 120)
 
 selfmotion_add_test(test_arm_no_allocation
-  SOURCES test_no_allocation.cpp malloc_counter.c
+  SOURCES test_no_allocation.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
   LIBRARIES selfmotion::arm selfmotion_arm_kdl_oracle
   TIMEOUT 60)
 

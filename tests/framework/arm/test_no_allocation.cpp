@@ -20,7 +20,7 @@ inline void eigen_assert_failed(const char* what) {
 #include <gtest/gtest.h>
 
 #include "arm_cases.hpp"
-#include "malloc_counter.h"
+#include "support/malloc_counter.h"
 #include "selfmotion/arm/arm_angle.hpp"
 #include "selfmotion/arm/dynamics.hpp"
 #include "selfmotion/arm/kinematics.hpp"

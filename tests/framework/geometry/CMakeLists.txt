@@ -8,6 +8,6 @@ selfmotion_add_test(test_geometry
   TIMEOUT 120)
 
 selfmotion_add_test(test_geometry_no_allocation
-  SOURCES test_query_no_allocation.cpp alloc_counter.c
+  SOURCES test_query_no_allocation.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
   LIBRARIES selfmotion::geometry
   TIMEOUT 60)

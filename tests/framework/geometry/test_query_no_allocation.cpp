@@ -1,7 +1,7 @@
 // The per-cycle path of the distance monitor (pose the arm, run the query) allocates nothing.
 #include <gtest/gtest.h>
 
-#include "alloc_counter.h"
+#include "support/malloc_counter.h"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/distance_query.hpp"
 
@@ -34,11 +34,11 @@ capsules:
   for (int i = 0; i < 200; ++i) {
     q[1] = -1.0 + 0.01 * i;
     q[3] = 0.5 + 0.005 * i;
-    alloc_counter_arm();
+    malloc_counter_start();
     sa::forward_kinematics(model, data, q);
     sg::pose_arm(geometry, data, pose);
     query.run(pose, {0.3, 8}, result);
-    calls += alloc_counter_disarm();
+    calls += malloc_counter_stop();
     reported += result.count;
   }
   EXPECT_EQ(calls, 0);

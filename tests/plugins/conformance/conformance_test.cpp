@@ -9,7 +9,7 @@
 #include <mutex>
 #include <random>
 
-#include "framework/arm/malloc_counter.h"
+#include "support/malloc_counter.h"
 #include "selfmotion/arm/data.hpp"
 #include "selfmotion/arm/dynamics.hpp"
 #include "selfmotion/arm/kinematics.hpp"
