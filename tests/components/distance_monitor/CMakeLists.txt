@@ -21,3 +21,6 @@ if(TARGET selfmotion_arm_simulator AND TARGET selfmotion_depth_sensor AND TARGET
   add_dependencies(perception_simulator_test selfmotion_cli selfmotion_arm_simulator selfmotion_depth_sensor
     selfmotion_octomap_fusion selfmotion_distance_monitor)
 endif()
+
+# Its map thread and the step hand snapshots over in real time: run it alone.
+set_tests_properties(distance_monitor_component_test PROPERTIES RUN_SERIAL TRUE)

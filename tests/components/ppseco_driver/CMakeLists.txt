@@ -37,3 +37,6 @@ selfmotion_add_test(ppseco_driver_realtime_test
   LIBRARIES selfmotion::runtime ppseco_driver_test_support
   TIMEOUT 60)
 add_dependencies(ppseco_driver_realtime_test selfmotion_ppseco_driver)
+
+# These drive the 1 kHz realtime loop: run them alone, not beside another test on a 2-core machine.
+set_tests_properties(ppseco_driver_component_test ppseco_driver_graph_test PROPERTIES RUN_SERIAL TRUE)
