@@ -499,14 +499,6 @@ void Runtime::stop() {
   }
 }
 
-void Runtime::wait(std::optional<std::chrono::duration<double>> timeout) {
-  const auto t0 = std::chrono::steady_clock::now();
-  while (!impl_->stop_requested.load()) {
-    if (timeout && std::chrono::steady_clock::now() - t0 >= *timeout) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-}
-
 void Runtime::request_stop() { impl_->stop_requested = true; }
 bool Runtime::stop_requested() const { return impl_->stop_requested.load(); }
 std::size_t Runtime::node_count() const { return impl_->nodes.size(); }

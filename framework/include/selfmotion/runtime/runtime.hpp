@@ -9,7 +9,6 @@
 #pragma once
 
 #include <atomic>
-#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -60,8 +59,6 @@ class Runtime {
   // Stops activity, deactivates in reverse order, cleans up. Idempotent, returns within ~1 s.
   void stop();
 
-  // Blocks until stop_requested() or `timeout` (none: forever).
-  void wait(std::optional<std::chrono::duration<double>> timeout);
   void request_stop();
   bool stop_requested() const;
   // The reason a node gave for a fault (empty when none).
