@@ -123,14 +123,14 @@ connections:
   - {from: driver.joint_state, to: camera.joint_state, qos: {depth: 2000}}
   - {from: driver.joint_state, to: fusion.joint_state, qos: {depth: 2000}}
   - controller.command -> driver.command
-  - camera.points -> fusion.cloud
+  - {from: camera.points, to: fusion.cloud, qos: {depth: 8}}
   - fusion.map -> monitor.map
   - monitor.distance -> controller.distance
   - trajectory.reference -> controller.reference
   - controller.status -> trajectory.status
-  - controller.status -> task.status
+  - {from: controller.status, to: task.status, qos: {depth: 2000}}
   - trajectory.reference -> task.reference
-  - sim.truth -> task.truth
+  - {from: sim.truth, to: task.truth, qos: {depth: 2000}}
   - {from: controller.status, to: recorder.status, qos: {depth: 2000}}
   - {from: sim.truth, to: recorder.truth, qos: {depth: 2000}}
   - {from: monitor.distance, to: recorder.distance, qos: {depth: 2000}}

@@ -4,11 +4,12 @@
 //
 // Ports:   joint_state (JointState, optional)  poses the arm; until one arrives the arm is at q0_deg
 //          points      (PointCloud)            hits in the sensor frame S (z forward, x right,
-//                                              y down) and the sensor pose p_B_sensor, quat_B_sensor
+//                                              y down) and the sensor pose p_B_sensor, quat_B_sensor;
+//                                              one cloud per camera per scan
 // Params:  urdf, scene, geometry (relative to the graph file's folder), link_radius (as the
-//          arm simulator's), position, look_at, up
-//          (base frame), width, height, fov_deg, min_range, max_range, noise_sigma, seed,
-//          see_arm, rate_hz, q0_deg
+//          arm simulator's), position, look_at, up (base frame; 3 values per camera: a rig of
+//          N cameras takes 3N, `up` 3 for all or 3N), width, height, fov_deg, min_range,
+//          max_range, noise_sigma, seed, see_arm, rate_hz, q0_deg
 // Activity: periodic (`rate:`, realtime graphs): one scan per step with the newest joint state,
 //          stamped with the wall clock. Triggered (`trigger: [joint_state]`, lockstep graphs):
 //          one scan whenever a joint state's stamp enters the next 1/rate_hz slot of simulated
@@ -28,7 +29,29 @@ namespace selfmotion::components {
 
 namespace {
 
-Eigen::Vector3d vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+Eigen::Vector3d vec3(const std::vector<double>& v, std::size_t camera = 0) {
+  return {v[3 * camera], v[3 * camera + 1], v[3 * camera + 2]};
+}
+
+// How many cameras the pose lists give, or an error naming the list that does not fit.
+Status camera_count(const Parameters& p, std::size_t& n) {
+  const std::size_t positions = p.get_doubles("position").size();
+  const std::size_t looks = p.get_doubles("look_at").size();
+  const std::size_t ups = p.get_doubles("up").size();
+  if (positions == 0 || positions % 3 != 0) {
+    return Status::Error("position: expected 3 values per camera, got " + std::to_string(positions));
+  }
+  n = positions / 3;
+  if (looks != positions) {
+    return Status::Error("look_at: expected " + std::to_string(positions) + " values (3 per camera, as position), got " +
+                         std::to_string(looks));
+  }
+  if (ups != 3 && ups != positions) {
+    return Status::Error("up: expected 3 values (all cameras) or " + std::to_string(positions) + ", got " +
+                         std::to_string(ups));
+  }
+  return Status::Ok();
+}
 
 // A path parameter relative to the graph file's folder; empty stays empty.
 std::string path_param(const Context& ctx, const char* name) {
@@ -50,11 +73,12 @@ class DepthSensor final : public Component {
         .param_string("geometry", "", {},
                       "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
         .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
-        .param_doubles("position", std::vector<double>{1.5, 0.0, 0.0}, 3, -100, 100, "m",
-                       "sensor origin in the base frame")
-        .param_doubles("look_at", std::vector<double>{0.0, 0.0, -0.4}, 3, -100, 100, "m",
-                       "a point on the optical axis, base frame")
-        .param_doubles("up", std::vector<double>{0.0, 0.0, 1.0}, 3, -1, 1, "", "image up direction, base frame")
+        .param_doubles("position", std::vector<double>{1.5, 0.0, 0.0}, std::nullopt, -100, 100, "m",
+                       "sensor origin in the base frame, 3 values per camera")
+        .param_doubles("look_at", std::vector<double>{0.0, 0.0, -0.4}, std::nullopt, -100, 100, "m",
+                       "a point on the optical axis, base frame, 3 values per camera")
+        .param_doubles("up", std::vector<double>{0.0, 0.0, 1.0}, std::nullopt, -1, 1, "",
+                       "image up direction, base frame: 3 values for every camera, or 3 per camera")
         .param_int("width", 160, 1, 4096, "image width, pixels")
         .param_int("height", 120, 1, 4096, "image height, pixels")
         .param_double("fov_deg", 60.0, 1.0, 179.0, "deg", "horizontal field of view")
@@ -82,26 +106,32 @@ class DepthSensor final : public Component {
       const sim::RobotDescription robot = sim::load_robot(path_param(ctx, "urdf"), scene, geometry);
       sim::ModelOptions mo;
       mo.link_radius = p.get_double("link_radius");
-      sim::CameraConfig c;
-      c.position_B = vec3(p.get_doubles("position"));
-      c.look_at_B = vec3(p.get_doubles("look_at"));
-      c.up_B = vec3(p.get_doubles("up"));
-      c.width = static_cast<int>(p.get_int("width"));
-      c.height = static_cast<int>(p.get_int("height"));
-      c.fov_deg = p.get_double("fov_deg");
-      c.min_range = p.get_double("min_range");
-      c.max_range = p.get_double("max_range");
-      c.noise_sigma = p.get_double("noise_sigma");
-      c.seed = static_cast<std::uint64_t>(p.get_int("seed"));
-      c.see_arm = p.get_bool("see_arm");
-      if (c.min_range >= c.max_range) return Status::Error("min_range: expected less than max_range");
-      camera_ = std::make_unique<sim::DepthCamera>(sim::build_model(robot, scene, mo), c);
-      logger_->info("{} x {} depth camera at ({:.3f}, {:.3f}, {:.3f}) in scene '{}' ({} obstacles)", c.width, c.height,
-                    c.position_B.x(), c.position_B.y(), c.position_B.z(), scene.name, scene.obstacles.size());
+      std::size_t cameras = 0;
+      if (const Status s = camera_count(p, cameras); !s.ok()) return s;
+      const std::shared_ptr<const sim::SimModel> model = sim::build_model(robot, scene, mo);
+      for (std::size_t k = 0; k < cameras; ++k) {
+        sim::CameraConfig c;
+        c.position_B = vec3(p.get_doubles("position"), k);
+        c.look_at_B = vec3(p.get_doubles("look_at"), k);
+        c.up_B = vec3(p.get_doubles("up"), p.get_doubles("up").size() == 3 ? 0 : k);
+        c.width = static_cast<int>(p.get_int("width"));
+        c.height = static_cast<int>(p.get_int("height"));
+        c.fov_deg = p.get_double("fov_deg");
+        c.min_range = p.get_double("min_range");
+        c.max_range = p.get_double("max_range");
+        c.noise_sigma = p.get_double("noise_sigma");
+        c.seed = static_cast<std::uint64_t>(p.get_int("seed")) + k;  // independent noise per camera
+        c.see_arm = p.get_bool("see_arm");
+        if (c.min_range >= c.max_range) return Status::Error("min_range: expected less than max_range");
+        cameras_.push_back(std::make_unique<sim::DepthCamera>(model, c));
+        logger_->info("camera {}: {} x {} at ({:.3f}, {:.3f}, {:.3f}) in scene '{}' ({} obstacles)", k, c.width,
+                      c.height, c.position_B.x(), c.position_B.y(), c.position_B.z(), scene.name,
+                      scene.obstacles.size());
+      }
     } catch (const std::exception& e) {
       return Status::Error(e.what());
     }
-    xyz_.assign(static_cast<std::size_t>(camera_->pixels()) * 3, 0.0f);
+    xyz_.assign(static_cast<std::size_t>(cameras_.front()->pixels()) * 3, 0.0f);
     return Status::Ok();
   }
 
@@ -124,7 +154,7 @@ class DepthSensor final : public Component {
 
   Status cleanup() override {
     logger_->info("published {} scans", points_ ? points_->sent() : 0);
-    camera_.reset();
+    cameras_.clear();
     return Status::Ok();
   }
 
@@ -133,29 +163,32 @@ class DepthSensor final : public Component {
     for (int j = 0; j < sim::kArmJoints; ++j) q_[j] = s.q[j];
   }
 
+  // One cloud per camera; the buffer is reused, as DDS has serialised each cloud in write().
   void scan(std::int64_t time_ns, std::uint64_t cycle) {
-    const int hits = camera_->render(q_, xyz_.data());
-    msg::PointCloud cloud{};
-    cloud.stamp.time_ns = time_ns;
-    cloud.stamp.cycle = cycle;
-    const Eigen::Isometry3d& X = camera_->X_BS();
-    const Eigen::Quaterniond quat(X.linear());
-    for (int i = 0; i < 3; ++i) cloud.p_B_sensor[i] = X.translation()[i];
-    cloud.quat_B_sensor[0] = quat.w();
-    cloud.quat_B_sensor[1] = quat.x();
-    cloud.quat_B_sensor[2] = quat.y();
-    cloud.quat_B_sensor[3] = quat.z();
-    cloud.xyz._buffer = xyz_.data();
-    cloud.xyz._maximum = static_cast<std::uint32_t>(xyz_.size());
-    cloud.xyz._length = static_cast<std::uint32_t>(3 * hits);
-    cloud.xyz._release = false;  // the buffer is ours, DDS only reads it
-    points_->write(cloud);
+    for (const auto& camera : cameras_) {
+      const int hits = camera->render(q_, xyz_.data());
+      msg::PointCloud cloud{};
+      cloud.stamp.time_ns = time_ns;
+      cloud.stamp.cycle = cycle;
+      const Eigen::Isometry3d& X = camera->X_BS();
+      const Eigen::Quaterniond quat(X.linear());
+      for (int i = 0; i < 3; ++i) cloud.p_B_sensor[i] = X.translation()[i];
+      cloud.quat_B_sensor[0] = quat.w();
+      cloud.quat_B_sensor[1] = quat.x();
+      cloud.quat_B_sensor[2] = quat.y();
+      cloud.quat_B_sensor[3] = quat.z();
+      cloud.xyz._buffer = xyz_.data();
+      cloud.xyz._maximum = static_cast<std::uint32_t>(xyz_.size());
+      cloud.xyz._length = static_cast<std::uint32_t>(3 * hits);
+      cloud.xyz._release = false;  // the buffer is ours, DDS only reads it
+      points_->write(cloud);
+    }
   }
 
   std::shared_ptr<spdlog::logger> logger_;
   InputPort<msg::JointState>* joint_state_ = nullptr;
   OutputPort<msg::PointCloud>* points_ = nullptr;
-  std::unique_ptr<sim::DepthCamera> camera_;
+  std::vector<std::unique_ptr<sim::DepthCamera>> cameras_;
   std::vector<float> xyz_;
   msg::JointState state_{};
   Eigen::Matrix<double, sim::kArmJoints, 1> q_ = Eigen::Matrix<double, sim::kArmJoints, 1>::Zero();

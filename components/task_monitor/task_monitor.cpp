@@ -4,13 +4,19 @@
 // Ports (in)  status     ControllerStatus    required; triggers the step (dispatch: thread)
 //             truth      SimTruth            optional; the simulator's true distances and contacts
 //             reference  CartesianReference  optional; the task's phase (moving, holding, done)
-// Params      settle_s (stop this long after the task is done), max_duration_s, progress_period_s
+// Params      settle_s (stop this long after the task is done), max_duration_s, progress_period_s,
+//             compare_below_m, overstatement_tolerance_m
 // Summary     min_distance_m, final_distance_m, collided (from truth), controller_min_distance_m, max_ee_error_m
 //             (while moving), final_ee_error_m, final_ee_orientation_error_rad,
 //             arm_angle_change_deg, arm_angle_max_deg, final_repulsion_N, max_repulsion_N,
-//             task_done, stalled, emergency_cycles, safe_hold_cycles, fallback_requested_cycles
+//             task_done, stalled, emergency_cycles, safe_hold_cycles, fallback_requested_cycles;
+//             with truth: perception_overstatement_max_m, perception_understatement_max_m,
+//             perception_overstated_cycles (the controller's d_min against the true distance of
+//             the same cycle, wherever the truth is below compare_below_m, from the first cycle
+//             the controller sees something below it: before the first map nothing is seen)
 // Not real-time: it only reads. Time comes from the samples' stamps (simulated in lockstep).
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "selfmotion/runtime/component.hpp"
@@ -28,6 +34,10 @@ class TaskMonitor final : public Component {
         .param_double("settle_s", 4.0, 0.0, 1e4, "s", "stop the run this long after the task is done")
         .param_double("max_duration_s", 60.0, 0.1, 1e6, "s", "stop the run after this long whatever happens")
         .param_double("progress_period_s", 1.0, 0.0, 1e4, "s", "a progress line this often (0: none)")
+        .param_double("compare_below_m", 0.1, 0.0, 100.0, "m",
+                      "the seen distance is compared with the truth where the truth is below this")
+        .param_double("overstatement_tolerance_m", 0.001, 0.0, 1.0, "m",
+                      "perception_overstated_cycles counts cycles seen farther than the truth by more")
         .build();
   }
 
@@ -39,6 +49,10 @@ class TaskMonitor final : public Component {
     settle_s_ = ctx.params().get_double("settle_s");
     max_duration_s_ = ctx.params().get_double("max_duration_s");
     progress_s_ = ctx.params().get_double("progress_period_s");
+    compare_below_ = ctx.params().get_double("compare_below_m");
+    overstatement_tolerance_ = ctx.params().get_double("overstatement_tolerance_m");
+    truth_ring_.fill({});
+    seen_ring_.fill({});
     log_ = ctx.logger();
     return Status::Ok();
   }
@@ -50,6 +64,9 @@ class TaskMonitor final : public Component {
       last_true_distance_ = t.min_distance;
       min_true_distance_ = std::min(min_true_distance_, t.min_distance);
       collided_ = collided_ || t.in_contact || t.min_distance <= 0.0;
+      Slot& slot = truth_ring_[t.stamp.cycle % kRing];
+      slot = {t.stamp.cycle, t.min_distance, true};
+      compare(t.stamp.cycle);
     });
     msg::CartesianReference ref;
     if (reference_in_->take(ref)) {
@@ -83,6 +100,13 @@ class TaskMonitor final : public Component {
     c.report("safe_hold_cycles", static_cast<std::int64_t>(hold_cycles_));
     c.report("fallback_requested_cycles", static_cast<std::int64_t>(fallback_cycles_));
     c.report("simulated_time_s", t_);
+    if (have_truth_ && compared_cycles_ > 0) {
+      c.report("perception_overstatement_max_m", max_overstatement_);
+      c.report("perception_understatement_max_m", max_understatement_);
+      c.report("perception_overstated_cycles", static_cast<std::int64_t>(overstated_cycles_));
+      c.report("perception_compared_cycles", static_cast<std::int64_t>(compared_cycles_));
+      c.report("perception_first_seen_s", first_seen_s_);
+    }
     log_->info("summary: d_true_min {:.1f} mm{}, e_max {:.3f} mm, e_final {:.4f} mm, psi {:+.1f} deg, f {:.1f} N",
                min_true_distance_ * 1e3, collided_ ? " COLLIDED" : "", max_ee_error_ * 1e3,
                last_.ee_position_error * 1e3, (last_.psi - psi_start_) * 180.0 / M_PI, last_.repulsion);
@@ -101,7 +125,11 @@ class TaskMonitor final : public Component {
     last_ = st;
     max_abs_psi_ = std::max(max_abs_psi_, std::abs(st.psi - psi_start_));
     max_repulsion_ = std::max(max_repulsion_, st.repulsion);
-    if (st.d_min >= 0) min_controller_distance_ = std::min(min_controller_distance_, st.d_min);
+    if (st.d_min >= 0) {
+      min_controller_distance_ = std::min(min_controller_distance_, st.d_min);
+      seen_ring_[st.stamp.cycle % kRing] = {st.stamp.cycle, st.d_min, true};
+      compare(st.stamp.cycle);
+    }
     if (phase_ == selfmotion_msgs_kPhaseMoving && moving_seen_) max_ee_error_ = std::max(max_ee_error_, st.ee_position_error);
     if (st.mode == selfmotion_msgs_kModeEmergency) ++emergency_cycles_;
     if (st.mode == selfmotion_msgs_kModeSafeHold) ++hold_cycles_;
@@ -120,6 +148,24 @@ class TaskMonitor final : public Component {
       if (!stop_sent_) ctx_->request_stop();
       stop_sent_ = true;
     }
+  }
+
+  // The seen and the true distance of one cycle, once both have arrived (either order).
+  void compare(std::uint64_t cycle) {
+    Slot& truth = truth_ring_[cycle % kRing];
+    Slot& seen = seen_ring_[cycle % kRing];
+    if (!truth.valid || !seen.valid || truth.cycle != cycle || seen.cycle != cycle) return;
+    truth.valid = seen.valid = false;  // each cycle once
+    if (seen.distance < compare_below_ && !seeing_) {
+      seeing_ = true;
+      first_seen_s_ = t_;
+    }
+    if (!seeing_ || !(truth.distance < compare_below_)) return;
+    const double error = seen.distance - truth.distance;
+    ++compared_cycles_;
+    max_overstatement_ = std::max(max_overstatement_, error);
+    max_understatement_ = std::max(max_understatement_, -error);
+    if (error > overstatement_tolerance_) ++overstated_cycles_;
   }
 
   const char* phase_name() const {
@@ -147,6 +193,19 @@ class TaskMonitor final : public Component {
   double max_ee_error_ = 0.0, max_abs_psi_ = 0.0, max_repulsion_ = 0.0;
   std::uint64_t emergency_cycles_ = 0, hold_cycles_ = 0, fallback_cycles_ = 0;
   msg::ControllerStatus last_{};
+
+  struct Slot {
+    std::uint64_t cycle = 0;
+    double distance = 0.0;
+    bool valid = false;
+  };
+  static constexpr std::size_t kRing = 4096;  // cycles a truth may wait for its status, or back
+  std::array<Slot, kRing> truth_ring_{}, seen_ring_{};
+  double compare_below_ = 0.1, overstatement_tolerance_ = 0.001;
+  double max_overstatement_ = -1e9, max_understatement_ = -1e9;
+  std::uint64_t compared_cycles_ = 0, overstated_cycles_ = 0;
+  bool seeing_ = false;
+  double first_seen_s_ = -1.0;
 };
 
 }  // namespace selfmotion::components

@@ -1,7 +1,8 @@
 # The paper's experiment (Jiang et al. 2013, section 4; AVOIDANCE.md section 7) in simulation:
 # the baseline that hits the panel, the three (M_N, D_N) sets of the paper, a null-space
 # stiffness of 20 N/m (the sets must agree to 0.1 deg), and the stiffness of 90 N/m that
-# reproduces the paper's hardware steady state (42 mm, 23 N).
+# reproduces the paper's hardware steady state (42 mm, 23 N); last, set 1 with the panel taken
+# from the cameras' map alone.
 #   selfmotion experiment configs/experiments/solar_panel.yaml --out results/solar_panel
 experiment: solar_panel
 runs:
@@ -44,6 +45,13 @@ runs:
     graph: ../solar_panel.yaml
     set: [controller.nullspace_avoidance.K_N=90, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
     expect: {collided: false, final_distance_m: "0.040 .. 0.044", final_repulsion_N: "20 .. 26"}
+  - name: map_only
+    label: "set 1, the panel from the map of two cameras only"
+    graph: ../solar_panel_map_only.yaml
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
+    # Perception never overstates (1 mm) nor understates by more than a 5 mm voxel's diagonal.
+    expect: {collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001", final_ee_error_m: "<= 0.0001",
+             perception_overstated_cycles: "<= 0", perception_understatement_max_m: "<= 0.00866"}
 plots:
   - file: fig5a_distance.png
     title: "Fig. 5(a): closest distance, arm to panel (simulator ground truth)"
