@@ -1,5 +1,6 @@
 add_library(selfmotion_runtime SHARED
   dds.cpp
+  graph_hosts.cpp
   graph_loader.cpp
   graph_validator.cpp
   manifest.cpp

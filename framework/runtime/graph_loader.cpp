@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <set>
 
+#include "graph_hosts.hpp"
 #include "selfmotion/runtime/graph.hpp"
 
 namespace selfmotion {
@@ -131,7 +132,8 @@ void FileReader::read(const std::string& file, const SourceLocation& included_fr
     file_ = saved_file;
     return;
   }
-  check_keys(root, "the graph", {"graph", "include", "clock", "domain", "lock_memory", "hosts", "nodes", "connections"});
+  check_keys(root, "the graph",
+             {"graph", "include", "clock", "domain", "lock_memory", "hosts", "security", "nodes", "connections"});
 
   if (const auto inc = root["include"]) {
     std::vector<YAML::Node> items;
@@ -179,6 +181,7 @@ void FileReader::read(const std::string& file, const SourceLocation& included_fr
       error(n, "lock_memory: expected true or false");
     }
   }
+  if (const auto n = root["security"]) g_.security = detail::parse_security(n, "security", file_, diag_);
   if (const auto n = root["hosts"]) read_hosts(n);
   if (const auto n = root["nodes"]) read_nodes(n);
   if (const auto n = root["connections"]) read_connections(n);
@@ -195,17 +198,22 @@ void FileReader::read_hosts(const YAML::Node& hosts) {
     }
     if (it->second.IsMap()) {
       check_keys(it->second, "host '" + name + "'",
-                 {"address", "interface", "peers", "multicast", "partitions", "security"});
+                 {"address", "interface", "peers", "multicast", "partitions", "security", "domain", "lease_ms",
+                  "max_participants"});
     }
     HostSpec* existing = nullptr;
     for (auto& h : g_.hosts) {
       if (h.name == name) existing = &h;
     }
     if (!existing) {
-      g_.hosts.push_back({name, it->second, at(it->first)});
+      existing = &g_.hosts.emplace_back();
+      existing->name = name;
+      existing->settings = it->second;
+      existing->where = at(it->first);
     } else {
       existing->settings = it->second;
     }
+    detail::parse_host_settings(*existing, it->second, file_, diag_);
   }
 }
 
@@ -248,6 +256,12 @@ void FileReader::read_node(NodeSpec& node, const YAML::Node& body) {
   }
   if (const auto n = body["host"]) {
     if (scalar_string(n, what + " host", node.host)) node.host_where = at(n);
+  }
+  // Activation (rate | trigger, timeout_ms) is overridden as a whole by a file that sets any of it.
+  if (body["rate"] || body["trigger"] || body["timeout_ms"]) {
+    node.rate_hz = 0;
+    node.trigger.clear();
+    node.timeout_s = 0;
   }
   if (const auto n = body["rate"]) {
     double r = 0;
@@ -428,7 +442,15 @@ void FileReader::read_connections(const YAML::Node& list) {
       error(item, "connection: expected 'a.out -> b.in' or a mapping with from:, to:, qos:");
       continue;
     }
-    g_.connections.push_back(std::move(c));
+    // A connection to an input an included file wired replaces it (e.g. to give it QoS).
+    auto same_input = [&](const ConnectionSpec& o) {
+      return o.to.node == c.to.node && o.to.port == c.to.port && o.where.file != file_;
+    };
+    if (auto it = std::find_if(g_.connections.begin(), g_.connections.end(), same_input); it != g_.connections.end()) {
+      *it = std::move(c);
+    } else {
+      g_.connections.push_back(std::move(c));
+    }
   }
 }
 
@@ -441,6 +463,7 @@ GraphSpec load_graph_file(const std::string& file, Diagnostics& diag) {
   FileReader reader(g, diag);
   std::vector<std::string> stack{fs::path(file).lexically_normal().string()};
   reader.read(file, {}, stack);
+  detail::check_host_peers(g, diag);
   return g;
 }
 

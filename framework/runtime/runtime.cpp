@@ -314,7 +314,7 @@ void Runtime::Impl::build_ports(NodeRunner& r) {
         listener = dds_create_listener(&r);
         dds_lset_data_available(listener, on_trigger_data);
       }
-      reader = dds_create_reader(participant->get(), topic, qos, listener);
+      reader = dds_create_reader(participant->subscriber(), topic, qos, listener);
       dds_delete_qos(qos);
       if (listener) dds_delete_listener(listener);
       if (reader < 0) {
@@ -327,7 +327,7 @@ void Runtime::Impl::build_ports(NodeRunner& r) {
   for (const auto& port : m.outputs) {
     const dds_entity_t topic = participant->topic(dds::topic_name(spec.name, port.name), port.type->descriptor);
     dds_qos_t* qos = dds::make_qos(offered_qos(*graph.spec, spec.name, port.name));
-    const dds_entity_t writer = dds_create_writer(participant->get(), topic, qos, nullptr);
+    const dds_entity_t writer = dds_create_writer(participant->publisher(), topic, qos, nullptr);
     dds_delete_qos(qos);
     if (writer < 0) {
       throw std::runtime_error("node '" + spec.name + "' output '" + port.name + "': " + dds::error_text(writer));
@@ -373,10 +373,13 @@ Runtime::Runtime(const ResolvedGraph& graph, RunOptions opts) : impl_(std::make_
   if (!I.opts.host.empty() && !g.find_host(I.opts.host) && !(g.hosts.empty() && I.opts.host == "local")) {
     throw std::runtime_error("unknown host '" + I.opts.host + "' in graph '" + g.name + "'");
   }
-  std::uint32_t domain = static_cast<std::uint32_t>(g.domain);
+  // The host's network settings (graph hosts: section); loopback-only when it has none.
+  const dds::NetworkConfig net = host_network(g, I.opts.host);
+  const HostSpec* host = I.opts.host.empty() ? nullptr : g.find_host(I.opts.host);
+  std::uint32_t domain = static_cast<std::uint32_t>(host && host->domain ? *host->domain : g.domain);
   if (const char* env = std::getenv("SELFMOTION_DOMAIN")) domain = static_cast<std::uint32_t>(std::atoi(env));
   if (I.opts.domain) domain = *I.opts.domain;
-  I.participant = std::make_unique<dds::Participant>(domain, dds::loopback_config_xml());
+  I.participant = std::make_unique<dds::Participant>(domain, dds::config_xml(net), net.partitions);
   if (g.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     spdlog::warn("lock_memory: mlockall failed ({}); memory may page out", std::strerror(errno));
   }

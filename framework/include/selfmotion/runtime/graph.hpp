@@ -5,6 +5,11 @@
 //   clock: realtime | lockstep
 //   domain: 0                        # DDS domain id
 //   hosts: {arm: {}, perception: {}} # optional; default one host "local"
+//     NAME: {address: 198.51.100.1, interface: eth0, peers: [HOST | ADDRESS, ...],
+//            multicast: false, domain: N, partitions: [p, ...], lease_ms: 500,
+//            max_participants: 40, security: {certificate: F, private_key: F, ...}}
+//     (docs/DISTRIBUTED.md; without address, interface and peers: the loopback-only default)
+//   security: {identity_ca: F, permissions_ca: F, governance: F, permissions: F}  # every host's
 //   nodes:
 //     NAME: {plugin: P, host: H, rate: HZ | trigger: [inputs], timeout_ms: T,
 //            dispatch: thread | inline,
@@ -109,8 +114,15 @@ struct ConnectionSpec {
 
 struct HostSpec {
   std::string name;
-  YAML::Node settings;  // network settings, read by the runtime's DDS configuration
+  YAML::Node settings;  // network settings as written
   SourceLocation where;
+  // Parsed from `settings` (graph_hosts.cpp). `peers` may name other hosts: host_network()
+  // resolves them to their addresses.
+  dds::NetworkConfig network;
+  bool networked = false;           // address, interface or peers given: not the loopback default
+  bool peers_given = false;
+  std::vector<SourceLocation> peer_where;  // one per network.peers entry
+  std::optional<int> domain;        // overrides the graph's domain for this host's process
 };
 
 struct GraphSpec {
@@ -120,6 +132,7 @@ struct GraphSpec {
   int domain = 0;
   bool lock_memory = false;
   std::vector<HostSpec> hosts;
+  std::optional<dds::SecurityConfig> security;  // top-level security: defaults of every host
   std::vector<NodeSpec> nodes;
   std::vector<ConnectionSpec> connections;
 
@@ -132,6 +145,12 @@ struct GraphSpec {
 // Reads `file` and its includes. Syntax and structure errors go to `diag`; the returned spec
 // holds whatever could be read.
 GraphSpec load_graph_file(const std::string& file, Diagnostics& diag);
+
+// The Cyclone settings of `host`'s process: its network settings with host names among the
+// peers resolved to addresses; without peers, every networked host's address (its own too, for
+// a second process on the same machine). The top-level security: fills what the host's own
+// security: leaves out. An empty or unknown host gives the loopback-only default.
+dds::NetworkConfig host_network(const GraphSpec& graph, const std::string& host);
 
 // Applies one "node.param=value" or "node.law.param=value" override (value parsed as YAML).
 void apply_override(GraphSpec& graph, const std::string& assignment, Diagnostics& diag);
