@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <memory>
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
@@ -12,6 +13,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "selfmotion/runtime/dds.hpp"
+#include "selfmotion/runtime/graph.hpp"
 #include "selfmotion/runtime/messages.hpp"
 
 namespace selfmotion::cli {
@@ -19,6 +21,7 @@ namespace selfmotion::cli {
 namespace {
 
 constexpr const char* kEchoUsage = R"(usage: selfmotion echo TOPIC [--count N] [--timeout S] [--type TYPE] [--domain N]
+                       [--graph GRAPH --host H]
 
 Prints every sample published on TOPIC as one JSON object per line. Topics are named
 sm/<node>/<output port>, e.g.  selfmotion echo sm/driver/joint_state --count 5
@@ -26,6 +29,9 @@ sm/<node>/<output port>, e.g.  selfmotion echo sm/driver/joint_state --count 5
   --timeout S   give up after S seconds (default: run until Ctrl-C)
   --type TYPE   the IDL type (e.g. selfmotion::msgs::JointState), when no publisher is up yet
   --domain N    DDS domain id (default 0 or $SELFMOTION_DOMAIN)
+  --graph GRAPH --host H
+                listen with host H's network settings from GRAPH's hosts: section
+                (default: the loopback-only configuration)
 )";
 
 std::atomic<bool> g_stop{false};
@@ -54,7 +60,7 @@ std::string discover_type(dds_entity_t participant, const std::string& topic,
 }  // namespace
 
 int echo_command(int argc, char** argv) {
-  Args args(argc, argv, {"--count", "--timeout", "--type", "--domain"}, {});
+  Args args(argc, argv, {"--count", "--timeout", "--type", "--domain", "--graph", "--host"}, {});
   if (args.help()) return std::fputs(kEchoUsage, stdout), 0;
   if (!args.error().empty()) return usage_error("echo", args.error(), kEchoUsage);
   if (args.positional().size() != 1) return usage_error("echo", "expected one TOPIC", kEchoUsage);
@@ -74,7 +80,26 @@ int echo_command(int argc, char** argv) {
   std::signal(SIGTERM, on_echo_signal);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                                 std::chrono::duration<double>(timeout));
-  dds::Participant participant(domain, dds::loopback_config_xml());
+  dds::NetworkConfig net;
+  if (auto g = args.value("--graph")) {
+    Diagnostics diag;
+    const GraphSpec spec = load_graph_file(*g, diag);
+    const std::string host = args.value("--host").value_or("");
+    if (!diag.empty() || !spec.find_host(host)) {
+      std::fprintf(stderr, "selfmotion echo: --graph %s --host '%s': %s", g->c_str(), host.c_str(),
+                   diag.empty() ? "no such host\n" : diag.str().c_str());
+      return 2;
+    }
+    net = host_network(spec, host);
+  }
+  std::unique_ptr<dds::Participant> owned;
+  try {
+    owned = std::make_unique<dds::Participant>(domain, dds::config_xml(net), net.partitions);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "selfmotion echo: %s\n", e.what());
+    return 1;
+  }
+  dds::Participant& participant = *owned;
 
   std::string type_name = args.value("--type").value_or("");
   if (type_name.empty()) type_name = discover_type(participant.get(), topic, deadline);
@@ -93,7 +118,7 @@ int echo_command(int argc, char** argv) {
   echo_qos.reliability = dds::Reliability::kBestEffort;
   echo_qos.depth = 64;
   dds_qos_t* qos = dds::make_qos(echo_qos);
-  dds::Entity reader(dds_create_reader(participant.get(), participant.topic(topic, type->descriptor), qos, nullptr));
+  dds::Entity reader(dds_create_reader(participant.subscriber(), participant.topic(topic, type->descriptor), qos, nullptr));
   dds_delete_qos(qos);
   dds::Entity waitset(dds_create_waitset(participant.get()));
   const dds_entity_t cond = dds_create_readcondition(reader.get(), DDS_ANY_STATE);
