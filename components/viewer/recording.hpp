@@ -1,0 +1,44 @@
+// Recording: a recorder run folder (docs/components/recorder.md) read back into the samples it
+// holds, for replay. The rows are parsed with the recorder's own column visitor
+// (components/recorder/csv_format.hpp), so a file is read in exactly the order it was written;
+// a header that is not the recorder's header for that type is refused.
+//
+// Files read: joint_state.csv (required), distance.csv, status.csv, reference.csv (optional).
+// The map is not recorded: a replay has no voxels.
+//
+// Not real-time: loading allocates and throws std::runtime_error with file:line.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "selfmotion/runtime/messages.hpp"
+
+namespace selfmotion::viewer {
+
+struct Recording {
+  std::vector<msg::JointState> joint_state;
+  std::vector<msg::DistanceReport> distance;
+  std::vector<msg::ControllerStatus> status;
+  std::vector<msg::CartesianReference> reference;
+
+  std::int64_t t_begin_ns() const;
+  std::int64_t t_end_ns() const;
+};
+
+Recording load_recording(const std::string& dir);
+
+// Index of the last sample stamped at or before t_ns; -1 when there is none.
+template <class T>
+long last_at(const std::vector<T>& samples, std::int64_t t_ns) {
+  long lo = 0, hi = static_cast<long>(samples.size());
+  while (lo < hi) {
+    const long mid = (lo + hi) / 2;
+    if (samples[static_cast<std::size_t>(mid)].stamp.time_ns <= t_ns) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo - 1;
+}
+
+}  // namespace selfmotion::viewer
