@@ -4,7 +4,8 @@ add_executable(selfmotion_cli
   echo_command.cpp
   request_command.cpp
   experiment_command.cpp
-  robot_command.cpp)
+  robot_command.cpp
+  view_commands.cpp)
 set_target_properties(selfmotion_cli PROPERTIES OUTPUT_NAME selfmotion)
 target_link_libraries(selfmotion_cli PRIVATE selfmotion::runtime selfmotion::arm)
 target_compile_options(selfmotion_cli PRIVATE ${SELFMOTION_WARNINGS})

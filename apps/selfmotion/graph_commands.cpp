@@ -29,6 +29,7 @@ options:
   --summary FILE           write per-node statistics as JSON when done
   --log-level [NODE=]LEVEL trace, debug, info, warn, error, critical, off (repeatable)
   --domain N               DDS domain id (default: the graph's domain:, or $SELFMOTION_DOMAIN)
+  --view                   add a viewer node: the page on http://127.0.0.1:8765/ (--set viewer.port=P)
 )";
 
 constexpr const char* kValidateUsage = R"(usage: selfmotion validate GRAPH [--set NODE.PARAM=VALUE]...
@@ -58,9 +59,10 @@ struct LoadedGraph {
 };
 
 // Loads, overrides and validates; prints every diagnostic. False when there was one.
-bool load(const std::string& file, const std::vector<std::string>& sets, LoadedGraph& out) {
+bool load(const std::string& file, const std::vector<std::string>& sets, LoadedGraph& out, bool view = false) {
   Diagnostics diag;
   out.spec = load_graph_file(file, diag);
+  if (view && diag.empty()) add_viewer_node(out.spec, diag);
   for (const auto& s : sets) apply_override(out.spec, s, diag);
   out.plugins = std::make_unique<PluginRegistry>();
   if (diag.empty()) out.resolved = validate_graph(out.spec, *out.plugins, diag);
@@ -88,7 +90,7 @@ nlohmann::json stats_json(const std::vector<NodeStats>& stats) {
 }  // namespace
 
 int run_command(int argc, char** argv) {
-  Args args(argc, argv, {"--host", "--set", "--duration", "--summary", "--log-level", "--domain"}, {});
+  Args args(argc, argv, {"--host", "--set", "--duration", "--summary", "--log-level", "--domain"}, {"--view"});
   if (args.help()) return std::fputs(kRunUsage, stdout), 0;
   if (!args.error().empty()) return usage_error("run", args.error(), kRunUsage);
   if (args.positional().size() != 1) return usage_error("run", "expected one GRAPH file", kRunUsage);
@@ -114,7 +116,7 @@ int run_command(int argc, char** argv) {
   spdlog::set_level(spdlog::level::from_str(opts.default_log_level));
 
   LoadedGraph g;
-  if (!load(args.positional()[0], args.values("--set"), g)) return 2;
+  if (!load(args.positional()[0], args.values("--set"), g, args.has("--view"))) return 2;
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

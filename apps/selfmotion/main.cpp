@@ -14,7 +14,7 @@ usage: selfmotion COMMAND [ARGS...]
 
 commands:
   run GRAPH [--host H] [--set NODE.PARAM=V]... [--duration S] [--summary FILE]
-            [--log-level [NODE=]LEVEL]... [--domain N]
+            [--log-level [NODE=]LEVEL]... [--domain N] [--view]
                          run a graph (all nodes, or those of host H)
   validate GRAPH [--set ...]   check a graph without running it
   graph GRAPH                  print the graph as Graphviz DOT
@@ -22,6 +22,7 @@ commands:
   echo TOPIC [--count N] [--timeout S] [--domain N]
                                print a topic's samples as JSON lines
   experiment SPEC [--out DIR]  run an experiment's runs, check them, plot them
+  replay DIR [--graph GRAPH]   the viewer's page over a recorded run (play, pause, slider)
   switch NODE LAW              switch a running controller's law (bumpless)
   request NODE VERB [ARG]      send a request to a node of a running graph
   robot URDF [--tip FRAME] [--q Q1,...,Q7] [--json]
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
   if (command == "switch") return switch_command(argc - 1, argv + 1);
   if (command == "request") return request_command(argc - 1, argv + 1);
   if (command == "experiment") return experiment_command(argc - 1, argv + 1);
+  if (command == "replay") return replay_command(argc - 1, argv + 1);
   std::fprintf(stderr, "selfmotion: unknown command '%s'\n\n%s", command.c_str(), kUsage);
   return 2;
 }
