@@ -1,0 +1,19 @@
+# The viewer: its core pieces (recording reader, voxel changes, WebSocket server on port 47802),
+# and end to end in headless Chromium (the experiment with --view on 47800, replay on 47801,
+# UDP 47820/47821, DDS domain 140).
+if(NOT TARGET selfmotion_viewer)
+  return()
+endif()
+
+selfmotion_add_test(viewer_core_test SOURCES viewer_core_test.cpp LIBRARIES selfmotion_viewer_core TIMEOUT 60)
+
+find_program(SELFMOTION_NODE node)
+if(SELFMOTION_NODE AND EXISTS /usr/bin/chromium)
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/e2e)
+  file(MAKE_DIRECTORY ${_out})
+  add_test(NAME viewer_e2e COMMAND ${SELFMOTION_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_e2e.mjs)
+  set_tests_properties(viewer_e2e PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT
+    "SELFMOTION_CLI=${CMAKE_BINARY_DIR}/bin/selfmotion;SELFMOTION_SOURCE_DIR=${PROJECT_SOURCE_DIR};VIEWER_NODE_MODULES=${VIEWER_NODE_MODULES};OUT_DIR=${_out};SELFMOTION_DOMAIN=140")
+else()
+  message(WARNING "viewer_e2e: not registered (needs node and /usr/bin/chromium: bash .ci/setup)")
+endif()

@@ -1,0 +1,192 @@
+// The viewer's pieces: a recorder folder read back (against the recorder's own writer), the
+// voxel changes (against a brute-force set difference), and the WebSocket server (a civetweb
+// client on 127.0.0.1:47802 gets the greeting, then the frames).
+#include <civetweb.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <random>
+#include <set>
+#include <thread>
+#include <tuple>
+
+#include "csv_format.hpp"
+#include "recording.hpp"
+#include "voxel_set.hpp"
+#include "web_server.hpp"
+
+namespace selfmotion::viewer {
+namespace {
+
+template <class T>
+void write_csv(const std::filesystem::path& file, const std::vector<T>& rows) {
+  std::ofstream f(file);
+  f << recorder::csv_header<T>();
+  recorder::RowWriter w;
+  for (const T& r : rows) {
+    recorder::csv_row(w, r);
+    f.write(w.data(), static_cast<std::streamsize>(w.size()));
+  }
+}
+
+TEST(Recording, ReadsBackWhatTheRecorderWrote) {
+  const auto dir = std::filesystem::temp_directory_path() / "viewer_core_test_recording";
+  std::filesystem::create_directories(dir);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  std::vector<msg::JointState> js(50);
+  std::vector<msg::DistanceReport> dr(20);
+  std::vector<msg::ControllerStatus> st(10);
+  for (std::size_t i = 0; i < js.size(); ++i) {
+    js[i].stamp = {static_cast<std::int64_t>(i) * 1000000, i};
+    for (double& q : js[i].q) q = u(rng);
+  }
+  for (std::size_t i = 0; i < dr.size(); ++i) {
+    dr[i].stamp = {static_cast<std::int64_t>(i) * 2500000, i};
+    dr[i].min_distance = 0.1 + u(rng) * 0.01;
+    dr[i].count = 2;
+    dr[i].witnesses[1].p_B_obstacle[2] = u(rng);
+    dr[i].witnesses[1].obstacle_id = 9;
+  }
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    st[i].stamp = {static_cast<std::int64_t>(i) * 5000000, i};
+    st[i].psi = u(rng);
+    st[i].mode = 1;
+    copy_bounded(st[i].law, "nullspace,avoidance");  // the recorder writes ',' as '_'
+  }
+  write_csv(dir / "joint_state.csv", js);
+  write_csv(dir / "distance.csv", dr);
+  write_csv(dir / "status.csv", st);
+
+  const Recording r = load_recording(dir.string());
+  ASSERT_EQ(r.joint_state.size(), js.size());
+  ASSERT_EQ(r.distance.size(), dr.size());
+  ASSERT_EQ(r.status.size(), st.size());
+  EXPECT_TRUE(r.reference.empty());
+  for (std::size_t i = 0; i < js.size(); ++i) {
+    EXPECT_EQ(r.joint_state[i].stamp.time_ns, js[i].stamp.time_ns);
+    for (int k = 0; k < 7; ++k) EXPECT_EQ(r.joint_state[i].q[k], js[i].q[k]);  // exact: shortest round trip
+  }
+  EXPECT_EQ(r.distance[3].min_distance, dr[3].min_distance);
+  EXPECT_EQ(r.distance[3].witnesses[1].p_B_obstacle[2], dr[3].witnesses[1].p_B_obstacle[2]);
+  EXPECT_EQ(r.distance[3].witnesses[1].obstacle_id, 9u);
+  EXPECT_EQ(r.status[4].psi, st[4].psi);
+  EXPECT_STREQ(r.status[4].law, "nullspace_avoidance");
+  EXPECT_EQ(last_at(r.joint_state, 2500000), 2);
+  EXPECT_EQ(last_at(r.joint_state, -1), -1);
+  EXPECT_EQ(r.t_end_ns(), 49000000);
+}
+
+TEST(Recording, RefusesAFileThatIsNotTheRecorders) {
+  const auto dir = std::filesystem::temp_directory_path() / "viewer_core_test_bad";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "joint_state.csv") << "time_ns,cycle,q0\n1,2,3\n";
+  try {
+    load_recording(dir.string());
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("joint_state.csv:1: expected the recorder's header"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_recording((dir / "missing").string()), std::runtime_error);
+}
+
+TEST(VoxelSet, ChangesAreTheSetDifferences) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> c(-40, 40);
+  using Key = std::tuple<int, int, int>;
+  VoxelSet set;
+  std::set<Key> before;
+  std::vector<geometry::VoxelKey> added, removed;
+  for (int round = 0; round < 20; ++round) {
+    std::vector<geometry::VoxelKey> keys;
+    std::set<Key> now;
+    for (int i = 0; i < 300; ++i) {
+      const geometry::VoxelKey k{c(rng) / 4, c(rng) / 4, c(rng) * 800};  // far keys: the packing's range
+      keys.push_back(k);
+      now.insert({k.x, k.y, k.z});
+    }
+    set.update(keys, 1u << 30, added, removed);
+    std::set<Key> a, r, want_a, want_r;
+    for (const auto& k : added) a.insert({k.x, k.y, k.z});
+    for (const auto& k : removed) r.insert({k.x, k.y, k.z});
+    std::set_difference(now.begin(), now.end(), before.begin(), before.end(), std::inserter(want_a, want_a.end()));
+    std::set_difference(before.begin(), before.end(), now.begin(), now.end(), std::inserter(want_r, want_r.end()));
+    EXPECT_EQ(a, want_a);
+    EXPECT_EQ(r, want_r);
+    EXPECT_EQ(added.size(), want_a.size());  // no key twice
+    EXPECT_EQ(set.size(), now.size());
+    before = now;
+  }
+  set.update({{1, 2, 3}, {4, 5, 6}, {7, 8, 9}}, 2, added, removed);
+  EXPECT_EQ(set.size(), 2u);  // the limit
+}
+
+struct ClientLog {
+  std::mutex mutex;
+  std::vector<std::string> messages;
+};
+
+int on_client_data(mg_connection*, int bits, char* data, std::size_t len, void* user) {
+  if ((bits & 0x0f) != MG_WEBSOCKET_OPCODE_TEXT) return 1;
+  auto* log = static_cast<ClientLog*>(user);
+  std::lock_guard<std::mutex> lock(log->mutex);
+  log->messages.emplace_back(data, len);
+  return 1;
+}
+
+TEST(WebServer, GreetsEachClientThenStreams) {
+  const auto root = std::filesystem::temp_directory_path() / "viewer_core_test_web";
+  std::filesystem::create_directories(root);
+  std::ofstream(root / "index.html") << "<html>viewer</html>";
+  std::atomic<int> commands{0};
+  WebServer server({"127.0.0.1", 47802, root.string()}, [&](const std::string& m) {
+    if (m == "{\"cmd\":\"pause\"}") ++commands;
+  });
+  char error[256] = {0};
+  ClientLog log;
+  mg_connection* client = mg_connect_websocket_client("127.0.0.1", 47802, 0, error, sizeof(error), "/ws", nullptr,
+                                                      on_client_data, nullptr, &log);
+  ASSERT_NE(client, nullptr) << error;
+  for (int i = 0; i < 200 && server.client_count() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  int greetings = 0;
+  for (int i = 0; i < 5; ++i) server.broadcast("frame " + std::to_string(i), [&] { ++greetings; return std::string("hello"); });
+  const std::string pause = "{\"cmd\":\"pause\"}";
+  mg_websocket_client_write(client, MG_WEBSOCKET_OPCODE_TEXT, pause.data(), pause.size());
+  for (int i = 0; i < 300; ++i) {
+    {
+      std::lock_guard<std::mutex> lock(log.mutex);
+      if (log.messages.size() >= 6 && commands.load() == 1) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  {
+    std::lock_guard<std::mutex> lock(log.mutex);
+    ASSERT_EQ(log.messages.size(), 6u);
+    EXPECT_EQ(log.messages[0], "hello");
+    EXPECT_EQ(log.messages[1], "frame 0");
+    EXPECT_EQ(log.messages[5], "frame 4");
+  }
+  EXPECT_EQ(greetings, 1);
+  EXPECT_EQ(commands.load(), 1);
+  EXPECT_EQ(server.frames_sent(), 5u);
+  mg_close_connection(client);
+}
+
+TEST(WebServer, SaysWhereItCannotListen) {
+  const auto root = std::filesystem::temp_directory_path();
+  WebServer first({"127.0.0.1", 47803, root.string()}, [](const std::string&) {});
+  try {
+    WebServer second({"127.0.0.1", 47803, root.string()}, [](const std::string&) {});
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot listen on 127.0.0.1:47803"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace selfmotion::viewer
