@@ -1,0 +1,353 @@
+// fallback_planner: a global joint-space plan for when self-motion cannot help (AVOIDANCE.md §5:
+// the obstacle in the arm plane, the witness on the S-W side, psi at a local maximum of d(psi)).
+//
+// Ports:   status      (ControllerStatus) in, required; triggers the step
+//          joint_state (JointState)       in, required; the start of a plan
+//          map         (MapUpdate)        in, optional; the fused map (full or incremental)
+//          path        (JointPath)        out; timed waypoints (q, q_dot), rest to rest per segment
+// Triggers: kModeFallbackRequested (on_fallback_request), kModeEmergency lasting emergency_trigger_ms,
+//          or the request "plan" (`selfmotion request NODE plan`); none while the controller runs
+//          path_law, within cooldown_s of a path's end, after max_plans, or with enabled false.
+//          A trigger waits until the arm is nearly at rest (settle_speed, at most settle_timeout_s).
+// Plan:    the goal configuration reaches goal_position / goal_orientation_wxyz, chosen along the
+//          goal's self-motion family by clearance; OMPL `planner` from the measured joint state
+//          within time_budget_s, every motion certified at `margin` against the map's voxels (as
+//          whole cubes) and the scene's obstacles; simplified; timed within velocity_ratio x the
+//          URDF speed limits and max_acceleration (arm_planner.hpp).
+// Reports: every outcome (solved, timeout, failed and why) in the log, and the last one in the
+//          run summary (NODE.plans, NODE.last_status, NODE.last_reason, NODE.last_solve_ms, ...).
+// Threading: `dispatch: thread`; a plan runs inside the step, off the real-time path. on_request
+//          on the service thread (an atomic flag). Not real-time: planning allocates.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "arm_planner.hpp"
+#include "map_state.hpp"
+#include "selfmotion/runtime/component.hpp"
+#include "selfmotion/scene/scene.hpp"
+
+namespace selfmotion::components {
+
+namespace {
+
+geometry::KnownObstacle to_known(const scene::Obstacle& o, const Eigen::Isometry3d& X_BW) {
+  using Shape = geometry::KnownObstacle::Shape;
+  geometry::KnownObstacle k;
+  k.id = o.id;
+  k.name = o.name;
+  k.X_BO = X_BW * o.X_WO;
+  k.half_size = 0.5 * o.box_size;
+  k.radius = o.radius;
+  k.length = o.length;
+  switch (o.shape) {
+    case scene::Shape::kBox: k.shape = Shape::kBox; break;
+    case scene::Shape::kSphere: k.shape = Shape::kSphere; break;
+    case scene::Shape::kCapsule: k.shape = Shape::kCapsule; break;
+    case scene::Shape::kCylinder: k.shape = Shape::kCylinder; break;
+    case scene::Shape::kPlane: k.shape = Shape::kPlane; break;
+  }
+  return k;
+}
+
+}  // namespace
+
+class FallbackPlanner final : public Component {
+ public:
+  static PluginManifest manifest() {
+    return ManifestBuilder("fallback_planner", PluginKind::kComponent,
+                           "global OMPL joint-space plan to the task's goal when self-motion cannot help")
+        .input<msg::ControllerStatus>("status", "controller status; triggers the step")
+        .input<msg::JointState>("joint_state", "measured joint state (the plan's start)")
+        .input<msg::MapUpdate>("map", "fused occupancy map", false)
+        .output<msg::JointPath>("path", "timed joint path to the goal")
+        .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file)")
+        .param_string("tip", std::string(), {}, "tip frame (empty: the end of the chain)")
+        .param_string("geometry", std::nullopt, {}, "arm capsules (configs/robots/NAME.geometry.yaml)")
+        .param_string("scene", std::string(), {}, "scene whose obstacles are known exactly (empty: map only)")
+        .param_doubles("goal_position", std::nullopt, 3, -100.0, 100.0, "m", "the task's goal tool point in B")
+        .param_doubles("goal_orientation_wxyz", std::vector<double>{0.0, 1.0, 0.0, 0.0}, 4, -1.0, 1.0, "",
+                       "the task's goal tool orientation, unit quaternion w,x,y,z")
+        .param_string("planner", std::string("RRTConnect"), planning::planner_names(), "OMPL geometric planner")
+        .param_double("time_budget_s", 1.0, 1e-3, 600.0, "s", "planning time budget (wall clock)")
+        .param_double("simplify_budget_s", 0.05, 0.0, 60.0, "s", "path simplification budget")
+        .param_double("margin", 0.02, 0.0, 1.0, "m", "clearance every state of the path keeps")
+        .param_double("min_margin", 0.012, 0.0, 1.0, "m", "least margin for a start already closer than margin")
+        .param_double("d_max", 0.25, 0.01, 10.0, "m", "range of the clearance queries")
+        .param_double("range", 0.0, 0.0, 100.0, "rad", "planner step in joint space (0: OMPL's default)")
+        .param_bool("enabled", true, "plan at all (false: only report triggers)")
+        .param_bool("on_fallback_request", true, "plan when the controller reports fallback requested")
+        .param_double("emergency_trigger_ms", 500.0, 0.0, 1e6, "ms", "plan when an emergency lasts this long")
+        .param_int("max_plans", 3, 1, 1000, "plans per run at most")
+        .param_double("cooldown_s", 1.0, 0.0, 1e4, "s", "no trigger this long after a path ends")
+        .param_double("settle_speed", 0.05, 0.0, 100.0, "rad/s", "plan once every joint is slower than this")
+        .param_double("settle_timeout_s", 1.5, 0.0, 100.0, "s", "or once this long has passed since the trigger")
+        .param_double("velocity_ratio", 0.5, 1e-3, 1.0, "", "path speed limit as a share of the URDF limits")
+        .param_double("max_acceleration", 2.0, 1e-3, 1e3, "rad/s^2", "path acceleration limit")
+        .param_double("sample_period_s", 0.05, 1e-3, 10.0, "s", "time between published waypoints")
+        .param_string("path_law", std::string("joint_trajectory"), {}, "the law that follows paths (no trigger while it runs)")
+        .build();
+  }
+
+  Status configure(Context& ctx) override {
+    ctx_ = &ctx;
+    log_ = ctx.logger();
+    status_in_ = ctx.input<msg::ControllerStatus>("status");
+    state_in_ = ctx.input<msg::JointState>("joint_state");
+    map_in_ = ctx.input<msg::MapUpdate>("map");
+    path_out_ = ctx.output<msg::JointPath>("path");
+    const Parameters& p = ctx.params();
+    try {
+      arm::LoadOptions options;
+      options.tip_frame = p.get_string("tip");
+      model_ = std::make_unique<arm::ArmModel>(arm::ArmModel::from_urdf_file(ctx.resolve_path(p.get_string("urdf")), options));
+      arm::require_srs(*model_);
+    } catch (const std::exception& e) {
+      return Status::Error("parameter 'urdf': " + std::string(e.what()));
+    }
+    try {
+      geometry_ = geometry::load_arm_geometry(ctx.resolve_path(p.get_string("geometry")), *model_);
+    } catch (const std::exception& e) {
+      return Status::Error("parameter 'geometry': " + std::string(e.what()));
+    }
+    if (const std::string s = p.get_string("scene"); !s.empty()) {
+      try {
+        const scene::Scene sc = scene::load_scene_file(ctx.resolve_path(s));
+        const Eigen::Isometry3d X_BW = sc.robot.X_WB.inverse();
+        for (const scene::Obstacle& o : sc.obstacles) known_.push_back(to_known(o, X_BW));
+      } catch (const std::exception& e) {
+        return Status::Error("parameter 'scene': " + std::string(e.what()));
+      }
+    }
+    const auto gp = p.get_doubles("goal_position");
+    const auto gq = p.get_doubles("goal_orientation_wxyz");
+    const Eigen::Quaterniond quat(gq[0], gq[1], gq[2], gq[3]);
+    if (std::abs(quat.norm() - 1.0) > 1e-3) {
+      return Status::Error("parameter 'goal_orientation_wxyz': expected a unit quaternion, got norm " +
+                           std::to_string(quat.norm()));
+    }
+    X_goal_.setIdentity();
+    X_goal_.linear() = quat.normalized().toRotationMatrix();
+    X_goal_.translation() = Eigen::Vector3d(gp[0], gp[1], gp[2]);
+
+    planning::PlannerOptions o;
+    o.planner = p.get_string("planner");
+    o.margin = p.get_double("margin");
+    o.min_margin = p.get_double("min_margin");
+    o.d_max = p.get_double("d_max");
+    o.range = p.get_double("range");
+    o.simplify_s = p.get_double("simplify_budget_s");
+    if (o.min_margin > o.margin) {
+      return Status::Error("parameter 'min_margin': expected at most margin (" + std::to_string(o.margin) + "), got " +
+                           std::to_string(o.min_margin));
+    }
+    try {
+      planner_ = std::make_unique<planning::ArmPlanner>(*model_, geometry_, o);
+    } catch (const std::exception& e) {
+      return Status::Error(e.what());
+    }
+    budget_s_ = p.get_double("time_budget_s");
+    enabled_ = p.get_bool("enabled");
+    on_fallback_ = p.get_bool("on_fallback_request");
+    emergency_s_ = p.get_double("emergency_trigger_ms") * 1e-3;
+    max_plans_ = p.get_int("max_plans");
+    cooldown_s_ = p.get_double("cooldown_s");
+    settle_speed_ = p.get_double("settle_speed");
+    settle_timeout_s_ = p.get_double("settle_timeout_s");
+    sample_s_ = p.get_double("sample_period_s");
+    path_law_ = p.get_string("path_law");
+    const double ratio = p.get_double("velocity_ratio");
+    for (int i = 0; i < arm::kDof; ++i) {
+      const double v = model_->joints()[static_cast<std::size_t>(i)].velocity;
+      v_max_[i] = ratio * (v > 0 ? v : 1.0);
+    }
+    a_max_.setConstant(p.get_double("max_acceleration"));
+    return Status::Ok();
+  }
+
+  StepResult step(const StepInfo&) override {
+    msg::MapUpdate update{};
+    map_in_->take_each(update, [&](const msg::MapUpdate& u) {
+      if (Status s = map_.apply(u); !s) log_->warn("map: {}", s.reason());
+    });
+    dds_sample_free(&update, &selfmotion_msgs_MapUpdate_desc, DDS_FREE_CONTENTS);
+    msg::JointState js;
+    if (state_in_->take(js)) {
+      state_ = js;
+      have_state_ = true;
+    }
+    msg::ControllerStatus s;
+    status_in_->take_each(s, [this](const msg::ControllerStatus& st) { absorb(st); });
+    if (request_.exchange(false)) arm_trigger("requested");
+    if (armed_ && have_state_) {
+      double speed = 0.0;
+      for (double v : state_.q_dot) speed = std::max(speed, std::abs(v));
+      if (speed < settle_speed_ || now_s_ - armed_at_ >= settle_timeout_s_) plan_now();
+    }
+    return StepResult::kOk;
+  }
+
+  Status on_request(const std::string& verb, const std::string&) override {
+    if (verb != "plan") return Status::Error("fallback_planner: expected request 'plan', got '" + verb + "'");
+    request_.store(true);
+    return Status::Ok();
+  }
+
+  Status deactivate() override {
+    const std::string n = ctx_->node_name() + ".";
+    ctx_->report(n + "triggers", static_cast<std::int64_t>(triggers_));
+    ctx_->report(n + "plans", static_cast<std::int64_t>(plans_));
+    ctx_->report(n + "solved", static_cast<std::int64_t>(solved_));
+    ctx_->report(n + "last_trigger", last_trigger_);
+    ctx_->report(n + "last_status", last_status_);
+    ctx_->report(n + "last_reason", last_reason_);
+    ctx_->report(n + "last_solve_ms", last_solve_ms_);
+    ctx_->report(n + "last_path_duration_s", last_duration_s_);
+    ctx_->report(n + "last_waypoints", static_cast<std::int64_t>(last_waypoints_));
+    ctx_->report(n + "last_goal_clearance_m", last_goal_clearance_);
+    ctx_->report(n + "last_margin_m", last_margin_);
+    return Status::Ok();
+  }
+
+ private:
+  void absorb(const msg::ControllerStatus& st) {
+    now_s_ = static_cast<double>(st.stamp.time_ns) * 1e-9;
+    following_ = path_law_ == st.law;
+    if (st.mode == selfmotion_msgs_kModeEmergency) {
+      if (emergency_since_ < 0) emergency_since_ = now_s_;
+      if (emergency_s_ > 0 && now_s_ - emergency_since_ >= emergency_s_) arm_trigger("emergency");
+    } else {
+      emergency_since_ = -1.0;
+    }
+    if (on_fallback_ && st.mode == selfmotion_msgs_kModeFallbackRequested) arm_trigger("fallback requested");
+  }
+
+  void arm_trigger(const char* why) {
+    if (armed_ || following_ || now_s_ < quiet_until_) return;
+    if (!enabled_ || plans_ >= max_plans_) {
+      if (!refused_logged_) log_->info("trigger '{}' at t = {:.3f} s: not planning ({})", why, now_s_,
+                                       enabled_ ? "max_plans reached" : "disabled");
+      refused_logged_ = true;
+      return;
+    }
+    ++triggers_;
+    armed_ = true;
+    armed_at_ = now_s_;
+    last_trigger_ = why;
+    log_->info("trigger '{}' at t = {:.3f} s; planning once the arm is at rest", why, now_s_);
+  }
+
+  void plan_now() {
+    armed_ = false;
+    ++plans_;
+    Vector7 q;
+    for (int i = 0; i < arm::kDof; ++i) q[i] = state_.q[i];
+    const auto t0 = std::chrono::steady_clock::now();
+    planner_->set_obstacles(map_voxels(), known_);
+    const planning::GoalChoice goal = planner_->select_goal(q, X_goal_);
+    if (!goal.ok) return finish("failed", "goal: " + goal.reason);
+    last_goal_clearance_ = goal.clearance;
+    const planning::PlanResult r = planner_->plan(q, goal.q, budget_s_);
+    last_solve_ms_ = r.solve_s * 1e3;
+    last_margin_ = r.margin;
+    if (r.status != planning::PlanStatus::kSolved) return finish(planning::to_string(r.status), r.reason);
+    std::vector<planning::TimedWaypoint> w;
+    for (double sample = sample_s_;; sample *= 2) {
+      w = planning::time_parameterise(r.path, v_max_, a_max_, sample);
+      if (w.size() <= kMaxWaypoints) break;
+    }
+    publish(w);
+    const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    last_duration_s_ = w.back().t;
+    last_waypoints_ = w.size();
+    quiet_until_ = now_s_ + last_duration_s_ + cooldown_s_;
+    ++solved_;
+    log_->info("path {}: {} vertices, {} waypoints, {:.2f} s; goal at arm angle {:+.0f} deg, clearance {:.1f} mm "
+               "(of {} candidates); margin {:.1f} mm; start clearance {:.1f} mm; solved in {:.1f} ms ({} total)",
+               plans_, r.path.size(), w.size(), last_duration_s_, goal.arm_angle_deg, goal.clearance * 1e3,
+               goal.candidates, r.margin * 1e3, r.start_clearance * 1e3, r.solve_s * 1e3, total_ms);
+    finish("solved", "");
+  }
+
+  void finish(const std::string& status, const std::string& reason) {
+    last_status_ = status;
+    last_reason_ = reason;
+    if (status != "solved") log_->warn("plan {} {}: {}", plans_, status, reason);
+  }
+
+  std::shared_ptr<const geometry::VoxelObstacles> map_voxels() {
+    if (!map_.has_map()) return nullptr;
+    std::vector<geometry::VoxelKey> keys;
+    perception::occupied_voxels(*map_.tree(), keys);
+    const double res = map_.tree()->getResolution();
+    // A voxel within a diagonal of a known obstacle is that obstacle, seen (as in the monitor).
+    const double near = std::sqrt(3.0) * res;
+    std::erase_if(keys, [&](const geometry::VoxelKey& k) {
+      const Eigen::Vector3d c = (Eigen::Vector3d(k.x, k.y, k.z) + Eigen::Vector3d::Constant(0.5)) * res;
+      for (const geometry::KnownObstacle& o : known_)
+        if (geometry::distance_to(o, c) <= near) return true;
+      return false;
+    });
+    if (keys.empty()) return nullptr;
+    return std::make_shared<const geometry::VoxelObstacles>(res, keys);
+  }
+
+  void publish(const std::vector<planning::TimedWaypoint>& w) {
+    msg::JointPath path{};
+    path.stamp = state_.stamp;
+    path.id = static_cast<std::uint32_t>(plans_);
+    path.waypoints._buffer = dds_sequence_selfmotion_msgs_JointWaypoint_allocbuf(static_cast<std::uint32_t>(w.size()));
+    path.waypoints._maximum = path.waypoints._length = static_cast<std::uint32_t>(w.size());
+    path.waypoints._release = true;
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      auto& o = path.waypoints._buffer[i];
+      o.time_from_start = w[i].t;
+      for (int j = 0; j < arm::kDof; ++j) {
+        o.q[j] = w[i].q[j];
+        o.q_dot[j] = w[i].q_dot[j];
+      }
+    }
+    path_out_->write(path);
+    dds_sample_free(&path, &selfmotion_msgs_JointPath_desc, DDS_FREE_CONTENTS);
+  }
+
+  using Vector7 = arm::Vector7;
+  static constexpr std::size_t kMaxWaypoints = 512;  // what the trajectory component holds
+
+  Context* ctx_ = nullptr;
+  std::shared_ptr<spdlog::logger> log_;
+  InputPort<msg::ControllerStatus>* status_in_ = nullptr;
+  InputPort<msg::JointState>* state_in_ = nullptr;
+  InputPort<msg::MapUpdate>* map_in_ = nullptr;
+  OutputPort<msg::JointPath>* path_out_ = nullptr;
+
+  std::unique_ptr<arm::ArmModel> model_;
+  geometry::ArmGeometry geometry_;
+  std::vector<geometry::KnownObstacle> known_;
+  std::unique_ptr<planning::ArmPlanner> planner_;
+  perception::MapState map_;
+  Eigen::Isometry3d X_goal_ = Eigen::Isometry3d::Identity();
+  Vector7 v_max_ = Vector7::Ones(), a_max_ = Vector7::Ones();
+
+  double budget_s_ = 1.0, emergency_s_ = 0.5, cooldown_s_ = 1.0, settle_speed_ = 0.05, settle_timeout_s_ = 1.5;
+  double sample_s_ = 0.05;
+  std::int64_t max_plans_ = 3;
+  bool enabled_ = true, on_fallback_ = true;
+  std::string path_law_;
+
+  msg::JointState state_{};
+  bool have_state_ = false, following_ = false, armed_ = false, refused_logged_ = false;
+  double now_s_ = 0.0, emergency_since_ = -1.0, armed_at_ = 0.0, quiet_until_ = -1e9;
+  std::atomic<bool> request_{false};
+
+  std::uint64_t triggers_ = 0, solved_ = 0;
+  std::int64_t plans_ = 0;
+  std::string last_trigger_, last_status_ = "none", last_reason_;
+  double last_solve_ms_ = 0.0, last_duration_s_ = 0.0, last_goal_clearance_ = 0.0, last_margin_ = 0.0;
+  std::size_t last_waypoints_ = 0;
+};
+
+}  // namespace selfmotion::components
+
+SELFMOTION_COMPONENT(selfmotion::components::FallbackPlanner);
