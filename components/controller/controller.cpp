@@ -65,6 +65,9 @@ PluginManifest Controller::manifest() {
       .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file)")
       .param_string("tip", std::string(), {}, "tip frame (empty: the end of the chain)")
       .param_string("law", std::nullopt, {}, "the control law active at start; one of the node's laws:")
+      .param_string("path_law", std::string(), {},
+                    "law that follows joint paths: switched to while a joint reference moves, back when it is done "
+                    "(empty: no automatic hand-over)")
       .param_double("period_s", 1e-3, 1e-5, 1.0, "s", "control period the laws integrate with")
       .param_double("stale_state_ms", 5.0, 0.1, 1e4, "ms", "a joint state older than this: safe hold")
       .param_double("stale_reference_ms", 50.0, 0.1, 1e5, "ms", "a reference older than this: safe hold")
@@ -123,12 +126,21 @@ Status Controller::configure(Context& ctx) {
     names += (names.empty() ? "" : ", ") + laws_[i].name;
   }
   if (active_ < 0) return Status::Error("parameter 'law': expected one of the node's laws (" + names + "), got '" + initial + "'");
+  path_law_ = -1;
+  if (const std::string path_law = p.get_string("path_law"); !path_law.empty()) {
+    for (std::size_t i = 0; i < laws_.size(); ++i)
+      if (laws_[i].name == path_law) path_law_ = static_cast<int>(i);
+    if (path_law_ < 0) {
+      return Status::Error("parameter 'path_law': expected one of the node's laws (" + names + "), got '" + path_law + "'");
+    }
+  }
   return Status::Ok();
 }
 
 Status Controller::activate() {
   started_ = false;
   have_state_ = have_reference_ = have_joint_reference_ = have_distance_ = false;
+  following_path_ = false;
   tau_applied_.setZero();
   return Status::Ok();
 }
@@ -255,6 +267,19 @@ void Controller::fill_input() {
   }
 }
 
+void Controller::hand_over() {
+  if (path_law_ < 0 || !have_joint_reference_) return;
+  const bool moving = joint_reference_.driver_state == selfmotion_msgs_kPhaseMoving;
+  if (moving && !following_path_) {
+    following_path_ = true;
+    return_law_ = active_;
+    pending_switch_.store(path_law_, std::memory_order_release);
+  } else if (!moving && following_path_) {
+    following_path_ = false;
+    pending_switch_.store(return_law_, std::memory_order_release);
+  }
+}
+
 void Controller::publish_hold(const msg::Stamp& state_stamp, unsigned errors) {
   msg::JointCommand cmd{};
   cmd.stamp = state_stamp;
@@ -324,6 +349,7 @@ StepResult Controller::step(const StepInfo& info) {
   }
 
   fill_input();
+  hand_over();
   if (!started_) {
     laws_[static_cast<std::size_t>(active_)].instance->start(input_, tau_applied_);
     started_ = true;

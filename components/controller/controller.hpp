@@ -6,7 +6,7 @@
 //             distance         DistanceReport      optional; witness pairs of the distance monitor
 // Ports (out) command          JointCommand        torques (mode torque) or a safe hold
 //             status           ControllerStatus    mode, law, psi, x_N, f_N, Q, d_min, pose errors
-// Params      urdf, tip, law (the law active at start), stale_*_ms, switch_blend_ms,
+// Params      urdf, tip, law (the law active at start), path_law, stale_*_ms, switch_blend_ms,
 //             torque_limit_ratio; the hosted laws and their parameters come from the node's
 //             `laws:` section.
 // Activation  trigger: [joint_state] (realtime), or [joint_state, reference, distance] in
@@ -22,6 +22,9 @@
 // clamped to torque_limit_ratio x the URDF effort limits, and a non-finite law output is a hold.
 // A switch is bumpless: the new law starts from the current state and command, and the torque
 // cross-fades from the old law's to the new law's over switch_blend_ms.
+// Hand-over to a plan: with path_law set, a joint reference whose phase (driver_state) is
+// kPhaseMoving switches to path_law, and its kPhaseDone switches back to the law that ran
+// before, both through the same bumpless switch.
 #pragma once
 
 #include <atomic>
@@ -52,6 +55,7 @@ class Controller final : public Component {
   bool inputs_ready() const;
   bool inputs_stale(std::int64_t now_ns) const;
   void fill_input();
+  void hand_over();
   void publish_hold(const msg::Stamp& state_stamp, unsigned errors);
   void publish(const control::ControlOutput& out, unsigned errors);
 
@@ -71,6 +75,9 @@ class Controller final : public Component {
   int blending_from_ = -1;        // law fading out during a switch, -1: none
   double blend_elapsed_s_ = 0.0;
   std::atomic<int> pending_switch_{-1};
+  int path_law_ = -1;    // follows joint paths (-1: no automatic hand-over)
+  int return_law_ = -1;  // the law to go back to when the path ends
+  bool following_path_ = false;
 
   // Configuration.
   bool lockstep_ = false;
