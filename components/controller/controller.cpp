@@ -95,6 +95,9 @@ Status Controller::configure(Context& ctx) {
   stale_distance_s_ = p.get_double("stale_distance_ms") * 1e-3;
   lockstep_wait_s_ = p.get_double("lockstep_wait_ms") * 1e-3;
   switch_blend_s_ = p.get_double("switch_blend_ms") * 1e-3;
+  ctx_ = &ctx;
+  node_name_ = ctx.node_name();
+  read_input_qos();
 
   const std::string urdf = ctx.resolve_path(p.get_string("urdf"));
   try {
@@ -169,6 +172,7 @@ unsigned Controller::take_inputs(std::int64_t now) {
       state_at_ = now;
     } else {
       ++rejected_;
+      ++rejected_state_;
       errors |= kErrorRejectedState;
     }
   }
@@ -180,6 +184,7 @@ unsigned Controller::take_inputs(std::int64_t now) {
       reference_at_ = now;
     } else {
       ++rejected_;
+      ++rejected_reference_;
       errors |= kErrorRejectedReference;
     }
   }
@@ -201,6 +206,7 @@ unsigned Controller::take_inputs(std::int64_t now) {
       distance_at_ = now;
     } else {
       ++rejected_;
+      ++rejected_distance_;
       errors |= kErrorRejectedDistance;
     }
   }
@@ -223,7 +229,7 @@ bool Controller::inputs_stale(std::int64_t now) const {
   if (older(state_at_, stale_state_s_)) return true;
   if (reference_in_->connected() && (!have_reference_ || older(reference_at_, stale_reference_s_))) return true;
   if (distance_in_->connected() && (!have_distance_ || older(distance_at_, stale_distance_s_))) return true;
-  return false;
+  return input_writer_lost();
 }
 
 void Controller::fill_input() {
@@ -294,6 +300,7 @@ void Controller::publish_hold(const msg::Stamp& state_stamp, unsigned errors) {
   st.d_min = have_distance_ ? distance_.min_distance : -1.0;
   st.errors = errors;
   status_out_->write(st);
+  note_hold_entry();
   started_ = false;  // the law starts afresh (bumpless) once the inputs are back
 }
 
@@ -318,6 +325,7 @@ void Controller::publish(const control::ControlOutput& out, unsigned errors) {
   st.ee_orientation_error = out.ee_orientation_error;
   st.errors = errors;
   status_out_->write(st);
+  holding_ = false;
 }
 
 StepResult Controller::step(const StepInfo& info) {

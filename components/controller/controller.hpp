@@ -20,6 +20,11 @@
 // lockstep more than `lockstep_wait_ms` without the matching sample) sends a hold command and
 // reports kModeSafeHold; non-finite inputs are rejected and counted; commanded torques are
 // clamped to torque_limit_ratio x the URDF effort limits, and a non-finite law output is a hold.
+// Deadline and liveliness QoS (graph qos deadline_ms / liveliness_ms on an input, realtime):
+// a requested deadline shorter than stale_*_ms becomes that input's limit, and an input whose
+// writers all lost liveliness holds at once. deactivate() reports "<node>.rejected_*",
+// "<node>.safe_holds", "<node>.hold_detection_*_ms" (hold entry after the stale input's
+// deadline) and "<node>.deadline_missed_*" (DDS requested-deadline-missed counts).
 // A switch is bumpless: the new law starts from the current state and command, and the torque
 // cross-fades from the old law's to the new law's over switch_blend_ms.
 // Hand-over to a plan: with path_law set, a joint reference whose phase (driver_state) is
@@ -43,6 +48,7 @@ class Controller final : public Component {
   Status configure(Context& ctx) override;
   Status activate() override;
   StepResult step(const StepInfo& info) override;
+  Status deactivate() override;
   Status on_request(const std::string& verb, const std::string& argument) override;
 
  private:
@@ -58,6 +64,11 @@ class Controller final : public Component {
   void hand_over();
   void publish_hold(const msg::Stamp& state_stamp, unsigned errors);
   void publish(const control::ControlOutput& out, unsigned errors);
+  // Deadline and liveliness QoS of the inputs (controller_qos.cpp).
+  void read_input_qos();
+  bool input_writer_lost() const;
+  void note_hold_entry();
+  void report_input_faults();
 
   // Ports.
   InputPort<msg::JointState>* joint_state_in_ = nullptr;
@@ -96,6 +107,15 @@ class Controller final : public Component {
   bool new_state_ = false;
   std::int64_t state_at_ = 0, reference_at_ = 0, distance_at_ = 0, waiting_since_ = 0;
   std::uint64_t rejected_ = 0;
+  std::uint64_t rejected_state_ = 0, rejected_reference_ = 0, rejected_distance_ = 0;
+
+  // Input QoS and hold bookkeeping (controller_qos.cpp).
+  Context* ctx_ = nullptr;
+  std::string node_name_;
+  bool holding_ = false;
+  std::uint64_t holds_entered_ = 0;
+  double detection_max_ms_ = -1e9, detection_last_ms_ = 0.0;
+  mutable bool seen_alive_[3] = {false, false, false};  // joint_state, reference, distance
 
   // Per-cycle scratch.
   control::ControlInput input_{};
