@@ -174,6 +174,7 @@ Status PpsecoDriver::activate() {
   silent_steps_ = 0;
   state_cycles_.fill(0);
   last_rejection_ = {};
+  rejected_by_verdict_.fill(0);
   histogram_.fill(0);
   histogram_count_ = 0;
   step_time_max_ns_ = 0;
@@ -192,6 +193,7 @@ Status PpsecoDriver::deactivate() {
   if (!link_) return Status::Ok();
   link_->send_disable();
   report_summary();
+  report_rejections();
   return Status::Ok();
 }
 
@@ -301,6 +303,7 @@ void PpsecoDriver::accept_command(const msg::JointCommand& command) {
   }
   if (check.verdict != CommandVerdict::ok) {
     ++rejected_;
+    ++rejected_by_verdict_[static_cast<std::size_t>(check.verdict)];
     last_rejection_ = check;
     last_rejected_state_cycle_ = command.state_cycle;
     return;

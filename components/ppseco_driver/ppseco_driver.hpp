@@ -42,7 +42,8 @@
 // an unknown mode, NaN/Inf, torques above the effort limits (URDF and/or effort_limits, the
 // smaller) or hold targets outside the URDF position limits are refused, counted, never sent.
 //
-// Summary: deactivate() reports "<node>.<counter>" values (cycles per state, bus counters) to
+// Summary: deactivate() reports "<node>.<counter>" values (cycles per state, bus counters,
+// refused commands per reason: rejected_non_finite, rejected_over_effort, ...) to
 // the run summary (`selfmotion run --summary`).
 //
 // Threading: lifecycle hooks and step() on the runtime's node thread; on_request("reset")
@@ -109,6 +110,7 @@ class PpsecoDriver final : public Component {
   void log_joints(std::int64_t now_ns);
   void log_state_change(std::int64_t now_ns);
   void report_summary();
+  void report_rejections();  // "<node>.rejected_<verdict>" per kind (driver_rejections.cpp)
   StepResult result() const;
 
   // Ports and context.
@@ -147,6 +149,7 @@ class PpsecoDriver final : public Component {
   std::array<std::uint64_t, 6> state_cycles_{};  // cycles spent in each DriverState
   ppseco_driver::CommandCheck last_rejection_;
   std::uint64_t last_rejected_state_cycle_ = 0;
+  std::array<std::uint64_t, 7> rejected_by_verdict_{};  // indexed by CommandVerdict
   std::array<std::uint32_t, kHistogramBins + 1> histogram_{};
   std::uint64_t histogram_count_ = 0;
   std::int64_t step_time_max_ns_ = 0;
