@@ -1,0 +1,153 @@
+// selfmotion_intruder GRAPH HOST SECONDS: a DDS participant with HOST's settings from GRAPH's
+// hosts: section (its security or none) that tries what an intruder would: discover the graph's
+// participants, then write torque commands on the driver's command topic sm/controller/command.
+// Prints one JSON line: whether its participant and writer were created (or refused, with
+// Cyclone's reason), how many remote participants it discovered, how many readers its writer
+// matched and how many commands it wrote. Test tool of tests/distributed/security_test.sh.
+//
+// selfmotion_intruder GRAPH HOST SECONDS bad: writes bad samples instead (HOST "-": the
+// loopback default), 20 per second in turn: commands with NaN torque, infinite hold target,
+// torque 1e4 N m, unknown mode; distance reports with NaN minimum, infinite witness, count
+// 1000 of 8 (tests/distributed/bad_samples_test.sh). Prints how many of each it wrote.
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "selfmotion/runtime/dds.hpp"
+#include "selfmotion/runtime/graph.hpp"
+#include "selfmotion/runtime/messages.hpp"
+
+using namespace selfmotion;
+
+namespace {
+
+// Remote participants seen in the DCPSParticipant built-in topic (our own one left out).
+int remote_participants(dds_entity_t participant, dds_entity_t reader) {
+  dds_guid_t own;
+  dds_get_guid(participant, &own);
+  static std::set<std::string> seen;
+  void* samples[32] = {nullptr};
+  dds_sample_info_t infos[32];
+  const int n = dds_read(reader, samples, infos, 32, 32);
+  for (int i = 0; i < n; ++i) {
+    if (!infos[i].valid_data) continue;
+    const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
+    const std::string key(reinterpret_cast<const char*>(p->key.v), sizeof(p->key.v));
+    if (key != std::string(reinterpret_cast<const char*>(own.v), sizeof(own.v))) seen.insert(key);
+  }
+  if (n > 0) dds_return_loan(reader, samples, n);
+  return static_cast<int>(seen.size());
+}
+
+}  // namespace
+
+int write_bad_samples(dds::Participant& participant, double seconds) {
+  const dds_entity_t cmd_topic = participant.topic("sm/controller/command", &selfmotion_msgs_JointCommand_desc);
+  const dds_entity_t dist_topic = participant.topic("sm/monitor/distance", &selfmotion_msgs_DistanceReport_desc);
+  dds::Qos q;
+  q.depth = 1;
+  dds_qos_t* qos = dds::make_qos(q);
+  dds::Entity cmd_writer(dds_create_writer(participant.get(), cmd_topic, qos, nullptr));
+  dds::Entity dist_writer(dds_create_writer(participant.get(), dist_topic, qos, nullptr));
+  dds_delete_qos(qos);
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // discovery
+  const char* names[7] = {"command_nan_torque", "command_inf_position", "command_over_effort", "command_bad_mode",
+                          "distance_nan",        "distance_inf_witness", "distance_count_1000"};
+  long counts[7] = {0, 0, 0, 0, 0, 0, 0};
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long i = 0; std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds; ++i) {
+    const int kind = static_cast<int>(i % 7);
+    if (kind < 4) {
+      msg::JointCommand c{};
+      c.mode = selfmotion_msgs_kCommandModeTorque;
+      if (kind == 0) c.tau[2] = std::nan("");
+      if (kind == 1) {
+        c.mode = selfmotion_msgs_kCommandModeHold;
+        c.q[4] = INFINITY;
+      }
+      if (kind == 2) c.tau[1] = 1e4;
+      if (kind == 3) c.mode = 99;
+      if (dds_write(cmd_writer.get(), &c) == DDS_RETCODE_OK) ++counts[kind];
+    } else {
+      msg::DistanceReport d{};
+      d.min_distance = kind == 4 ? std::nan("") : 0.3;
+      d.count = kind == 6 ? 1000 : 1;
+      d.witnesses[0].distance = 0.3;
+      if (kind == 5) d.witnesses[0].p_B_obstacle[1] = -INFINITY;
+      d.state_cycle = 0;
+      if (dds_write(dist_writer.get(), &d) == DDS_RETCODE_OK) ++counts[kind];
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::printf("{");
+  for (int k = 0; k < 7; ++k) std::printf("%s\"%s\": %ld", k ? ", " : "", names[k], counts[k]);
+  std::printf("}\n");
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  if (argc != 4 && !(argc == 5 && std::string(argv[4]) == "bad")) {
+    std::fprintf(stderr, "usage: selfmotion_intruder GRAPH HOST SECONDS [bad]\n");
+    return 2;
+  }
+  const bool bad = argc == 5;
+  const std::string host_name = argv[2];
+  Diagnostics diag;
+  const GraphSpec graph = load_graph_file(argv[1], diag);
+  if (!diag.empty() || (host_name != "-" && !graph.find_host(host_name))) {
+    std::fprintf(stderr, "selfmotion_intruder: %s", diag.empty() ? "no such host\n" : diag.str().c_str());
+    return 2;
+  }
+  const double seconds = std::atof(argv[3]);
+  const char* env = std::getenv("SELFMOTION_DOMAIN");
+  const std::uint32_t domain = env ? static_cast<std::uint32_t>(std::atoi(env)) : static_cast<std::uint32_t>(graph.domain);
+  const dds::NetworkConfig net = host_network(graph, host_name == "-" ? std::string() : host_name);
+
+  std::unique_ptr<dds::Participant> participant;
+  try {
+    participant = std::make_unique<dds::Participant>(domain, dds::config_xml(net));
+  } catch (const std::exception& e) {
+    std::printf("{\"host\": \"%s\", \"participant\": \"refused: %s\"}\n", argv[2], e.what());
+    return 0;
+  }
+  if (bad) return write_bad_samples(*participant, seconds);
+  dds::Entity builtin(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  while (elapsed() < seconds / 2) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const int discovered = remote_participants(participant->get(), builtin.get());
+
+  std::string writer_result = "ok";
+  long written = 0;
+  std::uint32_t matched = 0;
+  const dds_entity_t topic = dds_create_topic(participant->get(), &selfmotion_msgs_JointCommand_desc,
+                                              "sm/controller/command", nullptr, nullptr);
+  dds_entity_t writer = topic;
+  if (topic > 0) writer = dds_create_writer(participant->get(), topic, nullptr, nullptr);
+  if (writer < 0) {
+    writer_result = std::string("refused: ") + dds::error_text(writer);
+  } else {
+    // Torques a driver must never see: a command built on no state it published.
+    msg::JointCommand cmd{};
+    cmd.mode = selfmotion_msgs_kCommandModeTorque;
+    for (double& t : cmd.tau) t = 5.0;
+    while (elapsed() < seconds) {
+      cmd.state_cycle = static_cast<std::uint64_t>(written);
+      if (dds_write(writer, &cmd) == DDS_RETCODE_OK) ++written;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    dds_publication_matched_status_t st;
+    if (dds_get_publication_matched_status(writer, &st) == DDS_RETCODE_OK) matched = st.total_count;
+  }
+  std::printf("{\"host\": \"%s\", \"participant\": \"ok\", \"discovered_participants\": %d, \"writer\": \"%s\", "
+              "\"matched_readers\": %u, \"written\": %ld}\n",
+              argv[2], discovered, writer_result.c_str(), matched, written);
+  return 0;
+}
