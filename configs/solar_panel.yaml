@@ -123,7 +123,7 @@ connections:
   - {from: driver.joint_state, to: camera.joint_state, qos: {depth: 2000}}
   - {from: driver.joint_state, to: fusion.joint_state, qos: {depth: 2000}}
   - controller.command -> driver.command
-  - {from: camera.points, to: fusion.cloud, qos: {depth: 8}}
+  - {from: camera.points, to: fusion.cloud, qos: {depth: 2}}   # the map-only variant's two cameras
   - fusion.map -> monitor.map
   - monitor.distance -> controller.distance
   - trajectory.reference -> controller.reference

@@ -10,8 +10,8 @@
 //          publish_rate (0: after every fused cloud), incremental, full_every;
 //          prior_map (.bt or .ot loaded at configure), save_path (.bt written on the request
 //          "save [PATH]" and at cleanup);
-//          urdf, geometry, self_filter_padding, self_filter_wait_ms: the self-filter (off when
-//          geometry is empty).
+//          urdf, geometry, self_filter_padding, self_filter_wait_ms, self_filter_max_offset_ms:
+//          the self-filter (off when geometry is empty).
 // Trigger: `trigger: [cloud]` (or a rate; each step fuses whatever clouds wait).
 // Threading: the step and on_request("save") share the tree under a mutex. Not real-time: OctoMap
 //          allocates, and one cloud costs milliseconds.
@@ -19,7 +19,9 @@
 // Self-filter: a point within self_filter_padding of an arm capsule, posed at the joint state
 // whose stamp is nearest the cloud's (the camera saw the arm there, not where it is now), is no
 // hit; its ray still clears the space up to it. A cloud newer than every joint state waits up to
-// self_filter_wait_ms for its own. Insertion: ScanInserter (OctoMap's
+// self_filter_wait_ms for its own. A cloud with no joint state within self_filter_max_offset_ms
+// of its stamp (the states around it were lost, or never came) is dropped, not fused: filtered at
+// a wrong pose, the arm would enter the map as an obstacle. Insertion: ScanInserter (OctoMap's
 // discretised insertPointCloud semantics, batched).
 #include <octomap/OcTree.h>
 
@@ -68,10 +70,13 @@ class OctomapFusion final : public Component {
         .param_double("self_filter_padding", 0.015, 0.0, 1.0, "m", "points this close to a capsule are the arm")
         .param_double("self_filter_wait_ms", 200.0, 0.0, 10000.0, "ms",
                       "how long a cloud waits for the joint state of its time stamp")
+        .param_double("self_filter_max_offset_ms", 5.0, 0.0, 10000.0, "ms",
+                      "a cloud with no joint state this close to its stamp is dropped (its arm pose is unknown)")
         .build();
   }
 
   Status configure(Context& ctx) override {
+    ctx_ = &ctx;
     log_ = ctx.logger();
     cloud_in_ = ctx.input<msg::PointCloud>("cloud");
     joint_in_ = ctx.input<msg::JointState>("joint_state");
@@ -98,6 +103,7 @@ class OctomapFusion final : public Component {
     save_path_ = save.empty() ? std::string() : ctx.resolve_path(save);
     padding_ = p.get_double("self_filter_padding");
     joint_wait_ = std::chrono::milliseconds(static_cast<std::int64_t>(p.get_double("self_filter_wait_ms")));
+    max_pose_offset_ns_ = static_cast<std::int64_t>(p.get_double("self_filter_max_offset_ms") * 1e6);
     return configure_self_filter(ctx, p);
   }
 
@@ -112,6 +118,13 @@ class OctomapFusion final : public Component {
     std::lock_guard<std::mutex> lock(tree_mutex_);
     cloud_in_->take_each(cloud_, [this](const msg::PointCloud& c) { fuse(c); });
     return StepResult::kOk;
+  }
+
+  Status deactivate() override {
+    ctx_->report(ctx_->node_name() + ".clouds_fused", static_cast<std::int64_t>(fused_));
+    ctx_->report(ctx_->node_name() + ".clouds_dropped_no_pose", static_cast<std::int64_t>(dropped_no_pose_));
+    if (dropped_no_pose_ > 0) log_->warn("{} of {} clouds dropped: no joint state near their stamp", dropped_no_pose_, fused_ + dropped_no_pose_);
+    return Status::Ok();
   }
 
   Status cleanup() override {
@@ -186,9 +199,22 @@ class OctomapFusion final : public Component {
     for (std::size_t i = 0; i < n; ++i)
       points_[i] = R * Eigen::Vector3f(c.xyz._buffer[3 * i], c.xyz._buffer[3 * i + 1], c.xyz._buffer[3 * i + 2]) + t;
     std::size_t filtered = 0;
-    if (have_model_ && joint_in_->connected()) wait_for_joint_state(c.stamp);
-    if (have_model_ && joint_count_ > 0) filtered = self_filter(c.stamp);
+    if (have_model_ && joint_in_->connected()) {
+      wait_for_joint_state(c.stamp);
+      const msg::JointState* js = joint_count_ > 0 ? &joint_state_at(c.stamp) : nullptr;
+      if (!js || std::llabs(js->stamp.time_ns - c.stamp.time_ns) > max_pose_offset_ns_) {
+        if (dropped_no_pose_++ % 100 == 0)
+          log_->warn("cloud {}: no joint state within {:.1f} ms of its stamp (nearest {:.1f} ms off); dropped, as the "
+                     "arm's pose in it is unknown ({} so far; deepen the joint_state connection's queue)",
+                     c.stamp.cycle, 1e-6 * static_cast<double>(max_pose_offset_ns_),
+                     js ? 1e-6 * static_cast<double>(std::llabs(js->stamp.time_ns - c.stamp.time_ns)) : -1.0,
+                     dropped_no_pose_);
+        return;
+      }
+      filtered = self_filter(*js);
+    }
     const perception::InsertStats stats = inserter_.insert(*tree_, origin, points_, hit_, max_range_);
+    ++fused_;
     log_->debug("cloud {}: {} points, {} self-filtered, {} rays, {} hit, {} missed", c.stamp.cycle, stats.points,
                 filtered, stats.rays, stats.hit_voxels, stats.missed_voxels);
     const std::int64_t t_ns = c.stamp.time_ns;
@@ -224,15 +250,10 @@ class OctomapFusion final : public Component {
       const msg::JointState& js = joint_history_[i];
       if (std::llabs(js.stamp.time_ns - stamp.time_ns) < std::llabs(best->stamp.time_ns - stamp.time_ns)) best = &js;
     }
-    const double off_ms = 1e-6 * static_cast<double>(std::llabs(best->stamp.time_ns - stamp.time_ns));
-    if (off_ms > 10.0 && stale_warnings_++ % 100 == 0)
-      log_->warn("cloud {}: the nearest joint state is {:.1f} ms off its stamp; the self-filter may miss a moving arm "
-                 "(deepen the joint_state connection's queue)", stamp.cycle, off_ms);
     return *best;
   }
 
-  std::size_t self_filter(const msg::Stamp& stamp) {
-    const msg::JointState& js = joint_state_at(stamp);
+  std::size_t self_filter(const msg::JointState& js) {
     arm::Vector7 q;
     for (int i = 0; i < arm::kDof; ++i) q[i] = js.q[i];
     arm::forward_kinematics(*model_, *data_, q);
@@ -315,7 +336,9 @@ class OctomapFusion final : public Component {
   std::uint64_t joint_count_ = 0;
   std::int64_t newest_joint_ns_ = 0;
   std::chrono::milliseconds joint_wait_{200};
-  std::uint64_t stale_warnings_ = 0;
+  std::int64_t max_pose_offset_ns_ = 5'000'000;
+  std::uint64_t dropped_no_pose_ = 0, fused_ = 0;
+  Context* ctx_ = nullptr;
 };
 
 }  // namespace selfmotion::components

@@ -145,6 +145,30 @@ struct ArmScene {
   }
 };
 
+// Filtered at a pose far from the one the camera saw, the arm would enter the map as an obstacle:
+// such a cloud is dropped, and the next one with its pose is fused.
+TEST(OctomapFusion, ACloudWithoutAJointStateNearItsStampIsDropped) {
+  ArmScene s;
+  std::vector<float> xyz = render(s.scene, s.camera());
+  Fusion f({{"resolution", kRes}, {"geometry", kGeometry}, {"self_filter_wait_ms", 0.0}});
+  f.send_joints(s.q, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  msg::PointCloud c = cloud_message(xyz, s.camera(), 1, 1000000000);  // 1 s after the only state
+  f.cloud_out.write(c);
+  int maps = 0;
+  for (int i = 0; i < 200; ++i) {
+    f.dut.step(1);
+    maps += f.map_in.take_each([](const msg::MapUpdate&) {});
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(maps, 0) << "a cloud without its arm pose was fused";
+  f.frame = 1;
+  f.send_joints(s.q, 1100000000);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(f.fuse(xyz, s.camera(), 1100000000), 1);
+  EXPECT_FALSE(occupied_centres(*f.map.tree()).empty());
+}
+
 TEST(OctomapFusion, SelfFilterRemovesTheArmAndKeepsAnObstacleTwoVoxelsAway) {
   ArmScene s;
   ASSERT_EQ(s.pose.capsules[2].part, sg::ArmPart::kForearm);
@@ -154,9 +178,11 @@ TEST(OctomapFusion, SelfFilterRemovesTheArmAndKeepsAnObstacleTwoVoxelsAway) {
     std::map<std::string, ParamValue> set{{"resolution", kRes}};
     if (filter) set["geometry"] = kGeometry;
     Fusion f(set);
-    f.send_joints(s.q);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the joint state arrives first
-    for (int i = 0; i < 3; ++i) f.fuse(xyz, s.camera());
+    for (int i = 0; i < 3; ++i) {
+      f.send_joints(s.q, (f.frame + 1) * 100000000);  // the arm's state at the cloud's stamp
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      f.fuse(xyz, s.camera());
+    }
     ASSERT_TRUE(f.map.has_map());
     int inside_arm = 0, ball_near_arm = 0, ball = 0;
     for (const Eigen::Vector3d& c : occupied_centres(*f.map.tree())) {
