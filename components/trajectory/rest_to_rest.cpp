@@ -23,9 +23,9 @@ double septic_integral(double u) noexcept {
   return u5 * (7.0 + u * (-14.0 + u * (10.0 - 2.5 * u)));
 }
 
-void TimeScaling::reset(double t, double sigma) noexcept {
+void TimeScaling::reset(double t, double sigma, double T) noexcept {
   t0_ = t;
-  T0_ = 0;
+  T0_ = T;
   from_ = to_ = sigma;
 }
 

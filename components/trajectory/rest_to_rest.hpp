@@ -34,8 +34,8 @@ class TimeScaling {
 
   explicit TimeScaling(double ramp_s = 0.5) noexcept : ramp_(ramp_s) {}
 
-  // Task time 0 at real time t, advancing at a constant `sigma`.
-  void reset(double t, double sigma) noexcept;
+  // Task time T at real time t, advancing at a constant `sigma`.
+  void reset(double t, double sigma, double T = 0) noexcept;
   // From real time t on, ramps sigma from its value at t to `target`.
   void set_target(double t, double target) noexcept;
   // The task time and its rate at real time t (t before the last change is treated as that change).

@@ -13,11 +13,15 @@
 //          joint_state      (JointState) optional in; lockstep graphs: triggers the step, its
 //                           stamp is the time and the cycle of the published references
 //          status           (ControllerStatus) optional in; kModeEmergency or kModeSafeHold holds
-//                           the task, kModeNormal or kModeAvoiding resumes it
+//                           the task, kModeNormal or kModeAvoiding resumes it; with
+//                           hold_on_fallback_request, kModeFallbackRequested holds it until a
+//                           joint path arrives
 //          joint_path       (JointPath) optional in; a timed joint path, followed by cubic Hermite
-//                           interpolation; the Cartesian task holds until the path ends
+//                           interpolation; the Cartesian task holds until the path ends, then
+//                           resumes, or with joint_path_end: finish ends where the path took the tool
 // Requests: "hold", "resume" (a NodeRequest on sm/_request), held apart from the status input.
-// Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s (see manifest()).
+// Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s,
+//          hold_on_fallback_request, joint_path_end (see manifest()).
 // Activation:
 //   realtime graphs: periodic (`rate: 1000`); time is StepInfo.time_ns since the first step, the
 //     references carry that time and the step's cycle.
@@ -67,6 +71,10 @@ class Trajectory final : public Component {
         .param_double("start_hold_s", 2.0, 0.0, 1e6, "s", "time at the first waypoint before the first segment")
         .param_double("hold_ramp_s", 0.5, 1e-3, 60.0, "s",
                       "duration of the time-scaling ramp of a hold (to rest) and of a resume")
+        .param_bool("hold_on_fallback_request", false,
+                    "status kModeFallbackRequested holds the task until a joint path arrives (a planner takes over)")
+        .param_string("joint_path_end", std::string("resume"), {"resume", "finish"},
+                      "when a joint path ends: resume the Cartesian task, or finish it (the path reached its goal)")
         .build();
   }
 
@@ -78,6 +86,8 @@ class Trajectory final : public Component {
     c.orientation_wxyz = p.get_doubles("orientation_wxyz");
     c.start_hold_s = p.get_double("start_hold_s");
     c.hold_ramp_s = p.get_double("hold_ramp_s");
+    c.path_finishes_task = p.get_string("joint_path_end") == "finish";
+    hold_on_fallback_ = p.get_bool("hold_on_fallback_request");
     if (std::string e = generator_.configure(c); !e.empty()) return Status::Error(e);
 
     reference_ = ctx.output<msg::CartesianReference>("reference");
@@ -193,7 +203,9 @@ class Trajectory final : public Component {
       default: break;
     }
     status_->take_each(status_sample_, [this, t](const msg::ControllerStatus& s) {
-      if (s.mode == selfmotion_msgs_kModeEmergency || s.mode == selfmotion_msgs_kModeSafeHold) {
+      if (hold_on_fallback_ && s.mode == selfmotion_msgs_kModeFallbackRequested) {
+        generator_.set_hold(tj::kHoldFallback, true, t);
+      } else if (s.mode == selfmotion_msgs_kModeEmergency || s.mode == selfmotion_msgs_kModeSafeHold) {
         generator_.set_hold(tj::kHoldStatus, true, t);
       } else if (s.mode == selfmotion_msgs_kModeNormal || s.mode == selfmotion_msgs_kModeAvoiding) {
         generator_.set_hold(tj::kHoldStatus, false, t);
@@ -225,9 +237,10 @@ class Trajectory final : public Component {
     const unsigned after = generator_.hold_sources();
     if ((before != 0) != (after != 0) && t - last_hold_log_ >= 0.1) {
       last_hold_log_ = t;
-      logger_->info("{} at t = {:.3f} s (sources: request {}, status {}, joint path {})",
+      logger_->info("{} at t = {:.3f} s (sources: request {}, status {}, joint path {}, fallback {})",
                     after ? "holding" : "resuming", t, (after & tj::kHoldRequest) != 0,
-                    (after & tj::kHoldStatus) != 0, (after & tj::kHoldJointPath) != 0);
+                    (after & tj::kHoldStatus) != 0, (after & tj::kHoldJointPath) != 0,
+                    (after & tj::kHoldFallback) != 0);
     }
   }
 
@@ -246,7 +259,7 @@ class Trajectory final : public Component {
   std::shared_ptr<spdlog::logger> logger_;
   std::int64_t t0_ns_ = 0;
   double last_hold_log_ = -1e9, last_path_log_ = -1e9;
-  bool lockstep_ = false, started_ = false, done_logged_ = false;
+  bool lockstep_ = false, started_ = false, done_logged_ = false, hold_on_fallback_ = false;
 };
 
 }  // namespace selfmotion::components

@@ -12,6 +12,7 @@ std::string TrajectoryGenerator::configure(const TrajectoryConfig& c) {
   scaling_ = TimeScaling(c.hold_ramp_s);
   holds_ = 0;
   path_active_ = false;
+  path_finishes_task_ = c.path_finishes_task;
   return {};
 }
 
@@ -26,6 +27,7 @@ void TrajectoryGenerator::update(double t, CartesianSample& out, Phase& phase) n
   if (path_active_ && t - path_t0_ >= spline_.end_time()) {
     path_active_ = false;
     set_hold(kHoldJointPath, false, t);
+    if (path_finishes_task_) scaling_.reset(t, holds_ ? 0.0 : 1.0, path_.end_time());
   }
   const TimeScaling::State s = scaling_.at(t);
   path_.evaluate(s.T, s.sigma, s.sigma_dot, out);

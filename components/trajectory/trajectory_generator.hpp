@@ -20,7 +20,8 @@ namespace selfmotion::trajectory {
 // The values of msgs::kPhase* (checked against the IDL in the component).
 enum class Phase : std::uint8_t { kMoving = 0, kHolding = 1, kDone = 2 };
 
-enum HoldSource : unsigned { kHoldRequest = 1u, kHoldStatus = 2u, kHoldJointPath = 4u };
+// kHoldFallback: the controller asked for a fallback plan; held until a joint path arrives.
+enum HoldSource : unsigned { kHoldRequest = 1u, kHoldStatus = 2u, kHoldJointPath = 4u, kHoldFallback = 8u };
 
 struct TrajectoryConfig {
   std::vector<double> waypoints;         // x,y,z triples, m
@@ -28,6 +29,7 @@ struct TrajectoryConfig {
   std::vector<double> orientation_wxyz;  // 4 values, or 4 per waypoint
   double start_hold_s = 0;
   double hold_ramp_s = 0.5;
+  bool path_finishes_task = false;  // a joint path that ends also ends the Cartesian task
 };
 
 class TrajectoryGenerator {
@@ -50,12 +52,14 @@ class TrajectoryGenerator {
     path_t0_ = t;
     path_active_ = true;
     set_hold(kHoldJointPath, true, t);
+    set_hold(kHoldFallback, false, t);
     return e;
   }
   bool joint_path_active() const noexcept { return path_active_; }
   bool has_joint_path() const noexcept { return !spline_.empty(); }
 
-  // The Cartesian reference at real time t; ends a finished joint path first.
+  // The Cartesian reference at real time t; ends a finished joint path first (and, with
+  // path_finishes_task, the task: its time jumps to the end, the reference to the last waypoint).
   void update(double t, CartesianSample& out, Phase& phase) noexcept;
   // The joint reference of the current (or last) joint path at real time t; false when none.
   bool joint_reference(double t, JointSample& out) const noexcept;
@@ -68,7 +72,7 @@ class TrajectoryGenerator {
   TimeScaling scaling_;
   JointPathSpline spline_;
   unsigned holds_ = 0;
-  bool path_active_ = false;
+  bool path_active_ = false, path_finishes_task_ = false;
   double path_t0_ = 0;
 };
 
