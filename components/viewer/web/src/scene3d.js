@@ -119,9 +119,9 @@ export class View {
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 50);
     this.camera.up.set(0, 0, 1);
-    this.camera.position.set(0.75, -0.75, 0.0);
+    this.camera.position.set(0.8, -0.75, 0.2);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
-    this.controls.target.set(-0.02, 0.05, -0.33);
+    this.controls.target.set(0.0, 0.05, -0.36);
     this.controls.update();
     this.scene.add(new THREE.AmbientLight(0xffffff, 0.55));
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
