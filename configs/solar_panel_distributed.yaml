@@ -25,7 +25,9 @@ hosts:
 nodes:
   sim: {host: arm}
   driver: {host: arm}
-  controller: {host: arm}
+  # timeout_ms: the controller also steps when no input came, so that lockstep_wait_ms bounds
+  # the wait for a lost host's report even when nothing else arrives.
+  controller: {host: arm, trigger: [joint_state, reference, distance], timeout_ms: 5}
   trajectory: {host: arm}
   task: {host: arm}
   recorder: {host: arm, params: {output_dir: recordings/solar_panel_distributed}}

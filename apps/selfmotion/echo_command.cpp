@@ -1,12 +1,13 @@
 // selfmotion echo TOPIC: prints the samples of any topic as JSON lines. The topic's type comes
 // from DDS discovery (the DCPSPublication built-in topic) unless --type names it.
 #include <dds/dds.h>
+#include <time.h>
 
 #include <chrono>
 #include <csignal>
-#include <memory>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -32,6 +33,7 @@ sm/<node>/<output port>, e.g.  selfmotion echo sm/driver/joint_state --count 5
   --graph GRAPH --host H
                 listen with host H's network settings from GRAPH's hosts: section
                 (default: the loopback-only configuration)
+  --stamp       add "received_ns": CLOCK_MONOTONIC when the sample was taken
 )";
 
 std::atomic<bool> g_stop{false};
@@ -60,7 +62,7 @@ std::string discover_type(dds_entity_t participant, const std::string& topic,
 }  // namespace
 
 int echo_command(int argc, char** argv) {
-  Args args(argc, argv, {"--count", "--timeout", "--type", "--domain", "--graph", "--host"}, {});
+  Args args(argc, argv, {"--count", "--timeout", "--type", "--domain", "--graph", "--host"}, {"--stamp"});
   if (args.help()) return std::fputs(kEchoUsage, stdout), 0;
   if (!args.error().empty()) return usage_error("echo", args.error(), kEchoUsage);
   if (args.positional().size() != 1) return usage_error("echo", "expected one TOPIC", kEchoUsage);
@@ -124,6 +126,7 @@ int echo_command(int argc, char** argv) {
   const dds_entity_t cond = dds_create_readcondition(reader.get(), DDS_ANY_STATE);
   dds_waitset_attach(waitset.get(), cond, 0);
 
+  const bool stamp = args.has("--stamp");
   long printed = 0;
   while (!g_stop && (count < 0 || printed < count) && std::chrono::steady_clock::now() < deadline) {
     dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(100));
@@ -132,7 +135,14 @@ int echo_command(int argc, char** argv) {
     const int n = dds_take(reader.get(), samples, infos, 16, 16);
     for (int i = 0; i < n && (count < 0 || printed < count); ++i) {
       if (!infos[i].valid_data) continue;
-      std::printf("%s\n", type->to_json(samples[i]).c_str());
+      if (stamp) {
+        timespec ts;
+        clock_gettime(CLOCK_MONOTONIC, &ts);
+        const long long ns = static_cast<long long>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+        std::printf("{\"received_ns\": %lld, %s\n", ns, type->to_json(samples[i]).c_str() + 1);
+      } else {
+        std::printf("%s\n", type->to_json(samples[i]).c_str());
+      }
       ++printed;
     }
     if (n > 0) dds_return_loan(reader.get(), samples, n);

@@ -57,9 +57,17 @@ void Controller::note_hold_entry() {
   if (holding_) return;
   holding_ = true;
   ++holds_entered_;
-  if (lockstep_) return;  // lockstep waits for its inputs instead of timing them
-  // How long after the stale input's deadline the hold came (negative: liveliness was faster).
   const std::int64_t now = now_ns();
+  if (lockstep_) {
+    // Lockstep: the deadline is lockstep_wait_ms after the joint state that found no matching inputs.
+    if (waiting_since_ == 0) return;
+    detection_last_ms_ = (static_cast<double>(now - waiting_since_) * 1e-9 - lockstep_wait_s_) * 1e3;
+    detection_max_ms_ = std::max(detection_max_ms_, detection_last_ms_);
+    log_->warn("safe hold: cycle {} waited {:.1f} ms past lockstep_wait_ms for its inputs", state_.stamp.cycle,
+               detection_last_ms_);
+    return;
+  }
+  // How long after the stale input's deadline the hold came (negative: liveliness was faster).
   double after_ms = -1e9;
   const char* input = "none";
   auto consider = [&](const char* name, bool connected, bool have, std::int64_t at, double limit) {
