@@ -45,6 +45,8 @@ add_custom_target(selfmotion_plugins)
 add_subdirectory(components)
 add_subdirectory(plugins)
 add_subdirectory(apps)
+# Install rules and the find_package(selfmotion) package for out-of-tree plugins.
+include(framework/cmake/SelfmotionInstall.cmake)
 if(SELFMOTION_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

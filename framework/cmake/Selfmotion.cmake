@@ -26,6 +26,11 @@ function(selfmotion_add_plugin name)
   if(TARGET selfmotion_plugins)
     add_dependencies(selfmotion_plugins selfmotion_${name})
   endif()
+  # `cmake --install` installs every plugin but the test fixtures (SelfmotionInstall.cmake).
+  file(RELATIVE_PATH _from_root ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  if(NOT _from_root MATCHES "^tests(/|$)")
+    set_property(GLOBAL APPEND PROPERTY SELFMOTION_INSTALLED_PLUGINS selfmotion_${name})
+  endif()
 endfunction()
 
 # selfmotion_add_test(NAME SOURCES... [LIBRARIES ...]): a GoogleTest binary registered with CTest.
