@@ -1,13 +1,19 @@
 // The conformance suite of control-law plugins: every law, loaded by name through the plugin
 // loader, must configure from its defaults, start bumpless, update without allocating or
 // locking, give finite torques for random valid states, and refuse bad parameters by name.
+// SELFMOTION_CONFORMANCE_LAWS=a,b runs it on those laws instead of the built-in ones, found
+// through SELFMOTION_PLUGIN_PATH: how an out-of-tree law is held to it (tests/out_of_tree).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <mutex>
 #include <random>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "support/malloc_counter.h"
 #include "selfmotion/arm/data.hpp"
@@ -27,7 +33,18 @@ static_assert(noexcept(std::declval<ControlLaw&>().update(std::declval<const Con
 
 const std::string kPlugins = std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins";
 const std::string kHitArm = std::string(SELFMOTION_SOURCE_DIR) + "/configs/robots/hit_arm.urdf";
-const char* const kLaws[] = {"nullspace_avoidance", "inverse_dynamics", "joint_trajectory"};
+
+// The built-in laws, or the comma-separated names in $SELFMOTION_CONFORMANCE_LAWS.
+std::vector<std::string> laws_under_test() {
+  const char* env = std::getenv("SELFMOTION_CONFORMANCE_LAWS");
+  if (!env || !*env) return {"nullspace_avoidance", "inverse_dynamics", "joint_trajectory"};
+  std::vector<std::string> laws;
+  std::stringstream list(env);
+  for (std::string name; std::getline(list, name, ',');) {
+    if (!name.empty()) laws.push_back(name);
+  }
+  return laws;
+}
 
 // The law's defaults, as the graph validator would resolve them.
 Parameters defaults(const PluginManifest& m) {
@@ -36,7 +53,7 @@ Parameters defaults(const PluginManifest& m) {
   return Parameters(values);
 }
 
-class LawConformance : public ::testing::TestWithParam<const char*> {
+class LawConformance : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
     registry_ = std::make_unique<PluginRegistry>(std::vector<std::filesystem::path>{kPlugins});
@@ -188,8 +205,8 @@ TEST(Counters, SeeAnAllocationAndALock) {
   EXPECT_EQ(selfmotion::testing::lock_counter_stop(), 1);
 }
 
-INSTANTIATE_TEST_SUITE_P(Laws, LawConformance, ::testing::ValuesIn(kLaws),
-                         [](const auto& param_info) { return std::string(param_info.param); });
+INSTANTIATE_TEST_SUITE_P(Laws, LawConformance, ::testing::ValuesIn(laws_under_test()),
+                         [](const auto& param_info) { return param_info.param; });
 
 }  // namespace
 }  // namespace selfmotion::control
