@@ -91,7 +91,7 @@ TEST(HostConfig, PeersByHostNamePartitionsDomainAndErrorsWithPlaces) {
 TEST(HostConfig, SecurityMergesGraphDocumentsWithHostCertificates) {
   Diagnostics diag;
   const GraphSpec g = load_graph_file(
-      std::string(SELFMOTION_SOURCE_DIR) + "/configs/security/solar_panel_distributed_secure.yaml", diag);
+      std::string(SELFMOTION_SOURCE_DIR) + "/configs/solar_panel_distributed_secure.yaml", diag);
   ASSERT_TRUE(diag.empty()) << diag.str();
   const dds::NetworkConfig arm = host_network(g, "arm");
   ASSERT_TRUE(arm.security);

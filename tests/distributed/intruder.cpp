@@ -2,7 +2,8 @@
 // hosts: section (its security or none) that tries what an intruder would: discover the graph's
 // participants, then write torque commands on the driver's command topic sm/controller/command.
 // Prints one JSON line: whether its participant and writer were created (or refused, with
-// Cyclone's reason), how many remote participants it discovered, how many readers its writer
+// Cyclone's reason), how many remote participants (SPDP, public by the DDS Security spec) and
+// remote readers and writers (SEDP, protected) it discovered, how many readers its writer
 // matched and how many commands it wrote. Test tool of tests/distributed/security_test.sh.
 //
 // selfmotion_intruder GRAPH HOST SECONDS bad: writes bad samples instead (HOST "-": the
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <set>
 #include <string>
@@ -44,6 +46,23 @@ int remote_participants(dds_entity_t participant, dds_entity_t reader) {
   }
   if (n > 0) dds_return_loan(reader, samples, n);
   return static_cast<int>(seen.size());
+}
+
+// Readers and writers of other participants seen in the DCPSPublication/DCPSSubscription
+// built-in topics: what discovery (SEDP) told us about the graph's topics.
+int remote_endpoints(dds_entity_t participant, dds_entity_t reader) {
+  dds_guid_t own;
+  dds_get_guid(participant, &own);
+  int count = 0;
+  void* samples[64] = {nullptr};
+  dds_sample_info_t infos[64];
+  const int n = dds_read(reader, samples, infos, 64, 64);
+  for (int i = 0; i < n; ++i) {
+    const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+    if (infos[i].valid_data && std::memcmp(ep->participant_key.v, own.v, sizeof(own.v)) != 0) ++count;
+  }
+  if (n > 0) dds_return_loan(reader, samples, n);
+  return count;
 }
 
 }  // namespace
@@ -119,10 +138,14 @@ int main(int argc, char** argv) {
   }
   if (bad) return write_bad_samples(*participant, seconds);
   dds::Entity builtin(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr));
+  dds::Entity publications(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr));
+  dds::Entity subscriptions(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr));
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   while (elapsed() < seconds / 2) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const int discovered = remote_participants(participant->get(), builtin.get());
+  const int endpoints = remote_endpoints(participant->get(), publications.get()) +
+                        remote_endpoints(participant->get(), subscriptions.get());
 
   std::string writer_result = "ok";
   long written = 0;
@@ -147,7 +170,7 @@ int main(int argc, char** argv) {
     if (dds_get_publication_matched_status(writer, &st) == DDS_RETCODE_OK) matched = st.total_count;
   }
   std::printf("{\"host\": \"%s\", \"participant\": \"ok\", \"discovered_participants\": %d, \"writer\": \"%s\", "
-              "\"matched_readers\": %u, \"written\": %ld}\n",
-              argv[2], discovered, writer_result.c_str(), matched, written);
+              "\"discovered_endpoints\": %d, \"matched_readers\": %u, \"written\": %ld}\n",
+              argv[2], discovered, writer_result.c_str(), endpoints, matched, written);
   return 0;
 }
