@@ -194,6 +194,7 @@ ArmPlanner::~ArmPlanner() = default;
 
 void ArmPlanner::set_obstacles(std::shared_ptr<const geometry::VoxelObstacles> voxels,
                                std::vector<geometry::KnownObstacle> known) {
+  goal_clearance_ = std::make_unique<ArmClearance>(model_, geometry_, voxels, known, options_.goal_d_max);
   clearance_ = std::make_unique<ArmClearance>(model_, geometry_, std::move(voxels), std::move(known), options_.d_max);
   build_space();
 }
@@ -262,9 +263,9 @@ GoalChoice ArmPlanner::select_goal(const Vector7& seed, const Eigen::Isometry3d&
   auto consider = [&](const Vector7& q, double psi) {
     if (!within_limits(q)) return false;
     ++best.candidates;
-    const double c = clearance_->clearance(q);
-    // Clearance first; among goals clear by d_max / 2 the one nearest the start in joint space.
-    const double score = std::min(c, 0.5 * options_.d_max) - 1e-3 * (q - seed).norm();
+    const double c = goal_clearance_->clearance(q);
+    // Clearance first; among goals clear by goal_d_max / 2 the one nearest the start in joint space.
+    const double score = std::min(c, 0.5 * options_.goal_d_max) - 1e-3 * (q - seed).norm();
     if (score > best_score) {
       best_score = score;
       best.ok = true;
@@ -300,7 +301,13 @@ PlanResult ArmPlanner::plan(const Vector7& start, const Vector7& goal, const ob:
   planner_->clear();
   r.start_clearance = clearance_->clearance(start);
   margin_ = options_.margin;
-  if (r.start_clearance < margin_ + 2 * kMinSlack) margin_ = r.start_clearance - 2 * kMinSlack;
+  // A start closer than the margin: keep kRelaxGap of slack there (tiny slack means tiny
+  // certified steps), but never below min_margin.
+  constexpr double kRelaxGap = 2e-3;
+  if (r.start_clearance < margin_ + kRelaxGap) {
+    margin_ = std::max(options_.min_margin, r.start_clearance - kRelaxGap);
+    if (r.start_clearance < margin_ + 2 * kMinSlack) margin_ = r.start_clearance - 2 * kMinSlack;
+  }
   r.margin = margin_;
   if (!within_limits(start) || !within_limits(goal)) {
     r.reason = !within_limits(start) ? "start outside the joint limits" : "goal outside the joint limits";

@@ -54,7 +54,9 @@ inline constexpr double kMinSlack = 1e-4;  // [m] clearance above the margin a v
 const std::vector<std::string>& planner_names();
 
 // Clearance of the arm at a joint state: the distance monitor's minimum over capsules and arm
-// plane, capped at d_max (a state farther than d_max reports d_max, a lower bound).
+// plane, capped at d_max (a state farther than d_max reports d_max, a lower bound). The
+// planner's validity queries use a short d_max (their cost grows with it), the goal choice a
+// long one.
 class ArmClearance {
  public:
   ArmClearance(const arm::ArmModel& model, const geometry::ArmGeometry& geometry,
@@ -83,7 +85,9 @@ struct PlannerOptions {
   std::string planner = "RRTConnect";
   double margin = 0.02;            // [m] clearance every state of the path keeps
   double min_margin = 0.012;       // [m] the least the margin may relax to for a start already closer
-  double d_max = 0.25;             // [m] range of the clearance queries
+                                   //     (it relaxes to 2 mm below the start's clearance)
+  double d_max = 0.08;             // [m] range of the validity queries (cost grows with it)
+  double goal_d_max = 0.25;        // [m] range of the goal family's clearance queries
   double range = 0.0;              // planner's step (rad in joint space); 0: OMPL's default
   double simplify_s = 0.05;        // [s] budget of path simplification
   double goal_step_deg = 3.0;      // arm-angle step of the goal family walk
@@ -135,8 +139,8 @@ class ArmPlanner {
 
   GoalChoice select_goal(const Vector7& seed, const Eigen::Isometry3d& X_BT_goal);
 
-  // Plans start -> goal until `ptc` says stop. A start closer than the margin relaxes the
-  // margin to just below its clearance, down to min_margin.
+  // Plans start -> goal until `ptc` says stop. A start closer than the margin (+ 2 mm) relaxes
+  // the margin to 2 mm below its clearance, down to min_margin.
   PlanResult plan(const Vector7& start, const Vector7& goal, const ompl::base::PlannerTerminationCondition& ptc);
   PlanResult plan(const Vector7& start, const Vector7& goal, double budget_s);
   // Forgets the planner's data (a new problem).
@@ -153,7 +157,7 @@ class ArmPlanner {
   const arm::ArmModel& model_;
   const geometry::ArmGeometry& geometry_;
   PlannerOptions options_;
-  std::unique_ptr<ArmClearance> clearance_;
+  std::unique_ptr<ArmClearance> clearance_, goal_clearance_;
   arm::ArmData data_;
   Vector7 lower_, upper_;
   double margin_ = 0.02;  // the margin the validity checker applies now

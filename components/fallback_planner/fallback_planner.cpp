@@ -74,7 +74,8 @@ class FallbackPlanner final : public Component {
         .param_double("simplify_budget_s", 0.05, 0.0, 60.0, "s", "path simplification budget")
         .param_double("margin", 0.02, 0.0, 1.0, "m", "clearance every state of the path keeps")
         .param_double("min_margin", 0.012, 0.0, 1.0, "m", "least margin for a start already closer than margin")
-        .param_double("d_max", 0.25, 0.01, 10.0, "m", "range of the clearance queries")
+        .param_double("d_max", 0.08, 0.01, 10.0, "m", "range of the validity queries (their cost grows with it)")
+        .param_double("goal_d_max", 0.25, 0.01, 10.0, "m", "range of the goal family's clearance queries")
         .param_double("range", 0.0, 0.0, 100.0, "rad", "planner step in joint space (0: OMPL's default)")
         .param_bool("enabled", true, "plan at all (false: only report triggers)")
         .param_bool("on_fallback_request", true, "plan when the controller reports fallback requested")
@@ -136,6 +137,7 @@ class FallbackPlanner final : public Component {
     o.margin = p.get_double("margin");
     o.min_margin = p.get_double("min_margin");
     o.d_max = p.get_double("d_max");
+    o.goal_d_max = p.get_double("goal_d_max");
     o.range = p.get_double("range");
     o.simplify_s = p.get_double("simplify_budget_s");
     if (o.min_margin > o.margin) {

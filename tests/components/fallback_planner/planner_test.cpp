@@ -241,8 +241,7 @@ TEST_F(PlannerTest, StartCloserThanTheMarginRelaxesItOrFails) {
   const GoalChoice g = p.select_goal(start_, goal_pose_);
   ASSERT_TRUE(g.ok);
   const PlanResult r = p.plan(start_, g.q, ompl::base::plannerAlwaysTerminatingCondition());
-  EXPECT_LT(r.margin, r.start_clearance);
-  EXPECT_GT(r.margin, r.start_clearance - 1e-3);
+  EXPECT_NEAR(r.margin, r.start_clearance - 2e-3, 1e-12);  // 2 mm of slack kept at the start
   o.min_margin = 0.09;
   ArmPlanner strict(*model_, geometry_, o);
   strict.set_obstacles(nullptr, to_known(scene_boxes()));
