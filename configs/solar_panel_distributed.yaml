@@ -3,8 +3,9 @@
 #
 #   arm:        sim, driver, controller, trajectory, task, recorder  (the torque loop stays local)
 #   perception: camera, fusion, monitor      (joint_state in, distance out, over the network)
-#   planner:    planner_probe, a latency_probe on the joint state until components/fallback_planner
-#               takes this host
+#   planner:    the fallback planner (OMPL), which plans to the goal when the controller asks for a
+#               fallback or an emergency lasts; its path goes to the trajectory and the controller
+#               switches to joint_trajectory (as in configs/in_plane_obstacle.yaml)
 #
 # Each host runs `selfmotion run configs/solar_panel_distributed.yaml --host NAME`; the runtime
 # writes every process's Cyclone configuration from hosts: (the host's address selects the
@@ -27,22 +28,38 @@ nodes:
   driver: {host: arm}
   # timeout_ms: the controller also steps when no input came, so that lockstep_wait_ms bounds
   # the wait for a lost host's report even when nothing else arrives.
-  controller: {host: arm, trigger: [joint_state, reference, distance], timeout_ms: 5}
+  controller:
+    host: arm
+    trigger: [joint_state, reference, distance]
+    timeout_ms: 5
+    laws: {joint_trajectory: {kp: 2500, kd: 100}}
   trajectory: {host: arm}
   task: {host: arm}
   recorder: {host: arm, params: {output_dir: recordings/solar_panel_distributed}}
   camera: {host: perception}
   fusion: {host: perception}
   monitor: {host: perception}
-  planner_probe:
-    plugin: latency_probe
+  planner:
+    plugin: fallback_planner
     host: planner
-    trigger: [in]
-    dispatch: inline
-    params: {capacity: 100000}
+    trigger: [status]
+    dispatch: thread
+    params:
+      urdf: robots/hit_arm.urdf
+      geometry: robots/hit_arm.geometry.yaml
+      scene: scenes/solar_panel.yaml
+      goal_position: [0.0, 0.0, -0.5]
+      goal_orientation_wxyz: [0.0, 1.0, 0.0, 0.0]
+      time_budget_s: 2.0
+      velocity_ratio: 0.3
+      max_acceleration: 1.5
 connections:
   # The controller's inputs with deadline and liveliness QoS: a lost host is seen in bounded time.
   - {from: driver.joint_state, to: controller.joint_state, qos: {deadline_ms: 5, liveliness_ms: 1000}}
   - {from: trajectory.reference, to: controller.reference, qos: {deadline_ms: 20, liveliness_ms: 1000}}
   - {from: monitor.distance, to: controller.distance, qos: {deadline_ms: 20, liveliness_ms: 1000}}
-  - driver.joint_state -> planner_probe.in
+  # Deep enough that a plan or a map being read never drops the status that asks for a plan.
+  - {from: controller.status, to: planner.status, qos: {depth: 2000}}
+  - driver.joint_state -> planner.joint_state
+  - fusion.map -> planner.map
+  - planner.path -> trajectory.joint_path
