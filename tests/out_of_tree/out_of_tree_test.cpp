@@ -206,11 +206,13 @@ TEST_F(OutOfTree, ExperimentSwitchesToTheLawAtRuntime) {
                                   "connections:\n"
                                   "  - driver.joint_state -> speed.joint_state\n");
   std::thread experiment([&] {
-    run = run_experiment("solar_panel_damped_speed.yaml", 131, 47702, out, " --set controller.law=inverse_dynamics");
+    run = run_experiment("solar_panel_damped_speed.yaml", 131, 47702, out,
+                         " --set controller.law=inverse_dynamics --set trajectory.durations=[24.0] --set task.max_duration_s=14");
   });
-  // Switch mid-pull, before the elbow nears the panel: after 3500 status samples (3.5 s of
-  // simulated time once the watcher is up; the pull runs from 2 s to 8 s).
-  const auto watch = run_process(env + cli() + " echo sm/controller/status --count 3500 --timeout 120 > /dev/null 2>&1", 150);
+  // The pull slowed to 24 s and the run stopped at 14 s (half way, the elbow still 25 mm and
+  // more from the panel), so that however fast or loaded the machine, the switch comes while
+  // the arm moves: after 2500 status samples (t >= 2.5 s, the hold ends at 2 s).
+  const auto watch = run_process(env + cli() + " echo sm/controller/status --count 2500 --timeout 120 > /dev/null 2>&1", 150);
   const auto sw = run_process(env + cli() + " switch controller " + kLaw + " --timeout 20 2>&1", 60);
   experiment.join();
   ASSERT_EQ(run.exit_code, 0) << run.out;
@@ -244,22 +246,23 @@ TEST_F(OutOfTree, ExperimentSwitchesToTheLawAtRuntime) {
     }
   }
   EXPECT_LT(worst, 0.01);
+  const double t_switch = std::stod(status.rows[switch_row][static_cast<std::size_t>(status.column("time_ns"))]) * 1e-9;
+  EXPECT_GT(t_switch, 2.0) << "the switch came before the pull";
   const json s = json::parse(read_file(out + ".json"));
   const double travel = tool_travel(out);
-  EXPECT_GT(travel, 0.15);
-  EXPECT_TRUE(s["task_done"].get<bool>());
+  EXPECT_GT(travel, 0.05) << "the tool was to move 0.1 m";
+  EXPECT_FALSE(s["collided"].get<bool>());
   EXPECT_LT(s["max_ee_error_m"].get<double>(), 0.01);
   EXPECT_EQ(s["safe_hold_cycles"].get<double>(), 0);
-  // The component saw the arm move: the pull's joint speeds are tenths of a rad/s.
+  // The component saw the arm move: the slow pull's joint speeds are hundredths of a rad/s.
   ASSERT_TRUE(s.contains("speed.peak_joint_speed_rad_s")) << s.dump(2);
   const double peak = s["speed.peak_joint_speed_rad_s"].get<double>();
-  EXPECT_GT(peak, 0.02);
-  EXPECT_LT(peak, 5.0);
+  EXPECT_GT(peak, 0.005);
+  EXPECT_LT(peak, 1.0);
   std::printf("runtime switch at cycle %zu of %zu (t = %.3f s): largest torque step %.3f %% of the effort limit; "
-              "tool travel %.1f mm, max error moving %.2f mm, final %.3f mm; joint_speed peak %.3f rad/s; %.1f s\n",
-              switch_row, status.rows.size(), std::stod(status.rows[switch_row][static_cast<std::size_t>(status.column("time_ns"))]) * 1e-9,
-              worst * 100, travel * 1e3, s["max_ee_error_m"].get<double>() * 1e3,
-              s["final_ee_error_m"].get<double>() * 1e3, peak, run.seconds);
+              "tool travel %.1f mm, max error moving %.2f mm; joint_speed peak %.3f rad/s; %.1f s\n",
+              switch_row, status.rows.size(), t_switch,
+              worst * 100, travel * 1e3, s["max_ee_error_m"].get<double>() * 1e3, peak, run.seconds);
 }
 
 TEST_F(OutOfTree, ForeignAbiIsRefusedNamingBothVersions) {
