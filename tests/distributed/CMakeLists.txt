@@ -17,3 +17,15 @@ set_tests_properties(distributed_experiment distributed_fault_kill distributed_f
 add_dependencies(selfmotion_intruder selfmotion_cli)
 
 selfmotion_add_test(distributed_host_config_test SOURCES host_config_test.cpp LIBRARIES selfmotion::runtime TIMEOUT 60)
+
+# The same faults in real time: they need a machine that keeps the 1 kHz loop (a scheduling
+# stall beyond the joints' 50-cycle watchdog faults them), so they are opt-in.
+option(SELFMOTION_REALTIME_FAULT_TESTS "register the real-time distributed fault tests" OFF)
+if(SELFMOTION_REALTIME_FAULT_TESTS)
+  add_test(NAME distributed_fault_kill_realtime
+           COMMAND bash ${_dist}/faults_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} kill realtime)
+  add_test(NAME distributed_fault_cut_realtime
+           COMMAND bash ${_dist}/faults_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} cut realtime)
+  set_tests_properties(distributed_fault_kill_realtime distributed_fault_cut_realtime
+                       PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77 LABELS distributed RUN_SERIAL TRUE)
+endif()

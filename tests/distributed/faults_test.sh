@@ -106,8 +106,9 @@ for k in ["min_distance_m", "collided", "max_ee_error_m", "final_ee_error_m", "t
           "deadline_misses", "driver.final_state"]:
     print(f"  {k}: {a.get(k)}")
 ok = (0 <= detect_ms + 1.0 and detect_ms <= 20.0 and a["collided"] is False and a["task_done"] is True
-      and resumed is not None and a["final_ee_error_m"] <= 0.002 and a["min_distance_m"] >= 0.04)
+      and resumed is not None and a["final_ee_error_m"] <= 0.002 and a["min_distance_m"] >= 0.04
+      and a.get("driver.final_state") != "fault")
 print("PASS" if ok else "FAIL: expected a hold within 20 ms of the deadline, no collision (>= 40 mm), the task "
-      "resumed and done (final error <= 2 mm)")
+      "resumed and done (final error <= 2 mm), the joints not faulted")
 sys.exit(0 if ok else 1)
 PY
