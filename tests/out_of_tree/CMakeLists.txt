@@ -6,4 +6,5 @@ selfmotion_add_test(out_of_tree_plugin_test SOURCES out_of_tree_test.cpp TIMEOUT
 add_dependencies(out_of_tree_plugin_test selfmotion_cli control_law_conformance_test)
 target_compile_definitions(out_of_tree_plugin_test PRIVATE
   SELFMOTION_CMAKE_COMMAND="${CMAKE_COMMAND}"
+  SELFMOTION_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
   SELFMOTION_CONFORMANCE_TEST="$<TARGET_FILE:control_law_conformance_test>")

@@ -31,6 +31,7 @@ using selfmotion::testing::run_process;
 const std::string kSource = SELFMOTION_SOURCE_DIR;
 const std::string kBuild = SELFMOTION_BINARY_DIR;
 const std::string kLaw = "damped_inverse_dynamics";
+const std::string kLibDir = SELFMOTION_INSTALL_LIBDIR;  // GNUInstallDirs' (plugins: lib/selfmotion/plugins always)
 
 struct Table {
   std::vector<std::string> header;
@@ -136,7 +137,7 @@ class OutOfTree : public ::testing::Test {
   // The installed runtime's plugin ABI, as the package states it.
   static std::string installed_abi() {
     std::smatch m;
-    const std::string config = read_file((prefix_ / "lib/cmake/selfmotion/selfmotionConfig.cmake").string());
+    const std::string config = read_file((prefix_ / kLibDir / "cmake/selfmotion/selfmotionConfig.cmake").string());
     return std::regex_search(config, m, std::regex(R"(set\(SELFMOTION_PLUGIN_ABI_VERSION ([0-9]+)\))")) ? m[1].str() : "";
   }
 
@@ -147,7 +148,8 @@ class OutOfTree : public ::testing::Test {
 TEST_F(OutOfTree, InstalledFilesPointIntoThePrefixOnly) {
   // Every RPATH is $ORIGIN-relative; the prefix moved after installing, so a path into the
   // build tree or the staging folder would show here.
-  for (const std::string f : {"bin/selfmotion", "lib/libselfmotion_control.so", "lib/selfmotion/plugins/libselfmotion_controller.so"}) {
+  for (const std::string& f : {std::string("bin/selfmotion"), kLibDir + "/libselfmotion_control.so",
+                              std::string("lib/selfmotion/plugins/libselfmotion_controller.so")}) {
     const auto r = run_process("readelf -d " + (prefix_ / f).string(), 30);
     ASSERT_EQ(r.exit_code, 0) << r.out;
     EXPECT_NE(r.out.find("$ORIGIN"), std::string::npos) << f << "\n" << r.out;
