@@ -27,11 +27,13 @@ nodes:
   sim: {host: arm}
   driver: {host: arm}
   # timeout_ms: the controller also steps when no input came, so that lockstep_wait_ms bounds
-  # the wait for a lost host's report even when nothing else arrives.
+  # the wait for a lost host's report even when nothing else arrives; SCHED_FIFO so that a
+  # loaded machine does not delay that step (a warning and normal priority without permission).
   controller:
     host: arm
     trigger: [joint_state, reference, distance]
     timeout_ms: 5
+    realtime: {priority: 60}
     laws: {joint_trajectory: {kp: 2500, kd: 100}}
   trajectory: {host: arm}
   task: {host: arm}
