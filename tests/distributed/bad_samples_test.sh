@@ -15,11 +15,15 @@ G=$SM_SRC/configs/solar_panel.yaml
 "$SM_BIN" run "$G" --log-level warn --summary "$SM_OUT/run.json" --set "recorder.output_dir=$SM_OUT/rec" \
   --set sim.local_port=47602 --set sim.peer_port=47601 --set driver.local_port=47601 --set driver.peer_port=47602 &
 run=$!
-trap 'kill -TERM $run 2>/dev/null' EXIT
-sleep 4
-"$1/bin/selfmotion_intruder" "$G" - 12 bad >"$SM_OUT/injected.json"
+# The injector starts with the run (the lockstep run may take only 5 s): it waits 1 s for
+# discovery, then writes for 8 s or until the run is over.
+"$1/bin/selfmotion_intruder" "$G" - 9 bad >"$SM_OUT/injected.json" &
+injector=$!
+trap 'kill -TERM $run $injector 2>/dev/null' EXIT
 wait $run
 rc=$?
+kill -INT $injector 2>/dev/null
+wait $injector
 trap - EXIT
 echo "run: exit $rc"
 [ $rc -eq 0 ] || exit 1

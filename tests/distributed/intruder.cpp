@@ -9,10 +9,13 @@
 // selfmotion_intruder GRAPH HOST SECONDS bad: writes bad samples instead (HOST "-": the
 // loopback default), 20 per second in turn: commands with NaN torque, infinite hold target,
 // torque 1e4 N m, unknown mode; distance reports with NaN minimum, infinite witness, count
-// 1000 of 8 (tests/distributed/bad_samples_test.sh). Prints how many of each it wrote.
+// 1000 of 8 (tests/distributed/bad_samples_test.sh), until SECONDS or SIGINT. Prints how many
+// of each it wrote.
 #include <dds/dds.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -29,6 +32,9 @@
 using namespace selfmotion;
 
 namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop = true; }
 
 // Remote participants seen in the DCPSParticipant built-in topic (our own one left out).
 int remote_participants(dds_entity_t participant, dds_entity_t reader) {
@@ -81,7 +87,8 @@ int write_bad_samples(dds::Participant& participant, double seconds) {
                           "distance_nan",        "distance_inf_witness", "distance_count_1000"};
   long counts[7] = {0, 0, 0, 0, 0, 0, 0};
   const auto t0 = std::chrono::steady_clock::now();
-  for (long i = 0; std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds; ++i) {
+  for (long i = 0;
+       !g_stop && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds; ++i) {
     const int kind = static_cast<int>(i % 7);
     if (kind < 4) {
       msg::JointCommand c{};
@@ -136,7 +143,10 @@ int main(int argc, char** argv) {
     std::printf("{\"host\": \"%s\", \"participant\": \"refused: %s\"}\n", argv[2], e.what());
     return 0;
   }
-  if (bad) return write_bad_samples(*participant, seconds);
+  if (bad) {
+    std::signal(SIGINT, on_stop_signal);  // the test stops the injection when its run is over
+    return write_bad_samples(*participant, seconds);
+  }
   dds::Entity builtin(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr));
   dds::Entity publications(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr));
   dds::Entity subscriptions(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr));
