@@ -2,6 +2,7 @@
 // every entry kept for the validator's messages.
 #include <algorithm>
 #include <filesystem>
+#include <ios>
 #include <set>
 
 #include "graph_hosts.hpp"
@@ -115,13 +116,19 @@ void FileReader::read(const std::string& file, const SourceLocation& included_fr
   const std::string saved_file = file_;
   file_ = file;
   YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
+  auto unreadable = [&] {
     diag_.error(included_from.file.empty() ? SourceLocation{file, 0, 0} : included_from,
                 "cannot read graph file '" + file + "'");
     file_ = saved_file;
-    return;
+  };
+  // A folder (`include: .`) opens, then throws from yaml-cpp's first read, leaking its buffer.
+  if (std::error_code ec; fs::is_directory(file, ec)) return unreadable();
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    return unreadable();
+  } catch (const std::ios_base::failure&) {  // any other read error
+    return unreadable();
   } catch (const YAML::ParserException& e) {
     diag_.error({file, e.mark.line + 1, e.mark.column + 1}, "YAML syntax: " + e.msg);
     file_ = saved_file;

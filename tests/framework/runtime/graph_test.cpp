@@ -86,6 +86,9 @@ const BadGraph kCases[] = {
      "expected NODE.PORT"},
     {"missing_include", "include: [no_such_base.yaml]\nnodes:\n  ping: {plugin: ping, rate: 10}\n", "1:11",
      "cannot read graph file"},
+    // Found by runtime_fuzz_graph_loader: a folder (here the file's own; an empty name too) threw
+    // from its first read out of the loader.
+    {"include_folder", "include: .\nnodes:\n  ping: {plugin: ping, rate: 10}\n", "1:10", "cannot read graph file"},
     {"bad_clock", "clock: sundial\nnodes:\n  ping: {plugin: ping, rate: 10}\n", "1:8", "expected realtime or lockstep"},
     {"bad_log_level", "nodes:\n  ping: {plugin: ping, rate: 10, log_level: loud}\n", "2:45", "log_level"},
     {"bad_realtime_priority", "nodes:\n  ping:\n    plugin: ping\n    rate: 10\n    realtime: {priority: 200}\n",
