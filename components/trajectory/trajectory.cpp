@@ -4,6 +4,8 @@
 // next waypoint, rest-to-rest along s(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 (zero velocity,
 // acceleration and jerk at both ends of every segment); the orientation turns along the geodesic
 // between the waypoints' orientations on the same timing; at the end it holds (phase done).
+// With loop it never ends: loop_hold_s at rest, the waypoints back to the first, loop_hold_s at
+// rest, and again (progress is the fraction of the current loop).
 //
 // Ports:   reference        (CartesianReference) out: p_B, quat_B (w x y z), v_B, w_B, a_B,
 //                           alpha_B, progress, phase kPhaseMoving | kPhaseHolding | kPhaseDone
@@ -21,7 +23,7 @@
 //                           resumes, or with joint_path_end: finish ends where the path took the tool
 // Requests: "hold", "resume" (a NodeRequest on sm/_request), held apart from the status input.
 // Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s,
-//          hold_on_fallback_request, joint_path_end (see manifest()).
+//          hold_on_fallback_request, joint_path_end, loop, loop_hold_s (see manifest()).
 // Activation:
 //   realtime graphs: periodic (`rate: 1000`); time is StepInfo.time_ns since the first step, the
 //     references carry that time and the step's cycle.
@@ -32,7 +34,7 @@
 // the same polynomial; the published v and a are the exact derivatives of the published p.
 // Threading: step on the node's thread; on_request on the service thread (atomic hand-over).
 // Real-time: the step allocates nothing, locks nothing of its own, throws nothing; logs only on
-// events, at most ten lines a second of each kind.
+// events (a completed loop among them), at most ten lines a second of each kind.
 #include <atomic>
 #include <vector>
 
@@ -75,6 +77,9 @@ class Trajectory final : public Component {
                     "status kModeFallbackRequested holds the task until a joint path arrives (a planner takes over)")
         .param_string("joint_path_end", std::string("resume"), {"resume", "finish"},
                       "when a joint path ends: resume the Cartesian task, or finish it (the path reached its goal)")
+        .param_bool("loop", false,
+                    "repeat the task forever: after the last waypoint and loop_hold_s, back to the first, hold, again")
+        .param_double("loop_hold_s", 2.0, 0.0, 1e6, "s", "with loop: time at rest at each end of a loop")
         .build();
   }
 
@@ -87,6 +92,8 @@ class Trajectory final : public Component {
     c.start_hold_s = p.get_double("start_hold_s");
     c.hold_ramp_s = p.get_double("hold_ramp_s");
     c.path_finishes_task = p.get_string("joint_path_end") == "finish";
+    c.loop = p.get_bool("loop");
+    c.loop_hold_s = p.get_double("loop_hold_s");
     hold_on_fallback_ = p.get_bool("hold_on_fallback_request");
     if (std::string e = generator_.configure(c); !e.empty()) return Status::Error(e);
 
@@ -116,6 +123,7 @@ class Trajectory final : public Component {
   Status activate() override {
     started_ = false;
     done_logged_ = false;
+    loops_logged_ = 0;
     return Status::Ok();
   }
 
@@ -181,6 +189,10 @@ class Trajectory final : public Component {
     if (phase == tj::Phase::kDone && !done_logged_) {
       done_logged_ = true;
       logger_->info("task done at t = {:.3f} s", t);
+    }
+    if (const std::uint64_t loops = generator_.loops(t); loops != loops_logged_) {
+      loops_logged_ = loops;
+      logger_->info("loop {} done at t = {:.3f} s", loops, t);
     }
 
     if (generator_.joint_reference(t, joint_)) {
@@ -258,6 +270,7 @@ class Trajectory final : public Component {
   std::atomic<int> request_{kRequestNone};
   std::shared_ptr<spdlog::logger> logger_;
   std::int64_t t0_ns_ = 0;
+  std::uint64_t loops_logged_ = 0;
   double last_hold_log_ = -1e9, last_path_log_ = -1e9;
   bool lockstep_ = false, started_ = false, done_logged_ = false, hold_on_fallback_ = false;
 };

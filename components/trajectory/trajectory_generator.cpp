@@ -8,7 +8,47 @@ std::string TrajectoryGenerator::configure(const TrajectoryConfig& c) {
   if (!(c.hold_ramp_s > 0) || !std::isfinite(c.hold_ramp_s)) {
     return "hold_ramp_s: expected a duration > 0 s, got " + std::to_string(c.hold_ramp_s);
   }
+  loop_ = c.loop;
+  if (loop_) {
+    if (c.path_finishes_task) {
+      return "loop: expected joint_path_end: resume (a looping task never finishes), got finish";
+    }
+    if (!(c.loop_hold_s >= 0) || !std::isfinite(c.loop_hold_s)) {
+      return "loop_hold_s: expected a time >= 0 s, got " + std::to_string(c.loop_hold_s);
+    }
+  }
   if (std::string e = path_.build(c.waypoints, c.durations, c.orientation_wxyz, c.start_hold_s); !e.empty()) return e;
+  if (loop_) {
+    // Check the given path first (errors name the user's values), then unfold it: forth, a rest
+    // segment (zero displacement, so at rest throughout), back along the same points, a rest.
+    const std::size_t n = c.waypoints.size() / 3;
+    const bool per_point = c.orientation_wxyz.size() == 4 * n;
+    std::vector<double> w, d, q;
+    auto add_point = [&](std::size_t i) {
+      w.insert(w.end(), c.waypoints.begin() + 3 * i, c.waypoints.begin() + 3 * i + 3);
+      if (per_point) q.insert(q.end(), c.orientation_wxyz.begin() + 4 * i, c.orientation_wxyz.begin() + 4 * i + 4);
+    };
+    for (std::size_t i = 0; i < n; ++i) add_point(i);
+    d = c.durations;
+    if (c.loop_hold_s > 0) {
+      add_point(n - 1);
+      d.push_back(c.loop_hold_s);
+    }
+    for (std::size_t i = n - 1; i-- > 0;) {
+      add_point(i);
+      d.push_back(c.durations[i]);
+    }
+    if (c.loop_hold_s > 0) {
+      add_point(0);
+      d.push_back(c.loop_hold_s);
+    }
+    if (!per_point) q = c.orientation_wxyz;
+    if (std::string e = path_.build(w, d, q, c.start_hold_s); !e.empty()) return "loop: " + e;
+    forth_s_ = 0;
+    for (double x : c.durations) forth_s_ += x;
+    loop_hold_s_ = c.loop_hold_s;
+    loop_period_ = path_.end_time() - c.start_hold_s;
+  }
   scaling_ = TimeScaling(c.hold_ramp_s);
   holds_ = 0;
   path_active_ = false;
@@ -30,10 +70,26 @@ void TrajectoryGenerator::update(double t, CartesianSample& out, Phase& phase) n
     if (path_finishes_task_) scaling_.reset(t, holds_ ? 0.0 : 1.0, path_.end_time());
   }
   const TimeScaling::State s = scaling_.at(t);
-  path_.evaluate(s.T, s.sigma, s.sigma_dot, out);
-  if (s.T >= path_.end_time()) phase = Phase::kDone;
-  else if (holds_ != 0 || s.T < path_.start_hold_s()) phase = Phase::kHolding;
+  const double T = loop_time(s.T);
+  path_.evaluate(T, s.sigma, s.sigma_dot, out);
+  const double in_loop = T - path_.start_hold_s();
+  const bool loop_rest = loop_ && ((in_loop >= forth_s_ && in_loop < forth_s_ + loop_hold_s_) ||
+                                   in_loop >= loop_period_ - loop_hold_s_);
+  if (!loop_ && s.T >= path_.end_time()) phase = Phase::kDone;
+  else if (holds_ != 0 || T < path_.start_hold_s() || loop_rest) phase = Phase::kHolding;
   else phase = Phase::kMoving;
+}
+
+double TrajectoryGenerator::loop_time(double T) const noexcept {
+  const double hold = path_.start_hold_s();
+  if (!loop_ || T < hold) return T;
+  return hold + std::fmod(T - hold, loop_period_);
+}
+
+std::uint64_t TrajectoryGenerator::loops(double t) const noexcept {
+  const double T = scaling_.at(t).T - path_.start_hold_s();
+  if (!loop_ || T < 0) return 0;
+  return static_cast<std::uint64_t>(std::floor(T / loop_period_));
 }
 
 bool TrajectoryGenerator::joint_reference(double t, JointSample& out) const noexcept {

@@ -3,8 +3,10 @@
 //
 // Time t is in seconds since the task started (start()). Holding ramps the task-time rate sigma
 // to 0 over hold_ramp_s, resuming ramps it back to 1; the task holds while any source asks
-// (an operator request, the controller's status, a joint path being followed). configure()
-// allocates; everything after it is allocation-free and noexcept.
+// (an operator request, the controller's status, a joint path being followed). With loop, the
+// task never ends: after the last waypoint and loop_hold_s at rest it runs the waypoints back to
+// the first, holds loop_hold_s again, and repeats (a soak's workload). configure() allocates;
+// everything after it is allocation-free and noexcept.
 #pragma once
 
 #include <cstdint>
@@ -30,6 +32,8 @@ struct TrajectoryConfig {
   double start_hold_s = 0;
   double hold_ramp_s = 0.5;
   bool path_finishes_task = false;  // a joint path that ends also ends the Cartesian task
+  bool loop = false;                // forth, hold, back, hold, forever
+  double loop_hold_s = 2.0;         // rest at each end of a loop, s
 };
 
 class TrajectoryGenerator {
@@ -64,6 +68,9 @@ class TrajectoryGenerator {
   // The joint reference of the current (or last) joint path at real time t; false when none.
   bool joint_reference(double t, JointSample& out) const noexcept;
 
+  // Loops completed at real time t (a loop is forth, hold, back, hold); 0 without loop.
+  std::uint64_t loops(double t) const noexcept;
+
   const CartesianPath& path() const noexcept { return path_; }
   TimeScaling::State scaling(double t) const noexcept { return scaling_.at(t); }
 
@@ -72,8 +79,11 @@ class TrajectoryGenerator {
   TimeScaling scaling_;
   JointPathSpline spline_;
   unsigned holds_ = 0;
-  bool path_active_ = false, path_finishes_task_ = false;
+  bool path_active_ = false, path_finishes_task_ = false, loop_ = false;
   double path_t0_ = 0;
+  // With loop: the path is forth, hold, back, hold; T past the start hold wraps by its period.
+  double loop_period_ = 0, forth_s_ = 0, loop_hold_s_ = 0;
+  double loop_time(double T) const noexcept;
 };
 
 }  // namespace selfmotion::trajectory

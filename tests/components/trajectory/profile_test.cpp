@@ -2,7 +2,8 @@
 // finite differences, closed-form task time against quadrature, published velocity and
 // acceleration against finite differences of the published position (through holds and resumes),
 // angular velocity against log(R(t-h)^T R(t+h)) / 2h, Hermite interpolation against a cubic it
-// must reproduce exactly, configuration errors by name, and a step that never allocates.
+// must reproduce exactly, configuration errors by name, and a step that never allocates; the
+// looping task against the polynomial written out pass by pass.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -429,6 +430,144 @@ TEST(TrajectoryGenerator, UpdateAndJointReferenceNeverAllocate) {
   }
   EXPECT_EQ(malloc_counter_stop(), 0);
   EXPECT_EQ(ph, Phase::kDone);
+}
+
+// The paper's task looping: hold 2 s, forth 6 s, rest 1 s, back 6 s, rest 1 s, again (14 s a loop).
+TrajectoryConfig loop_config() {
+  TrajectoryConfig c = paper_config();
+  c.loop = true;
+  c.loop_hold_s = 1.0;
+  return c;
+}
+
+// The oracle: x of the tool point at time t, written out pass by pass from the paper's polynomial.
+double loop_x_ref(double t, bool& moving) {
+  moving = false;
+  if (t < 2.0) return 0.2;
+  const double in = t - 2.0 - 14.0 * std::floor((t - 2.0) / 14.0);
+  if (in < 6.0) {
+    moving = true;
+    return 0.2 - 0.2 * s_ref(in / 6.0);
+  }
+  if (in < 7.0) return 0.0;
+  if (in < 13.0) {
+    moving = true;
+    return 0.2 * s_ref((in - 7.0) / 6.0);
+  }
+  return 0.2;
+}
+
+TEST(TrajectoryGenerator, LoopRunsBackAndForthForeverRestToRest) {
+  TrajectoryGenerator g;
+  ASSERT_EQ(g.configure(loop_config()), "");
+  const double h = 1e-3, t_end = 2.0 + 3 * 14.0 + 5.0;
+  const Samples r = run_generator(g, h, t_end, {});
+  double max_p_err = 0, max_v_err = 0, max_a_err = 0;
+  int wraps = 0;
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    bool moving = false;
+    const double x = loop_x_ref(r.t[k], moving);
+    max_p_err = std::max(max_p_err, (r.s[k].p_B - Vector3d(x, 0, -0.5)).norm());
+    // Moving strictly inside a pass, holding at its rests; never done.
+    const double in = std::fmod(r.t[k] - 2.0 + 14.0, 14.0);
+    const bool edge = std::abs(in) < 2 * h || std::abs(in - 6) < 2 * h || std::abs(in - 7) < 2 * h ||
+                      std::abs(in - 13) < 2 * h || std::abs(in - 14) < 2 * h;
+    if (!edge) EXPECT_EQ(r.phase[k], moving ? Phase::kMoving : Phase::kHolding) << "t = " << r.t[k];
+    EXPECT_NE(r.phase[k], Phase::kDone);
+    EXPECT_NEAR(r.s[k].quat_B.angularDistance(Quaterniond(0, 1, 0, 0)), 0.0, 1e-12);
+    if (k > 0 && r.s[k].progress < r.s[k - 1].progress - 0.5) ++wraps;
+    if (k > 0 && k + 1 < r.t.size()) {
+      const Vector3d v_fd = (r.s[k + 1].p_B - r.s[k - 1].p_B) / (2 * h);
+      const Vector3d a_fd = (r.s[k + 1].v_B - r.s[k - 1].v_B) / (2 * h);
+      max_v_err = std::max(max_v_err, (v_fd - r.s[k].v_B).norm());
+      max_a_err = std::max(max_a_err, (a_fd - r.s[k].a_B).norm());
+    }
+  }
+  EXPECT_LT(max_p_err, 1e-12);
+  // Central differences at h = 1 ms: jerk of the 6 s pass is below 0.05 m/s^3, snap below 0.1
+  // m/s^4, so both errors stay under 1e-7; a turnaround or a wrap that jumped would show as
+  // a velocity or acceleration step of order 0.1.
+  EXPECT_LT(max_v_err, 1e-7);
+  EXPECT_LT(max_a_err, 1e-7);
+  EXPECT_EQ(wraps, 3);
+  EXPECT_EQ(g.loops(1.0), 0u);
+  EXPECT_EQ(g.loops(2.0 + 14.0 - 0.01), 0u);
+  EXPECT_EQ(g.loops(2.0 + 14.0 + 0.01), 1u);
+  EXPECT_EQ(g.loops(t_end), 3u);
+  // Progress is the fraction of the current loop: half way at the back pass's start.
+  CartesianSample s;
+  Phase ph;
+  g.update(2.0 + 14.0 + 7.0, s, ph);
+  EXPECT_NEAR(s.progress, 0.5, 1e-9);
+}
+
+TEST(TrajectoryGenerator, LoopThroughThreeWaypointsRetracesTheOrientationsAndHolds) {
+  TrajectoryGenerator g;
+  TrajectoryConfig c = paper_config();
+  c.waypoints = {0.2, 0, -0.5, 0, 0, -0.5, 0, 0.1, -0.4};
+  c.durations = {3.0, 2.0};
+  c.orientation_wxyz = {0, 1, 0, 0, 0, 0, 1, 0, 0.5, 0.5, 0.5, 0.5};
+  c.loop = true;
+  c.loop_hold_s = 0.0;  // turn straight round: forth 5 s, back 5 s
+  ASSERT_EQ(g.configure(c), "");
+  g.start(0.0);
+  CartesianSample f, b;
+  Phase ph;
+  // The back pass at time u is the forth pass at its mirror time, pose and speed (reversed).
+  for (double u = 0.0; u <= 5.0; u += 0.25) {
+    g.update(2.0 + 10.0 + u, f, ph);
+    g.update(2.0 + 10.0 + 10.0 - u, b, ph);
+    EXPECT_LT((f.p_B - b.p_B).norm(), 1e-12) << u;
+    EXPECT_LT(f.quat_B.angularDistance(b.quat_B), 1e-9) << u;
+    EXPECT_LT((f.v_B + b.v_B).norm(), 1e-12) << u;
+    EXPECT_LT((f.w_B + b.w_B).norm(), 1e-9) << u;
+  }
+  g.update(2.0 + 10.0 + 5.0, f, ph);
+  EXPECT_LT((f.p_B - Vector3d(0, 0.1, -0.4)).norm(), 1e-12);
+  EXPECT_LT(f.quat_B.angularDistance(Quaterniond(0.5, 0.5, 0.5, 0.5)), 1e-9);
+  // A hold during a loop is time scaling as ever: the reference stops, then goes on.
+  g.set_hold(kHoldRequest, true, 30.0);
+  g.update(31.0, f, ph);
+  g.update(32.0, b, ph);
+  EXPECT_EQ(ph, Phase::kHolding);
+  EXPECT_LT((f.p_B - b.p_B).norm(), 1e-15);
+  EXPECT_LT(b.v_B.norm(), 1e-15);
+  g.set_hold(kHoldRequest, false, 32.0);
+  g.update(33.0, b, ph);
+  EXPECT_EQ(ph, Phase::kMoving);
+}
+
+TEST(TrajectoryGenerator, LoopConfigurationErrorsNameTheParameter) {
+  TrajectoryGenerator g;
+  TrajectoryConfig c = loop_config();
+  c.path_finishes_task = true;
+  EXPECT_NE(g.configure(c).find("loop: expected joint_path_end: resume"), std::string::npos);
+  c = loop_config();
+  c.loop_hold_s = -1.0;
+  EXPECT_NE(g.configure(c).find("loop_hold_s: expected a time >= 0 s"), std::string::npos);
+  c = loop_config();
+  c.durations = {1.0, 2.0};
+  EXPECT_NE(g.configure(c).find("durations: expected one duration per segment"), std::string::npos);
+  c = loop_config();
+  c.loop_hold_s = -1.0;
+  c.loop = false;  // ignored without loop
+  EXPECT_EQ(g.configure(c), "");
+}
+
+TEST(TrajectoryGenerator, LoopNeverAllocates) {
+  TrajectoryGenerator g;
+  ASSERT_EQ(g.configure(loop_config()), "");
+  CartesianSample s;
+  Phase ph;
+  std::uint64_t loops = 0;
+  malloc_counter_start();
+  g.start(0.0);
+  for (int k = 0; k < 60000; ++k) {
+    g.update(k * 1e-3, s, ph);
+    loops += g.loops(k * 1e-3);
+  }
+  EXPECT_EQ(malloc_counter_stop(), 0);
+  EXPECT_GT(loops, 0u);
 }
 
 }  // namespace
