@@ -1,5 +1,7 @@
 // task_monitor: watches a task run and writes its figures into the run's summary; stops the run
-// once the task is done and has settled. Prints a progress line while the task runs.
+// once the task is done and has settled. Prints a progress line while the task runs. A looping
+// task (trajectory loop: true) is never done: the run lasts max_duration_s or --duration, and
+// each loop (the reference's progress falling back to its start) logs and keeps its figures.
 //
 // Ports (in)  status     ControllerStatus    required; triggers the step (dispatch: thread)
 //             truth      SimTruth            optional; the simulator's true distances and contacts
@@ -13,7 +15,9 @@
 //             with truth: perception_overstatement_max_m, perception_understatement_max_m,
 //             perception_overstated_cycles (the controller's d_min against the true distance of
 //             the same cycle, wherever the truth is below compare_below_m, from the first cycle
-//             the controller sees something below it: before the first map nothing is seen)
+//             the controller sees something below it: before the first map nothing is seen);
+//             once a loop completed: loops_completed, loop_min_distance_{first,last}_m,
+//             loop_max_ee_error_{first,last}_m (the first and the last completed loop)
 // Not real-time: it only reads. Time comes from the samples' stamps (simulated in lockstep).
 #include <algorithm>
 #include <array>
@@ -63,6 +67,7 @@ class TaskMonitor final : public Component {
       have_truth_ = true;
       last_true_distance_ = t.min_distance;
       min_true_distance_ = std::min(min_true_distance_, t.min_distance);
+      loop_.min_distance = std::min(loop_.min_distance, t.min_distance);
       collided_ = collided_ || t.in_contact || t.min_distance <= 0.0;
       Slot& slot = truth_ring_[t.stamp.cycle % kRing];
       slot = {t.stamp.cycle, t.min_distance, true};
@@ -70,6 +75,7 @@ class TaskMonitor final : public Component {
     });
     msg::CartesianReference ref;
     if (reference_in_->take(ref)) {
+      if (moving_seen_ && progress_ > 0.5 && ref.progress < 0.5) end_loop();
       phase_ = ref.phase;
       progress_ = ref.progress;
       if (phase_ == selfmotion_msgs_kPhaseMoving && progress_ > 0) moving_seen_ = true;
@@ -95,7 +101,16 @@ class TaskMonitor final : public Component {
     c.report("final_repulsion_N", last_.repulsion);
     c.report("max_repulsion_N", max_repulsion_);
     c.report("task_done", done_seen_);
-    c.report("stalled", !done_seen_);
+    c.report("stalled", !done_seen_ && loops_ == 0);
+    if (loops_ > 0) {
+      c.report("loops_completed", static_cast<std::int64_t>(loops_));
+      if (have_truth_) {
+        c.report("loop_min_distance_first_m", first_loop_.min_distance);
+        c.report("loop_min_distance_last_m", last_loop_.min_distance);
+      }
+      c.report("loop_max_ee_error_first_m", first_loop_.max_ee_error);
+      c.report("loop_max_ee_error_last_m", last_loop_.max_ee_error);
+    }
     c.report("emergency_cycles", static_cast<std::int64_t>(emergency_cycles_));
     c.report("safe_hold_cycles", static_cast<std::int64_t>(hold_cycles_));
     c.report("fallback_requested_cycles", static_cast<std::int64_t>(fallback_cycles_));
@@ -130,7 +145,10 @@ class TaskMonitor final : public Component {
       seen_ring_[st.stamp.cycle % kRing] = {st.stamp.cycle, st.d_min, true};
       compare(st.stamp.cycle);
     }
-    if (phase_ == selfmotion_msgs_kPhaseMoving && moving_seen_) max_ee_error_ = std::max(max_ee_error_, st.ee_position_error);
+    if (phase_ == selfmotion_msgs_kPhaseMoving && moving_seen_) {
+      max_ee_error_ = std::max(max_ee_error_, st.ee_position_error);
+      loop_.max_ee_error = std::max(loop_.max_ee_error, st.ee_position_error);
+    }
     if (st.mode == selfmotion_msgs_kModeEmergency) ++emergency_cycles_;
     if (st.mode == selfmotion_msgs_kModeSafeHold) ++hold_cycles_;
     if (st.mode == selfmotion_msgs_kModeFallbackRequested) ++fallback_cycles_;
@@ -148,6 +166,15 @@ class TaskMonitor final : public Component {
       if (!stop_sent_) ctx_->request_stop();
       stop_sent_ = true;
     }
+  }
+
+  void end_loop() {
+    ++loops_;
+    if (loops_ == 1) first_loop_ = loop_;
+    last_loop_ = loop_;
+    log_->info("loop {} done at t = {:.2f} s: d_true_min {:.1f} mm, e_max {:.3f} mm", loops_, t_,
+               loop_.min_distance * 1e3, loop_.max_ee_error * 1e3);
+    loop_ = {};
   }
 
   // The seen and the true distance of one cycle, once both have arrived (either order).
@@ -193,6 +220,11 @@ class TaskMonitor final : public Component {
   double max_ee_error_ = 0.0, max_abs_psi_ = 0.0, max_repulsion_ = 0.0;
   std::uint64_t emergency_cycles_ = 0, hold_cycles_ = 0, fallback_cycles_ = 0;
   msg::ControllerStatus last_{};
+  struct LoopFigures {
+    double min_distance = 1e9, max_ee_error = 0.0;
+  };
+  LoopFigures loop_, first_loop_, last_loop_;
+  std::uint64_t loops_ = 0;
 
   struct Slot {
     std::uint64_t cycle = 0;
