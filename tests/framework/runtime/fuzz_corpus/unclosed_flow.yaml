@@ -1,0 +1,2 @@
+nodes:
+  ping: {plugin: ping, rate: 10
