@@ -105,7 +105,10 @@ print(f"  motion resumed {((resumed - t_back) * 1e-6) if resumed else float('nan
 for k in ["min_distance_m", "collided", "max_ee_error_m", "final_ee_error_m", "task_done", "safe_hold_cycles",
           "deadline_misses", "driver.final_state"]:
     print(f"  {k}: {a.get(k)}")
-ok = (0 <= detect_ms + 1.0 and detect_ms <= 20.0 and a["collided"] is False and a["task_done"] is True
+# The wire times are the echo's receipt times: the echo can take the joint state a few ms after
+# the controller did (seen: 2.9 ms on a loaded machine), so a hold may look early by that much;
+# more than 5 ms early would mean the measurement is off, not the controller.
+ok = (-5.0 <= detect_ms and detect_ms <= 20.0 and a["collided"] is False and a["task_done"] is True
       and resumed is not None and a["final_ee_error_m"] <= 0.002 and a["min_distance_m"] >= 0.04
       and a.get("driver.final_state") != "fault")
 print("PASS" if ok else "FAIL: expected a hold within 20 ms of the deadline, no collision (>= 40 mm), the task "
