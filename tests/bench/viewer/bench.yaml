@@ -16,4 +16,7 @@ nodes:
     params: {scene: ../../../configs/scenes/solar_panel.yaml, geometry: ../../../configs/robots/hit_arm.geometry.yaml}
   controller:
     plugin: timed_controller
+    # As on an arm's real-time box: the control step at SCHED_FIFO, the viewer (a 30 Hz reader
+    # on its own thread) and everything else at normal priority.
+    realtime: {priority: 80}
     params: {urdf: ../../../configs/robots/hit_arm.urdf}
