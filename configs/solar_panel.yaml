@@ -17,7 +17,9 @@ domain: 0
 nodes:
   sim:
     plugin: arm_simulator
-    rate: 10
+    # Drives only a supervising step (the bus has its own thread): 1 Hz, so a loaded machine's
+    # stalls do not count as deadline misses of a lockstep run.
+    rate: 1
     params:
       scene: scenes/solar_panel.yaml
       geometry: robots/hit_arm.geometry.yaml
