@@ -27,6 +27,7 @@
 #include "map_state.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/distance_query.hpp"
+#include "selfmotion/geometry/known_obstacles.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/scene/scene.hpp"
 
@@ -40,24 +41,6 @@ static_assert(static_cast<int>(geometry::ArmPart::kWrist) == selfmotion_msgs_kAr
 static_assert(static_cast<int>(geometry::ArmPart::kOther) == selfmotion_msgs_kArmPartOther);
 static_assert(geometry::kMaxWitnesses == sizeof(msg::DistanceReport{}.witnesses) / sizeof(msg::Witness));
 
-geometry::KnownObstacle to_known(const scene::Obstacle& o, const Eigen::Isometry3d& X_BW) {
-  using Shape = geometry::KnownObstacle::Shape;
-  geometry::KnownObstacle k;
-  k.id = o.id;
-  k.name = o.name;
-  k.X_BO = X_BW * o.X_WO;
-  k.half_size = 0.5 * o.box_size;
-  k.radius = o.radius;
-  k.length = o.length;
-  switch (o.shape) {
-    case scene::Shape::kBox: k.shape = Shape::kBox; break;
-    case scene::Shape::kSphere: k.shape = Shape::kSphere; break;
-    case scene::Shape::kCapsule: k.shape = Shape::kCapsule; break;
-    case scene::Shape::kCylinder: k.shape = Shape::kCylinder; break;
-    case scene::Shape::kPlane: k.shape = Shape::kPlane; break;
-  }
-  return k;
-}
 
 void copy3(double (&dst)[3], const Eigen::Vector3d& v) {
   for (int i = 0; i < 3; ++i) dst[i] = v[i];
@@ -119,9 +102,7 @@ class DistanceMonitor final : public Component {
       const std::string scene_path = p.get_string("scene");
       if (scene_path.empty()) return Status::Error("parameter 'scene': expected a scene file with known_obstacles, got none");
       try {
-        const scene::Scene s = scene::load_scene_file(ctx.resolve_path(scene_path));
-        const Eigen::Isometry3d X_BW = s.robot.X_WB.inverse();
-        for (const scene::Obstacle& o : s.obstacles) known_.push_back(to_known(o, X_BW));
+        known_ = geometry::known_obstacles(scene::load_scene_file(ctx.resolve_path(scene_path)));
       } catch (const std::exception& e) {
         return Status::Error("parameter 'scene': " + std::string(e.what()));
       }
@@ -225,7 +206,7 @@ class DistanceMonitor final : public Component {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       perception::occupied_voxels(*map_.tree(), keys);
-      if (!known_.empty()) drop_known(keys, map_.tree()->getResolution());
+      geometry::drop_voxels_of_known(keys, map_.tree()->getResolution(), known_);
       auto voxels = std::make_shared<const geometry::VoxelObstacles>(map_.tree()->getResolution(), keys, voxel_options_);
       auto* s = new Snapshot{voxels, geometry::DistanceQuery(voxels, known_)};
       delete pending_.exchange(s, std::memory_order_acq_rel);  // one the step never took
@@ -235,18 +216,6 @@ class DistanceMonitor final : public Component {
     } catch (const std::exception& e) {
       log_->warn("map {}: {}", map_.updates(), e.what());
     }
-  }
-
-  // The map's view of a known obstacle is the same obstacle: keep only the exact one. A voxel
-  // within a diagonal of a known surface is that surface seen.
-  void drop_known(std::vector<geometry::VoxelKey>& keys, double res) const {
-    const double near = std::sqrt(3.0) * res;
-    std::erase_if(keys, [&](const geometry::VoxelKey& k) {
-      const Eigen::Vector3d c = (Eigen::Vector3d(k.x, k.y, k.z) + Eigen::Vector3d::Constant(0.5)) * res;
-      for (const geometry::KnownObstacle& o : known_)
-        if (geometry::distance_to(o, c) <= near) return true;
-      return false;
-    });
   }
 
   std::shared_ptr<spdlog::logger> log_;

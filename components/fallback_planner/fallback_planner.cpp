@@ -24,34 +24,12 @@
 #include <memory>
 
 #include "arm_planner.hpp"
+#include "selfmotion/geometry/known_obstacles.hpp"
 #include "map_state.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/scene/scene.hpp"
 
 namespace selfmotion::components {
-
-namespace {
-
-geometry::KnownObstacle to_known(const scene::Obstacle& o, const Eigen::Isometry3d& X_BW) {
-  using Shape = geometry::KnownObstacle::Shape;
-  geometry::KnownObstacle k;
-  k.id = o.id;
-  k.name = o.name;
-  k.X_BO = X_BW * o.X_WO;
-  k.half_size = 0.5 * o.box_size;
-  k.radius = o.radius;
-  k.length = o.length;
-  switch (o.shape) {
-    case scene::Shape::kBox: k.shape = Shape::kBox; break;
-    case scene::Shape::kSphere: k.shape = Shape::kSphere; break;
-    case scene::Shape::kCapsule: k.shape = Shape::kCapsule; break;
-    case scene::Shape::kCylinder: k.shape = Shape::kCylinder; break;
-    case scene::Shape::kPlane: k.shape = Shape::kPlane; break;
-  }
-  return k;
-}
-
-}  // namespace
 
 class FallbackPlanner final : public Component {
  public:
@@ -114,9 +92,7 @@ class FallbackPlanner final : public Component {
     }
     if (const std::string s = p.get_string("scene"); !s.empty()) {
       try {
-        const scene::Scene sc = scene::load_scene_file(ctx.resolve_path(s));
-        const Eigen::Isometry3d X_BW = sc.robot.X_WB.inverse();
-        for (const scene::Obstacle& o : sc.obstacles) known_.push_back(to_known(o, X_BW));
+        known_ = geometry::known_obstacles(scene::load_scene_file(ctx.resolve_path(s)));
       } catch (const std::exception& e) {
         return Status::Error("parameter 'scene': " + std::string(e.what()));
       }
@@ -283,14 +259,7 @@ class FallbackPlanner final : public Component {
     std::vector<geometry::VoxelKey> keys;
     perception::occupied_voxels(*map_.tree(), keys);
     const double res = map_.tree()->getResolution();
-    // A voxel within a diagonal of a known obstacle is that obstacle, seen (as in the monitor).
-    const double near = std::sqrt(3.0) * res;
-    std::erase_if(keys, [&](const geometry::VoxelKey& k) {
-      const Eigen::Vector3d c = (Eigen::Vector3d(k.x, k.y, k.z) + Eigen::Vector3d::Constant(0.5)) * res;
-      for (const geometry::KnownObstacle& o : known_)
-        if (geometry::distance_to(o, c) <= near) return true;
-      return false;
-    });
+    geometry::drop_voxels_of_known(keys, res, known_);
     if (keys.empty()) return nullptr;
     return std::make_shared<const geometry::VoxelObstacles>(res, keys);
   }
