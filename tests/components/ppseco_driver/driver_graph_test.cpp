@@ -57,9 +57,12 @@ TEST(PpsecoDriverGraph, RealtimeAt1kHzWithOnePercentDropsKeepsOperatingWithinThe
   EXPECT_GT(cycles, 1500) << r.process.out;
   EXPECT_GT(operating, cycles * 9 / 10) << r.process.out;
   EXPECT_EQ(summary_int(r.summary, "driver.fault_cycles"), 0);
-  EXPECT_GT(bus.peer.commands_dropped() + bus.peer.statuses_dropped(), 5u);
-  EXPECT_GE(summary_int(r.summary, "driver.status_timeouts"),
-            static_cast<std::int64_t>(bus.peer.commands_dropped() + bus.peer.statuses_dropped()));
+  const std::uint64_t drops = bus.peer.commands_dropped() + bus.peer.statuses_dropped();
+  EXPECT_GT(drops, 5u);
+  // Every dropped frame costs the driver a status timeout, except a dropped power-down frame at
+  // deactivate: the driver sends that one without waiting for an answer.
+  const std::uint64_t awaited_drops = drops - (bus.peer.last_command_was_dropped_disable() ? 1 : 0);
+  EXPECT_GE(summary_int(r.summary, "driver.status_timeouts"), static_cast<std::int64_t>(awaited_drops));
   EXPECT_GT(torques_within(bus.peer, kK), static_cast<std::size_t>(operating) * 9 / 10);
 }
 

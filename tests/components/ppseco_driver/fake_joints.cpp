@@ -1,5 +1,6 @@
 #include "fake_joints.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <span>
@@ -82,7 +83,11 @@ void FakeJoints::handle(const std::uint8_t* bytes, std::size_t size) {
   } else if (header.type == FrameType::command) {
     CommandFrame command;
     if (decode(frame, command) != FrameStatus::ok) return;
-    if (chance(command_drop_)) {
+    const bool dropped = chance(command_drop_);
+    last_dropped_disable_ = dropped && std::all_of(command.joints.begin(), command.joints.end(), [](const JointCommand& j) {
+                              return j.mode == JointMode::disable;
+                            });
+    if (dropped) {
       ++commands_dropped_;
       return;
     }
