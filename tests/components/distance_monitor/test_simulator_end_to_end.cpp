@@ -62,7 +62,9 @@ std::string graph_file(const std::string& scene) {
              "      geometry: " + geometry + "\n      d_max: 0.2\n      arm_plane: false\n"
              "connections:\n"
              "  - sim.joint_state_truth -> camera.joint_state\n"
-             "  - sim.joint_state_truth -> fusion.joint_state\n"
+             // The self-filter looks up the pose at each cloud's stamp: keep every 1 kHz state
+             // between two 10 Hz clouds, as configs/solar_panel.yaml does.
+             "  - {from: sim.joint_state_truth, to: fusion.joint_state, qos: {depth: 2000}}\n"
              "  - sim.joint_state_truth -> monitor.joint_state\n"
              "  - camera.points -> fusion.cloud\n"
              "  - fusion.map -> monitor.map\n");
@@ -80,9 +82,11 @@ TEST_P(PerceptionInTheSimulator, ObstacleReportedWithinTwoFramesAndNeverOverstat
   const std::string graph = graph_file(scene);
   const selfmotion::scene::Scene world = selfmotion::scene::load_scene_file(scene);  // base frame = world here
   std::atomic<bool> done{false};
+  std::string run_output;
   std::thread runner([&] {
     const auto r = run_process("SELFMOTION_DOMAIN=32 " + kCli + " run " + graph + " --duration 8", 90);
     EXPECT_EQ(r.exit_code, 0) << r.out;
+    run_output = r.out;
     done = true;
   });
 
@@ -126,7 +130,8 @@ TEST_P(PerceptionInTheSimulator, ObstacleReportedWithinTwoFramesAndNeverOverstat
   ASSERT_GE(clouds_seen, 20);
   ASSERT_GT(compared, 1000);
   EXPECT_GE(clouds_before_witness, 1);
-  EXPECT_LE(clouds_before_witness, 2) << "the obstacle took more than 2 camera frames to reach the report";
+  EXPECT_LE(clouds_before_witness, 2) << "the obstacle took more than 2 camera frames to reach the report; the run:\n"
+                                      << run_output;
   // Every witness lies on a real obstacle (no residue of the arm), and every obstacle is seen.
   EXPECT_LE(farthest_off, std::sqrt(3.0) * kRes) << "a witness off every real obstacle";
   for (std::size_t k = 0; k < world.obstacles.size(); ++k)
