@@ -120,7 +120,10 @@ TEST(TrajectoryEndToEnd, HoldAndResumeOverDdsRecordedAsCsv) {
   ASSERT_EQ(run.exit_code, 0) << run.out;
 
   const Csv c = read_csv(dir + "/reference.csv");
-  ASSERT_GT(c.rows.size(), 3000u) << run.out;
+  // About 4000 rows on an idle machine; a loaded one skips missed 1 kHz periods (2205 rows with
+  // 1785 deadline misses under three CPU hogs), which the checks below allow: every step that ran
+  // is recorded, and the run still holds, resumes and finishes.
+  ASSERT_GT(c.rows.size(), 1000u) << run.out;
   const int px = c.col("p_B_x"), vx = c.col("v_B_x"), phase = c.col("phase"), cycle = c.col("cycle");
   EXPECT_EQ(c.col("quat_B_w"), 5);
   EXPECT_EQ(c.rows.front()[px], 0.2);
