@@ -10,7 +10,6 @@ if(NOT CIVETWEB_INCLUDE_DIR OR NOT CIVETWEB_LIBRARY OR NOT SELFMOTION_NPM)
   message(WARNING "viewer: not built (needs libcivetweb-dev and npm: bash .ci/setup)")
   return()
 endif()
-find_package(octomap REQUIRED)
 if(NOT TARGET civetweb::civetweb)
   add_library(civetweb::civetweb UNKNOWN IMPORTED GLOBAL)
   set_target_properties(civetweb::civetweb PROPERTIES IMPORTED_LOCATION ${CIVETWEB_LIBRARY}
@@ -45,7 +44,7 @@ add_custom_command(
 add_custom_target(selfmotion_viewer_web DEPENDS ${VIEWER_WEB_DIR}/viewer.js ${VIEWER_WEB_DIR}/index.html)
 
 # Frames, recordings, voxel sets and the server: a static library for the plugin and its tests.
-add_library(selfmotion_viewer_core STATIC frames.cpp recording.cpp voxel_set.cpp web_server.cpp)
+add_library(selfmotion_viewer_core STATIC frames.cpp map_voxels.cpp recording.cpp voxel_set.cpp web_server.cpp)
 target_include_directories(selfmotion_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/components/recorder)
 target_link_libraries(selfmotion_viewer_core PUBLIC selfmotion::arm selfmotion::geometry selfmotion::scene
@@ -53,7 +52,6 @@ target_link_libraries(selfmotion_viewer_core PUBLIC selfmotion::arm selfmotion::
 target_compile_options(selfmotion_viewer_core PRIVATE ${SELFMOTION_WARNINGS})
 set_target_properties(selfmotion_viewer_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-selfmotion_add_plugin(viewer SOURCES viewer.cpp
-  LIBRARIES selfmotion_viewer_core selfmotion_distance_monitor_core)
+selfmotion_add_plugin(viewer SOURCES viewer.cpp LIBRARIES selfmotion_viewer_core)
 add_dependencies(selfmotion_viewer selfmotion_viewer_web)
 install(DIRECTORY ${VIEWER_WEB_DIR}/ DESTINATION lib/selfmotion/plugins/viewer_web)

@@ -25,7 +25,7 @@
 #include <memory>
 
 #include "frames.hpp"
-#include "map_state.hpp"
+#include "map_voxels.hpp"
 #include "recording.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "voxel_set.hpp"
@@ -104,6 +104,7 @@ class Viewer final : public Component {
     d_lim_ = p.get_double("d_lim");
     map_period_ns_ = static_cast<std::int64_t>(p.get_double("map_period_s") * 1e9);
     max_voxels_ = static_cast<std::size_t>(p.get_int("max_voxels"));
+    map_ = viewer::MapVoxels(max_voxels_);
     history_points_ = static_cast<std::size_t>(p.get_int("history_points"));
     speed_ = p.get_double("replay_speed");
     try {
@@ -243,12 +244,13 @@ class Viewer final : public Component {
     map_dirty_ = false;
     last_map_ns_ = info.time_ns;
     std::vector<geometry::VoxelKey> keys, added, removed;
-    perception::occupied_voxels(*map_.tree(), keys);
-    if (keys.size() > max_voxels_ && !warned_voxels_) {
-      log_->warn("map: {} occupied voxels, sending the first max_voxels = {}", keys.size(), max_voxels_);
+    map_.keys(keys);
+    if ((keys.size() > max_voxels_ || map_.truncated()) && !warned_voxels_) {
+      log_->warn("map: more than max_voxels = {} occupied voxels; the page gets {} of them", max_voxels_,
+                 std::min(keys.size(), max_voxels_));
       warned_voxels_ = true;
     }
-    voxel_resolution_ = map_.tree()->getResolution();
+    voxel_resolution_ = map_.resolution();
     sent_voxels_.update(keys, max_voxels_, added, removed);
     if (added.empty() && removed.empty()) return;
     voxel_delta_ = {{"type", "voxels"}, {"full", false}, {"resolution", voxel_resolution_}};
@@ -347,7 +349,9 @@ class Viewer final : public Component {
   viewer::ClosestApproach closest_;
   std::vector<HistoryPoint> history_;
 
-  perception::MapState map_;
+  // The map's occupied voxels straight from the stream, no OcTree built (map_voxels.hpp); at
+  // most max_voxels of them.
+  viewer::MapVoxels map_;
   msg::MapUpdate scratch_map_{};
   bool map_dirty_ = false, warned_voxels_ = false;
   std::int64_t last_map_ns_ = 0;
