@@ -15,9 +15,13 @@
 // Activity: the bus runs on the component's own thread, started in activate(): in lockstep
 //          graphs it blocks on the socket and steps once per host cycle; in realtime graphs it
 //          keeps its own 1 kHz clock. The graph's `rate:` (10 Hz is plenty) only drives a
-//          supervising step that reports the link counters.
+//          supervising step that reports the link counters. The node's `realtime:` priority
+//          and CPU apply to the bus thread as well.
 // Real-time: the bus thread allocates nothing, takes no locks of its own and never throws;
 //          configure() builds the MuJoCo model (not real-time).
+#include <pthread.h>
+#include <sched.h>
+
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -172,6 +176,13 @@ class ArmSimulator final : public Component, private sim::StepObserver {
   Status activate() override {
     running_.store(true);
     thread_ = std::thread([this] {
+      // The joints are hardware of their own: a node's `realtime:` settings go to the bus
+      // thread too, so that the host's load does not delay the arm's answers.
+      pthread_setname_np(pthread_self(), (ctx_->node_name() + "-bus").substr(0, 15).c_str());
+      if (const std::string w = ctx_->apply_realtime_to_calling_thread(); !w.empty()) logger_->warn("bus thread: {}", w);
+      int policy = 0;
+      sched_param sp{};
+      if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0) bus_fifo_priority_ = policy == SCHED_FIFO ? sp.sched_priority : 0;
       if (lockstep_) {
         bus_->run_lockstep(running_);
       } else {
@@ -208,6 +219,7 @@ class ArmSimulator final : public Component, private sim::StepObserver {
                                      {"late_ticks", c.late_ticks}}) {
       ctx_->report(n + key, static_cast<std::int64_t>(value));
     }
+    ctx_->report(n + "bus_thread_fifo_priority", static_cast<std::int64_t>(bus_fifo_priority_.load()));
     return Status::Ok();
   }
 
@@ -269,6 +281,7 @@ class ArmSimulator final : public Component, private sim::StepObserver {
   std::uint64_t truth_every_ = 1;
   std::uint64_t steps_since_truth_ = 0;
   std::atomic<bool> running_{false};
+  std::atomic<int> bus_fifo_priority_{0};  // the bus thread's SCHED_FIFO priority as the kernel has it (0: none)
   std::thread thread_;
   std::int64_t last_report_ns_ = 0;
 };

@@ -98,6 +98,7 @@ class NodeContext final : public Context {
   std::vector<HostedPlugin> hosted_laws() const override;
   void report(const std::string& key, const ParamValue& value) override;
   void request_stop() override;
+  std::string apply_realtime_to_calling_thread() const override;
 
  protected:
   InputPortBase* find_input(const std::string& name, const MessageType& type) override;
@@ -170,6 +171,8 @@ const Parameters& NodeContext::params() const { return runner_.resolved->params;
 std::shared_ptr<spdlog::logger> NodeContext::logger() const { return runner_.logger; }
 void NodeContext::request_stop() { runner_.runtime->stop_requested = true; }
 ClockMode NodeContext::clock_mode() const { return runner_.runtime->graph.spec->clock; }
+
+std::string NodeContext::apply_realtime_to_calling_thread() const { return apply_realtime(runner_.spec().realtime); }
 
 std::string NodeContext::resolve_path(const std::string& path) const {
   if (path.empty() || path.front() == '/') return path;

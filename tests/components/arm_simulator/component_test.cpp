@@ -1,9 +1,11 @@
 // The arm_simulator plugin through the real CLI and loader: a lockstep graph with the solar
 // panel scene, driven over UDP by a host written here, publishing its ground truth on DDS
-// (read back with `selfmotion echo`). DDS domain 40.
+// (read back with `selfmotion echo`). DDS domain 40; a realtime graph on domain 42 (UDP 47442/3).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+
+#include <filesystem>
 #include <thread>
 
 #include "selfmotion/ppseco/codec.hpp"
@@ -115,6 +117,29 @@ TEST(ArmSimulatorPlugin, AnswersTheBusAndPublishesTheTruth) {
   const json s = json::parse(read_file(summary));
   EXPECT_EQ(s["fault"], "");
   EXPECT_GT(s["nodes"][0]["sent"]["truth"].get<int>(), 100);
+}
+
+// The joints are hardware of their own: the node's realtime: priority reaches the bus thread
+// (its scheduling as the kernel reports it), and without realtime: the thread stays normal.
+TEST(ArmSimulatorPlugin, BusThreadTakesTheNodesRealtimePriority) {
+  const auto run = [](const std::string& realtime) {
+    const std::string path = "/tmp/selfmotion_sim_component_rt.yaml", summary = "/tmp/selfmotion_sim_component_rt.json";
+    selfmotion::testing::write_file(path, "graph: sim_component_rt\nclock: realtime\nnodes:\n  sim:\n"
+                                          "    plugin: arm_simulator\n    rate: 10\n" + realtime + "    params:\n"
+                                          "      scene: " + kRoot + "/configs/scenes/solar_panel.yaml\n"
+                                          "      local_port: 47442\n      peer_port: 47443\n      truth_every: 100\n");
+    std::filesystem::remove(summary);
+    const auto r = run_process("SELFMOTION_DOMAIN=42 " + kCli + " run " + path + " --duration 1 --summary " + summary, 60);
+    EXPECT_EQ(r.exit_code, 0) << r.out;
+    const bool refused = r.out.find("cannot set SCHED_FIFO") != std::string::npos;
+    return std::pair<json, bool>(json::parse(read_file(summary)), refused);
+  };
+  const auto [normal, unused] = run("");
+  EXPECT_EQ(normal["sim.bus_thread_fifo_priority"].get<int>(), 0);
+  const auto [fifo, refused] = run("    realtime: {priority: 41}\n");
+  if (refused) GTEST_SKIP() << "this user may not set SCHED_FIFO (needs root or CAP_SYS_NICE)";
+  EXPECT_EQ(fifo["sim.bus_thread_fifo_priority"].get<int>(), 41);
+  EXPECT_GT(fifo["sim.steps"].get<int>(), 500);
 }
 
 }  // namespace

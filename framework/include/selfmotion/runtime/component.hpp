@@ -75,6 +75,11 @@ class Context {
   virtual void report(const std::string& key, const ParamValue& value) = 0;
   // Asks the runtime to stop the whole graph (e.g. a finished task); returns at once.
   virtual void request_stop() = 0;
+  // For a component that runs a thread of its own (the simulated arm's bus): applies the node's
+  // `realtime:` priority and CPU to the calling thread, as the runtime does for the node's step
+  // thread. Returns an empty string when done or when the node asks for nothing, else the
+  // warning to log (e.g. not permitted). Call it at the thread's start, not in its loop.
+  virtual std::string apply_realtime_to_calling_thread() const { return {}; }
 
   template <class T>
   InputPort<T>* input(const std::string& name) {
