@@ -38,9 +38,10 @@ Checks GRAPH without running it: plugins, ports, types, wiring, parameters, host
 Prints every problem as FILE:LINE:COL: error: ... and exits 2 if there is one.
 )";
 
-constexpr const char* kGraphUsage = R"(usage: selfmotion graph GRAPH [--set NODE.PARAM=VALUE]...
+constexpr const char* kGraphUsage = R"(usage: selfmotion graph GRAPH [--set NODE.PARAM=VALUE]... [--view]
 
 Prints GRAPH as Graphviz DOT (nodes grouped by host), e.g.  selfmotion graph g.yaml | dot -Tpng > g.png
+With --view, the graph as `selfmotion run GRAPH --view` would run it: the viewer node and its feeds.
 )";
 
 constexpr const char* kPluginsUsage = R"(usage: selfmotion plugins [--describe NAME]
@@ -180,12 +181,12 @@ int validate_command(int argc, char** argv) {
 }
 
 int graph_command(int argc, char** argv) {
-  Args args(argc, argv, {"--set"}, {});
+  Args args(argc, argv, {"--set"}, {"--view"});
   if (args.help()) return std::fputs(kGraphUsage, stdout), 0;
   if (!args.error().empty()) return usage_error("graph", args.error(), kGraphUsage);
   if (args.positional().size() != 1) return usage_error("graph", "expected one GRAPH file", kGraphUsage);
   LoadedGraph g;
-  if (!load(args.positional()[0], args.values("--set"), g)) return 2;
+  if (!load(args.positional()[0], args.values("--set"), g, args.has("--view"))) return 2;
   std::fputs(to_dot(g.spec, g.resolved).c_str(), stdout);
   return 0;
 }

@@ -17,7 +17,7 @@ commands:
             [--log-level [NODE=]LEVEL]... [--domain N] [--view]
                          run a graph (all nodes, or those of host H)
   validate GRAPH [--set ...]   check a graph without running it
-  graph GRAPH                  print the graph as Graphviz DOT
+  graph GRAPH [--view]         print the graph as Graphviz DOT
   plugins [--describe NAME]    list plugins, or print one's ports and parameters
   echo TOPIC [--count N] [--timeout S] [--domain N]
                                print a topic's samples as JSON lines

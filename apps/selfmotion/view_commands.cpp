@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <spdlog/spdlog.h>
 #include <thread>
 
@@ -90,23 +91,29 @@ void add_viewer_node(GraphSpec& graph, Diagnostics& diag) {
                         {"status", MessageTraits<msg::ControllerStatus>::type(), 1},
                         {"reference", MessageTraits<msg::CartesianReference>::type(), 1}};
   PluginRegistry plugins;
+  const auto is_truth = [](const std::string& port) { return port.size() >= 6 && port.ends_with("_truth"); };
   for (const Feed& f : feeds) {
-    bool found = false;
+    // The first output of the feed's type, a simulator's ground truth (a port NAME_truth) only
+    // when nothing else has one: the view shows what the system itself knows.
+    std::optional<ConnectionSpec> chosen;
+    bool chosen_is_truth = false;
     for (const NodeSpec& n : graph.nodes) {
       std::string error;
       const auto lib = plugins.find(n.plugin, PluginKind::kComponent, error);
       if (!lib) continue;
       for (const PortSpec& out : lib->manifest().outputs) {
-        if (found || std::string(out.type->name) != f.type.name) continue;
+        if (std::string(out.type->name) != f.type.name) continue;
+        if (chosen && (is_truth(out.name) || !chosen_is_truth)) continue;
         ConnectionSpec c;
         c.from = {n.name, out.name};
         c.to = {"viewer", f.input};
         c.qos.qos.depth = f.depth;
         c.where = c.from_where = c.to_where = c.qos.where = where;
-        graph.connections.push_back(c);
-        found = true;
+        chosen = c;
+        chosen_is_truth = is_truth(out.name);
       }
     }
+    if (chosen) graph.connections.push_back(*chosen);
   }
   graph.nodes.push_back(std::move(viewer));
 }

@@ -10,6 +10,12 @@ selfmotion_add_test(viewer_core_test SOURCES viewer_core_test.cpp LIBRARIES self
 selfmotion_add_test(viewer_map_voxels_test SOURCES map_voxels_test.cpp
   LIBRARIES selfmotion_viewer_core selfmotion_distance_monitor_core selfmotion_octomap_fusion_core TIMEOUT 60)
 
+# --view wires what the system knows: the arm from the driver's joint state, not the
+# simulator's ground truth (both publish JointState in the experiment's graph).
+add_test(NAME viewer_feeds COMMAND ${CMAKE_BINARY_DIR}/bin/selfmotion graph ${PROJECT_SOURCE_DIR}/configs/solar_panel.yaml --view)
+set_tests_properties(viewer_feeds PROPERTIES PASS_REGULAR_EXPRESSION
+  "\"driver\" -> \"viewer\" \\[label=\"joint_state -> joint_state" FAIL_REGULAR_EXPRESSION "\"sim\" -> \"viewer\"")
+
 find_program(SELFMOTION_NODE node)
 if(SELFMOTION_NODE AND EXISTS /usr/bin/chromium)
   set(_out ${CMAKE_CURRENT_BINARY_DIR}/e2e)
