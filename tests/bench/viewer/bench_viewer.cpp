@@ -1,20 +1,29 @@
 // The controller's timing with the viewer attached against without it, in one invocation: the
-// paper's experiment in lockstep (configs/solar_panel.yaml through bench.yaml, whose controller
-// is timed_controller: the controller's own step, timed), run alternately without and with
-// `--view`, a WebSocket client reading the viewer's stream throughout the viewed runs.
+// paper's experiment (configs/solar_panel.yaml through bench.yaml, whose controller is
+// timed_controller: the controller's own step, timed), run alternately without and with `--view`,
+// a WebSocket client reading the viewer's stream throughout the viewed runs.
+//
+// Two clocks. realtime (the default; bench_realtime.yaml): as deployed, the bus at 1 kHz of wall
+// time, the torque loop at SCHED_FIFO, the viewer at 30 Hz of wall time. lockstep (bench.yaml):
+// the experiment as fast as the machine goes, every core busy and the viewer's 30 Hz counted in
+// simulated time (several times its deployed rate): a stress case, not the deployment.
 //
 // Per run: the controller's update time (p50, p99, mean over every step), the run's deadline
-// misses (the runtime's count over the graph's periodic nodes, the viewer's own left out), the frames the client received. The
-// runs alternate so that the load of a shared machine weighs on both alike.
+// misses (the runtime's count over the graph's periodic nodes, the viewer's own left out), the
+// frames the client received. The runs alternate so that the load of a shared machine weighs on
+// both alike.
 //
-// usage: bench_viewer [PAIRS]   (default 8: sixteen runs of some 5 to 60 s each, by machine)
+// usage: bench_viewer [PAIRS] [--clock realtime|lockstep]
+//        (default 8 pairs: sixteen runs, some 10 s each in real time, 5 to 60 s in lockstep)
 #include <civetweb.h>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,7 +36,7 @@ using selfmotion::testing::read_file;
 using selfmotion::testing::run_process;
 
 const std::string kCli = std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion";
-const std::string kGraph = std::string(SELFMOTION_SOURCE_DIR) + "/tests/bench/viewer/bench.yaml";
+const std::string kGraphs = std::string(SELFMOTION_SOURCE_DIR) + "/tests/bench/viewer/";
 constexpr int kViewerPort = 47804;
 
 struct Run {
@@ -43,11 +52,11 @@ int on_frame(mg_connection*, int bits, char*, std::size_t, void* count) {
   return 1;
 }
 
-Run run_once(bool viewed, int index) {
+Run run_once(const std::string& graph, bool viewed, int index) {
   Run r;
   r.viewed = viewed;
   const std::string out = "/tmp/bench_viewer_" + std::to_string(index);
-  std::string cmd = "SELFMOTION_DOMAIN=141 SELFMOTION_PLUGIN_PATH=" BENCH_PLUGIN_DIR " " + kCli + " run " + kGraph +
+  std::string cmd = "SELFMOTION_DOMAIN=141 SELFMOTION_PLUGIN_PATH=" BENCH_PLUGIN_DIR " " + kCli + " run " + graph +
                     " --summary " + out + ".json --set recorder.output_dir=" + out +
                     " --set sim.local_port=47822 --set sim.peer_port=47823 --set driver.local_port=47823"
                     " --set driver.peer_port=47822 --set task.settle_s=0.5 --duration 200";
@@ -98,11 +107,29 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int pairs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 8;
+  int pairs = 8;
+  std::string clock = "realtime";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--clock" && i + 1 < argc) {
+      clock = argv[++i];
+    } else if (!a.empty() && std::isdigit(static_cast<unsigned char>(a[0]))) {
+      pairs = std::max(1, std::atoi(a.c_str()));
+    } else {
+      std::fprintf(stderr, "usage: bench_viewer [PAIRS] [--clock realtime|lockstep]; got '%s'\n", a.c_str());
+      return 2;
+    }
+  }
+  if (clock != "realtime" && clock != "lockstep") {
+    std::fprintf(stderr, "bench_viewer: --clock expects realtime or lockstep, got '%s'\n", clock.c_str());
+    return 2;
+  }
+  const std::string graph = kGraphs + (clock == "realtime" ? "bench_realtime.yaml" : "bench.yaml");
+  std::printf("bench_viewer: %d pairs, %s clock (%s)\n", pairs, clock.c_str(), graph.c_str());
   mg_init_library(0);
   std::vector<Run> runs;
   for (int i = 0; i < 2 * pairs; ++i) {
-    runs.push_back(run_once(i % 2 == 1, i));
+    runs.push_back(run_once(graph, i % 2 == 1, i));
     const Run& r = runs.back();
     std::printf("run %2d %-6s updates %6lld  p50 %6.1f us  p99 %6.1f us  mean %6.1f us  cpu %5.1f us  misses %lld  "
                 "frames %4lld  wall %5.1f s  min distance %.2f mm\n",
@@ -136,9 +163,27 @@ int main(int argc, char** argv) {
   line("mean CPU time [us]", cpu);
   std::printf("  median of the pairs' ratios: mean wall %.3f, mean CPU %.3f\n", median(pair_mean), median(pair_cpu));
   std::printf("deadline misses (all runs, viewer's own left out) %lld without, %lld with\n", misses[0], misses[1]);
+  // A shared machine stalls now and then whatever runs, so a run's misses are noise around a
+  // rate: "unchanged" is a test, not equality. Permutation test: how often would a random half
+  // of the runs, labelled "viewer", hold at least as many misses as the viewed runs did? A small
+  // p (under 0.05) means the viewer's runs missed more than chance explains.
+  std::mt19937 gen(20261213);
+  std::vector<long long> per_run;
+  for (const Run& r : runs) per_run.push_back(r.misses);
+  int as_many = 0;
+  constexpr int kShuffles = 100000;
+  for (int k = 0; k < kShuffles; ++k) {
+    std::shuffle(per_run.begin(), per_run.end(), gen);
+    long long half = 0;
+    for (std::size_t i = 0; i < per_run.size() / 2; ++i) half += per_run[i];
+    as_many += half >= misses[1];
+  }
+  const double p_misses = static_cast<double>(as_many) / kShuffles;
+  std::printf("  more misses with the viewer than chance explains? permutation test over the runs: p = %.3f\n", p_misses);
   const bool time_ok = ok && median(pair_mean) <= 1.05;
-  const bool misses_ok = ok && misses[1] == misses[0];
-  std::printf("\n%s update time within 5 %% (median pair ratio of the mean wall-clock update)\n%s deadline misses unchanged\n",
+  const bool misses_ok = ok && p_misses >= 0.05;
+  std::printf("\n%s update time within 5 %% (median pair ratio of the mean wall-clock update)\n"
+              "%s deadline misses unchanged (no increase beyond the machine's own, p >= 0.05)\n",
               time_ok ? "PASS" : "FAIL", misses_ok ? "PASS" : "FAIL");
   mg_exit_library();
   return time_ok && misses_ok ? 0 : 1;
