@@ -74,8 +74,10 @@ TEST(PpsecoDriverGraph, LockstepRunsOneBusCyclePerControllerAnswer) {
   EXPECT_GE(summary_int(r.summary, "driver.operating_cycles"), 1495) << r.process.out;
   EXPECT_EQ(summary_int(r.summary, "driver.status_timeouts"), 0) << r.process.out;
   EXPECT_EQ(summary_int(r.summary, "driver.command_timeouts"), 0) << r.process.out;
+  // The controller stops the graph once it has answered state cycle 1500, so the joints saw the
+  // frames up to 1500; whether the driver sent one more before it stopped is a race.
   const auto commands = bus.peer.commands();
-  ASSERT_GT(commands.size(), 1500u);
+  ASSERT_GE(commands.size(), 1500u);
   std::size_t torque_frames = 0;
   for (std::size_t i = 1; i < commands.size(); ++i) {
     ASSERT_EQ(commands[i].frame.cycle, commands[i - 1].frame.cycle + 1);
