@@ -11,7 +11,8 @@
 // Trigger: `trigger: [joint_state]`, dispatch inline or thread.
 // Threading: the step is the real-time path (no allocation, no locks, no exceptions): forward
 //          kinematics, the capsules and the arm plane, one DistanceQuery over the newest obstacle
-//          snapshot. A map thread (started in activate) takes map updates, rebuilds the
+//          snapshot. A map thread (started in activate) takes map updates (read into voxels by
+//          geometry::OccupiedMap, no OcTree built), rebuilds the
 //          VoxelObstacles (blocks, obstacles as connected components) and hands a new snapshot to
 //          the step through an atomic slot; the step hands the old one back through another.
 //
@@ -24,10 +25,10 @@
 #include <memory>
 #include <thread>
 
-#include "map_state.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/distance_query.hpp"
 #include "selfmotion/geometry/known_obstacles.hpp"
+#include "selfmotion/geometry/occupied_map.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/scene/scene.hpp"
 
@@ -193,7 +194,8 @@ class DistanceMonitor final : public Component {
       delete retired_.exchange(nullptr, std::memory_order_acq_rel);
       bool changed = false;
       map_in_->take_each(update, [&](const msg::MapUpdate& u) {
-        if (Status s = map_.apply(u); !s) log_->warn("{}", s.reason());
+        const std::string e = map_.apply({u.octree._buffer, u.octree._length}, u.resolution, u.full);
+        if (!e.empty()) log_->warn("map {}: {}", u.stamp.cycle, e);
         else changed = true;
       });
       if (changed) publish_snapshot(keys);
@@ -205,9 +207,9 @@ class DistanceMonitor final : public Component {
   void publish_snapshot(std::vector<geometry::VoxelKey>& keys) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
-      perception::occupied_voxels(*map_.tree(), keys);
-      geometry::drop_voxels_of_known(keys, map_.tree()->getResolution(), known_);
-      auto voxels = std::make_shared<const geometry::VoxelObstacles>(map_.tree()->getResolution(), keys, voxel_options_);
+      map_.keys(keys);
+      geometry::drop_voxels_of_known(keys, map_.resolution(), known_);
+      auto voxels = std::make_shared<const geometry::VoxelObstacles>(map_.resolution(), keys, voxel_options_);
       auto* s = new Snapshot{voxels, geometry::DistanceQuery(voxels, known_)};
       delete pending_.exchange(s, std::memory_order_acq_rel);  // one the step never took
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -243,7 +245,7 @@ class DistanceMonitor final : public Component {
   std::atomic<bool> stop_{false};
   std::thread map_thread_;
   std::chrono::microseconds poll_{2000};
-  perception::MapState map_;
+  geometry::OccupiedMap map_;  // the map's occupied voxels, read from its stream without an OcTree
 };
 
 }  // namespace selfmotion::components

@@ -25,7 +25,7 @@
 
 #include "arm_planner.hpp"
 #include "selfmotion/geometry/known_obstacles.hpp"
-#include "map_state.hpp"
+#include "selfmotion/geometry/occupied_map.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/scene/scene.hpp"
 
@@ -147,7 +147,8 @@ class FallbackPlanner final : public Component {
   StepResult step(const StepInfo&) override {
     msg::MapUpdate update{};
     map_in_->take_each(update, [&](const msg::MapUpdate& u) {
-      if (Status s = map_.apply(u); !s) log_->warn("map: {}", s.reason());
+      const std::string e = map_.apply({u.octree._buffer, u.octree._length}, u.resolution, u.full);
+      if (!e.empty()) log_->warn("map {}: {}", u.stamp.cycle, e);
     });
     dds_sample_free(&update, &selfmotion_msgs_MapUpdate_desc, DDS_FREE_CONTENTS);
     msg::JointState js;
@@ -257,8 +258,8 @@ class FallbackPlanner final : public Component {
   std::shared_ptr<const geometry::VoxelObstacles> map_voxels() {
     if (!map_.has_map()) return nullptr;
     std::vector<geometry::VoxelKey> keys;
-    perception::occupied_voxels(*map_.tree(), keys);
-    const double res = map_.tree()->getResolution();
+    map_.keys(keys);
+    const double res = map_.resolution();
     geometry::drop_voxels_of_known(keys, res, known_);
     if (keys.empty()) return nullptr;
     return std::make_shared<const geometry::VoxelObstacles>(res, keys);
@@ -297,7 +298,7 @@ class FallbackPlanner final : public Component {
   geometry::ArmGeometry geometry_;
   std::vector<geometry::KnownObstacle> known_;
   std::unique_ptr<planning::ArmPlanner> planner_;
-  perception::MapState map_;
+  geometry::OccupiedMap map_;  // the map's occupied voxels, read from its stream without an OcTree
   Eigen::Isometry3d X_goal_ = Eigen::Isometry3d::Identity();
   Vector7 v_max_ = Vector7::Ones(), a_max_ = Vector7::Ones();
 

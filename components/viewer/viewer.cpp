@@ -25,8 +25,8 @@
 #include <memory>
 
 #include "frames.hpp"
-#include "map_voxels.hpp"
 #include "recording.hpp"
+#include "selfmotion/geometry/occupied_map.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "voxel_set.hpp"
 #include "web_server.hpp"
@@ -104,7 +104,7 @@ class Viewer final : public Component {
     d_lim_ = p.get_double("d_lim");
     map_period_ns_ = static_cast<std::int64_t>(p.get_double("map_period_s") * 1e9);
     max_voxels_ = static_cast<std::size_t>(p.get_int("max_voxels"));
-    map_ = viewer::MapVoxels(max_voxels_);
+    map_ = geometry::OccupiedMap(max_voxels_);
     history_points_ = static_cast<std::size_t>(p.get_int("history_points"));
     speed_ = p.get_double("replay_speed");
     try {
@@ -237,7 +237,8 @@ class Viewer final : public Component {
 
   void take_map(const StepInfo& info) {
     map_in_->take_each(scratch_map_, [&](const msg::MapUpdate& u) {
-      if (Status s = map_.apply(u); !s) log_->warn("map: {}", s.reason());
+      const std::string e = map_.apply({u.octree._buffer, u.octree._length}, u.resolution, u.full);
+      if (!e.empty()) log_->warn("map {}: {}", u.stamp.cycle, e);
       else map_dirty_ = true;
     });
     if (!map_dirty_ || !map_.has_map() || info.time_ns - last_map_ns_ < map_period_ns_) return;
@@ -349,9 +350,8 @@ class Viewer final : public Component {
   viewer::ClosestApproach closest_;
   std::vector<HistoryPoint> history_;
 
-  // The map's occupied voxels straight from the stream, no OcTree built (map_voxels.hpp); at
-  // most max_voxels of them.
-  viewer::MapVoxels map_;
+  // The map's occupied voxels straight from the stream, no OcTree built; at most max_voxels.
+  geometry::OccupiedMap map_;
   msg::MapUpdate scratch_map_{};
   bool map_dirty_ = false, warned_voxels_ = false;
   std::int64_t last_map_ns_ = 0;

@@ -1,11 +1,12 @@
 # The distance-geometry library: exact closest points between capsules, triangles and boxes,
-# the arm's capsules and arm plane from a YAML file, voxel obstacles and the distance query, and
-# a scene's primitives as known obstacles.
+# the arm's capsules and arm plane from a YAML file, voxel obstacles and the distance query, a
+# scene's primitives as known obstacles, and the fused map's stream read into voxels.
 add_library(selfmotion_geometry SHARED
   arm_geometry.cpp
   distance_query.cpp
   key_index.cpp
   known_obstacles.cpp
+  occupied_map.cpp
   primitives.cpp
   voxel_obstacles.cpp)
 add_library(selfmotion::geometry ALIAS selfmotion_geometry)

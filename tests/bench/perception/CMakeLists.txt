@@ -6,6 +6,6 @@ endif()
 find_package(fcl REQUIRED)
 
 add_executable(bench_perception bench_perception.cpp)
-target_link_libraries(bench_perception PRIVATE selfmotion_octomap_fusion_core selfmotion_distance_monitor_core fcl)
+target_link_libraries(bench_perception PRIVATE selfmotion_octomap_fusion_core fcl)
 target_compile_options(bench_perception PRIVATE ${SELFMOTION_WARNINGS})
 target_compile_definitions(bench_perception PRIVATE SELFMOTION_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -6,7 +6,7 @@ endif()
 find_package(fcl REQUIRED)
 
 add_executable(bench_planner bench_planner.cpp)
-target_link_libraries(bench_planner PRIVATE selfmotion_fallback_planner_core selfmotion_distance_monitor_core
+target_link_libraries(bench_planner PRIVATE selfmotion_fallback_planner_core selfmotion_octomap_fusion_core
   selfmotion::scene fcl)
 target_compile_options(bench_planner PRIVATE ${SELFMOTION_WARNINGS})
 target_compile_definitions(bench_planner PRIVATE SELFMOTION_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -3,12 +3,12 @@
 # incremental updates, prior maps.
 selfmotion_add_test(octomap_fusion_inserter_test
   SOURCES test_scan_inserter.cpp
-  LIBRARIES selfmotion_octomap_fusion_core selfmotion_distance_monitor_core
+  LIBRARIES selfmotion_octomap_fusion_core
   TIMEOUT 60)
 
 selfmotion_add_test(octomap_fusion_component_test
   SOURCES test_fusion_component.cpp
-  LIBRARIES selfmotion_distance_monitor_core selfmotion::geometry selfmotion::runtime
+  LIBRARIES selfmotion_octomap_fusion_core selfmotion::geometry selfmotion::runtime
   TIMEOUT 120)
 target_include_directories(octomap_fusion_component_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(octomap_fusion_component_test selfmotion_octomap_fusion)

@@ -1,4 +1,4 @@
-# The viewer: its core pieces (recording reader, voxel changes, map reader, WebSocket server on port 47802),
+# The viewer: its core pieces (recording reader, voxel changes, WebSocket server on port 47802),
 # and end to end in headless Chromium (the experiment with --view on 47800, replay on 47801,
 # UDP 47820/47821, DDS domain 140).
 if(NOT TARGET selfmotion_viewer)
@@ -6,9 +6,6 @@ if(NOT TARGET selfmotion_viewer)
 endif()
 
 selfmotion_add_test(viewer_core_test SOURCES viewer_core_test.cpp LIBRARIES selfmotion_viewer_core TIMEOUT 60)
-# The viewer's tree-less map reader against OctoMap's own reading and the monitor's MapState.
-selfmotion_add_test(viewer_map_voxels_test SOURCES map_voxels_test.cpp
-  LIBRARIES selfmotion_viewer_core selfmotion_distance_monitor_core selfmotion_octomap_fusion_core TIMEOUT 60)
 
 # --view wires what the system knows: the arm from the driver's joint state, not the
 # simulator's ground truth (both publish JointState in the experiment's graph).

@@ -11,3 +11,7 @@ selfmotion_add_test(test_geometry_no_allocation
   SOURCES test_query_no_allocation.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
   LIBRARIES selfmotion::geometry
   TIMEOUT 60)
+
+# The map stream read without a tree (OccupiedMap) against OctoMap's own reading and trees.
+find_package(octomap REQUIRED)
+selfmotion_add_test(test_occupied_map SOURCES occupied_map_test.cpp LIBRARIES selfmotion::geometry octomap octomath TIMEOUT 60)

@@ -1,8 +1,10 @@
-// MapState: the distance monitor's copy of the fused map, rebuilt from MapUpdate samples (full
-// OctoMap binary streams, or incremental ones holding only the changed leaves), and the
-// occupied voxels of an OcTree as VoxelObstacles keys.
+// MapState: a MapUpdate stream (what octomap_fusion publishes: full OctoMap binary streams, or
+// incremental ones holding only the changed leaves) read back into an OcTree with OctoMap's own
+// code, and the occupied voxels of an OcTree as geometry::VoxelKey keys. For the tests and the
+// benchmarks, which want OctoMap's reading of the plugin's output; the components themselves
+// read the stream into voxels with geometry::OccupiedMap, without a tree.
 //
-// Not real-time (OctoMap allocates): it runs on the monitor's map thread.
+// Not real-time (OctoMap allocates).
 #pragma once
 
 #include <octomap/OcTree.h>
