@@ -3,6 +3,8 @@
 // name the state they were computed from (fixtures/linear_torque.cpp).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "driver_harness.hpp"
 #include "fake_joints.hpp"
 #include "graph_support.hpp"
@@ -59,9 +61,14 @@ TEST(PpsecoDriverGraph, RealtimeAt1kHzWithOnePercentDropsKeepsOperatingWithinThe
   EXPECT_EQ(summary_int(r.summary, "driver.fault_cycles"), 0);
   const std::uint64_t drops = bus.peer.commands_dropped() + bus.peer.statuses_dropped();
   EXPECT_GT(drops, 5u);
-  // Every dropped frame costs the driver a status timeout, except a dropped power-down frame at
-  // deactivate: the driver sends that one without waiting for an answer.
-  const std::uint64_t awaited_drops = drops - (bus.peer.last_command_was_dropped_disable() ? 1 : 0);
+  // Every dropped frame costs the driver a status timeout, except the drop of its power-down
+  // frame at deactivate, or of that frame's answer: the driver does not wait for one.
+  const std::uint64_t awaited_drops = drops - bus.peer.drops_of_last_power_down();
+  std::printf("drops %llu (commands %llu, statuses %llu; of the power-down frame %llu), status timeouts %lld\n",
+              static_cast<unsigned long long>(drops), static_cast<unsigned long long>(bus.peer.commands_dropped()),
+              static_cast<unsigned long long>(bus.peer.statuses_dropped()),
+              static_cast<unsigned long long>(bus.peer.drops_of_last_power_down()),
+              static_cast<long long>(summary_int(r.summary, "driver.status_timeouts")));
   EXPECT_GE(summary_int(r.summary, "driver.status_timeouts"), static_cast<std::int64_t>(awaited_drops));
   EXPECT_GT(torques_within(bus.peer, kK), static_cast<std::size_t>(operating) * 9 / 10);
 }

@@ -83,12 +83,12 @@ void FakeJoints::handle(const std::uint8_t* bytes, std::size_t size) {
   } else if (header.type == FrameType::command) {
     CommandFrame command;
     if (decode(frame, command) != FrameStatus::ok) return;
-    const bool dropped = chance(command_drop_);
-    last_dropped_disable_ = dropped && std::all_of(command.joints.begin(), command.joints.end(), [](const JointCommand& j) {
-                              return j.mode == JointMode::disable;
-                            });
-    if (dropped) {
+    last_was_power_down_ = std::all_of(command.joints.begin(), command.joints.end(),
+                                       [](const JointCommand& j) { return j.mode == JointMode::disable; });
+    last_frame_drops_ = 0;
+    if (chance(command_drop_)) {
       ++commands_dropped_;
+      ++last_frame_drops_;
       return;
     }
     commands_.push_back({command, newest_status_sent_});
@@ -149,6 +149,7 @@ void FakeJoints::answer_status(std::uint64_t cycle) {
   ++statuses_sent_;
   if (chance(status_drop_)) {
     ++statuses_dropped_;
+    ++last_frame_drops_;
     return;
   }
   if (chance(options_.status_corrupt)) {

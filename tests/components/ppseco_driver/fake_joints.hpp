@@ -72,9 +72,10 @@ class FakeJoints {
   std::uint64_t statuses_corrupted() const { return statuses_corrupted_; }
   std::uint64_t statuses_dropped() const { return statuses_dropped_; }
   std::uint64_t commands_dropped() const { return commands_dropped_; }
-  // True when the last command frame that arrived was dropped and told every joint to disable:
-  // the driver's power-down frame at deactivate, which it sends without awaiting an answer.
-  bool last_command_was_dropped_disable() const { return last_dropped_disable_; }
+  // The drops (the frame itself, or its answer) of the last command frame that arrived, when it
+  // told every joint to disable: the driver's power-down frame at deactivate, which it sends
+  // without awaiting an answer. 0 when the last frame was any other.
+  std::uint64_t drops_of_last_power_down() const { return last_was_power_down_ ? last_frame_drops_.load() : 0; }
   std::uint64_t enumeration_requests() const { return enumeration_requests_; }
 
  private:
@@ -108,7 +109,8 @@ class FakeJoints {
   double command_drop_ = 0.0;
   double status_drop_ = 0.0;
   std::vector<ReceivedCommand> commands_;
-  std::atomic<bool> last_dropped_disable_{false};
+  std::atomic<bool> last_was_power_down_{false};
+  std::atomic<std::uint64_t> last_frame_drops_{0};
   std::atomic<std::uint64_t> statuses_sent_{0}, statuses_corrupted_{0}, statuses_dropped_{0}, commands_dropped_{0},
       enumeration_requests_{0};
 };
