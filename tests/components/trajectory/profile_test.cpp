@@ -183,13 +183,9 @@ Samples run_generator(TrajectoryGenerator& g, double dt, double t_end, const std
   return r;
 }
 
-TrajectoryConfig paper_config() { return {{0.2, 0, -0.5, 0, 0, -0.5}, {6.0}, {0, 1, 0, 0}, 2.0, 0.5}; }
-
-TEST(TrajectoryGenerator, VelocityAndAccelerationAreDerivativesOfPositionThroughHoldAndResume) {
-  TrajectoryGenerator g;
-  ASSERT_EQ(g.configure(paper_config()), "");
-  const double h = 1e-4;
-  const Samples r = run_generator(g, h, 12.0, {{3.5, true}, {5.0, false}});
+// The largest error of the sampled velocity and acceleration against central differences of the
+// sampled position and velocity (step h), over the interior samples.
+std::pair<double, double> finite_difference_errors(const Samples& r, double h) {
   double max_v_err = 0, max_a_err = 0;
   for (std::size_t k = 1; k + 1 < r.t.size(); ++k) {
     const Vector3d v_fd = (r.s[k + 1].p_B - r.s[k - 1].p_B) / (2 * h);
@@ -197,6 +193,17 @@ TEST(TrajectoryGenerator, VelocityAndAccelerationAreDerivativesOfPositionThrough
     max_v_err = std::max(max_v_err, (v_fd - r.s[k].v_B).norm());
     max_a_err = std::max(max_a_err, (a_fd - r.s[k].a_B).norm());
   }
+  return {max_v_err, max_a_err};
+}
+
+TrajectoryConfig paper_config() { return {{0.2, 0, -0.5, 0, 0, -0.5}, {6.0}, {0, 1, 0, 0}, 2.0, 0.5}; }
+
+TEST(TrajectoryGenerator, VelocityAndAccelerationAreDerivativesOfPositionThroughHoldAndResume) {
+  TrajectoryGenerator g;
+  ASSERT_EQ(g.configure(paper_config()), "");
+  const double h = 1e-4;
+  const Samples r = run_generator(g, h, 12.0, {{3.5, true}, {5.0, false}});
+  const auto [max_v_err, max_a_err] = finite_difference_errors(r, h);
   // Central differences err by h^2/6 times the next derivative. While ramping, jerk is dominated
   // by p' sigma_ddot (0.073 x 30 = 2.2 m/s^3) and snap by p' sigma_dddot (~28 m/s^4):
   // 4e-9 m/s and 5e-8 m/s^2 at h = 0.1 ms.
@@ -462,7 +469,7 @@ TEST(TrajectoryGenerator, LoopRunsBackAndForthForeverRestToRest) {
   ASSERT_EQ(g.configure(loop_config()), "");
   const double h = 1e-3, t_end = 2.0 + 3 * 14.0 + 5.0;
   const Samples r = run_generator(g, h, t_end, {});
-  double max_p_err = 0, max_v_err = 0, max_a_err = 0;
+  double max_p_err = 0;
   int wraps = 0;
   for (std::size_t k = 0; k < r.t.size(); ++k) {
     bool moving = false;
@@ -472,18 +479,15 @@ TEST(TrajectoryGenerator, LoopRunsBackAndForthForeverRestToRest) {
     const double in = std::fmod(r.t[k] - 2.0 + 14.0, 14.0);
     const bool edge = std::abs(in) < 2 * h || std::abs(in - 6) < 2 * h || std::abs(in - 7) < 2 * h ||
                       std::abs(in - 13) < 2 * h || std::abs(in - 14) < 2 * h;
-    if (!edge) EXPECT_EQ(r.phase[k], moving ? Phase::kMoving : Phase::kHolding) << "t = " << r.t[k];
+    if (!edge) {
+      EXPECT_EQ(r.phase[k], moving ? Phase::kMoving : Phase::kHolding) << "t = " << r.t[k];
+    }
     EXPECT_NE(r.phase[k], Phase::kDone);
     EXPECT_NEAR(r.s[k].quat_B.angularDistance(Quaterniond(0, 1, 0, 0)), 0.0, 1e-12);
     if (k > 0 && r.s[k].progress < r.s[k - 1].progress - 0.5) ++wraps;
-    if (k > 0 && k + 1 < r.t.size()) {
-      const Vector3d v_fd = (r.s[k + 1].p_B - r.s[k - 1].p_B) / (2 * h);
-      const Vector3d a_fd = (r.s[k + 1].v_B - r.s[k - 1].v_B) / (2 * h);
-      max_v_err = std::max(max_v_err, (v_fd - r.s[k].v_B).norm());
-      max_a_err = std::max(max_a_err, (a_fd - r.s[k].a_B).norm());
-    }
   }
   EXPECT_LT(max_p_err, 1e-12);
+  const auto [max_v_err, max_a_err] = finite_difference_errors(r, h);
   // Central differences at h = 1 ms: jerk of the 6 s pass is below 0.05 m/s^3, snap below 0.1
   // m/s^4, so both errors stay under 1e-7; a turnaround or a wrap that jumped would show as
   // a velocity or acceleration step of order 0.1.
