@@ -1,20 +1,15 @@
 #include "voxel_set.hpp"
 
+#include "selfmotion/geometry/key_index.hpp"
+
 namespace selfmotion::viewer {
 
-std::uint64_t VoxelSet::pack(const geometry::VoxelKey& k) {
-  // 21 bits per coordinate, offset to unsigned: OctoMap's keys span 16 bits.
-  constexpr std::int64_t kOffset = 1 << 20;
-  return (static_cast<std::uint64_t>(k.x + kOffset) << 42) | (static_cast<std::uint64_t>(k.y + kOffset) << 21) |
-         static_cast<std::uint64_t>(k.z + kOffset);
-}
+std::uint64_t VoxelSet::pack(const geometry::VoxelKey& k) { return geometry::pack_key(k.x, k.y, k.z); }
 
 geometry::VoxelKey VoxelSet::unpack(std::uint64_t p) {
-  constexpr std::int64_t kOffset = 1 << 20;
-  constexpr std::uint64_t kMask = (1u << 21) - 1;
-  return {static_cast<std::int32_t>(static_cast<std::int64_t>((p >> 42) & kMask) - kOffset),
-          static_cast<std::int32_t>(static_cast<std::int64_t>((p >> 21) & kMask) - kOffset),
-          static_cast<std::int32_t>(static_cast<std::int64_t>(p & kMask) - kOffset)};
+  geometry::VoxelKey k;
+  geometry::unpack_key(p, k.x, k.y, k.z);
+  return k;
 }
 
 void VoxelSet::update(const std::vector<geometry::VoxelKey>& keys, std::size_t limit,

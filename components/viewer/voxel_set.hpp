@@ -1,6 +1,7 @@
 // VoxelSet: the map's occupied voxels as the page has them, and the change to a new map as
 // voxels added and removed, so that each tick sends only what changed (incremental updates).
-// Keys are the finest-resolution voxel keys of the map (geometry::VoxelKey), packed in 64 bits.
+// Keys are the finest-resolution voxel keys of the map (geometry::VoxelKey), packed in 64 bits
+// by geometry::pack_key.
 //
 // Not real-time: allocates. Used on the viewer's own thread.
 #pragma once

@@ -12,12 +12,10 @@ namespace {
 constexpr int kTreeDepth = 16;               // OcTree's depth: keys of 16 bits per axis
 constexpr std::int32_t kKeyOffset = 1 << 15;  // OctoMap's key of the origin's voxel
 
-VoxelKey unpack_key(std::uint64_t p) {
-  constexpr std::int64_t kOffset = 1 << 20;
-  constexpr std::uint64_t kMask = (1u << 21) - 1;
-  return {static_cast<std::int32_t>(static_cast<std::int64_t>(p & kMask) - kOffset),
-          static_cast<std::int32_t>(static_cast<std::int64_t>((p >> 21) & kMask) - kOffset),
-          static_cast<std::int32_t>(static_cast<std::int64_t>((p >> 42) & kMask) - kOffset)};
+VoxelKey voxel_of(std::uint64_t p) {
+  VoxelKey k;
+  unpack_key(p, k.x, k.y, k.z);
+  return k;
 }
 
 // The two-bit code of child j (0..3) in a byte of the stream: bit 2j set alone is a free leaf,
@@ -140,7 +138,7 @@ std::string OccupiedMap::apply(std::span<const std::uint8_t> stream, double reso
     if (!c.occupied && n > static_cast<std::int64_t>(occupied_.size())) {
       // A large free cube: look through the (fewer) occupied voxels instead of the cube's.
       std::erase_if(occupied_, [&](std::uint64_t p) {
-        const VoxelKey k = unpack_key(p);
+        const VoxelKey k = voxel_of(p);
         return k.x >= c.min.x && k.x < c.min.x + c.edge && k.y >= c.min.y && k.y < c.min.y + c.edge && k.z >= c.min.z &&
                k.z < c.min.z + c.edge;
       });
@@ -168,7 +166,7 @@ std::string OccupiedMap::apply(std::span<const std::uint8_t> stream, double reso
 void OccupiedMap::keys(std::vector<VoxelKey>& out) const {
   out.clear();
   out.reserve(occupied_.size());
-  for (const std::uint64_t p : occupied_) out.push_back(unpack_key(p));
+  for (const std::uint64_t p : occupied_) out.push_back(voxel_of(p));
 }
 
 }  // namespace selfmotion::geometry

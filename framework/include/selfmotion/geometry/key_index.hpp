@@ -21,6 +21,15 @@ inline std::uint64_t pack_key(std::int32_t x, std::int32_t y, std::int32_t z) no
          (((static_cast<std::uint64_t>(z) + kOffset) & kMask) << 42);
 }
 
+// The coordinate triple pack_key packed.
+inline void unpack_key(std::uint64_t key, std::int32_t& x, std::int32_t& y, std::int32_t& z) noexcept {
+  constexpr std::int64_t kOffset = 1 << 20;
+  constexpr std::uint64_t kMask = (1u << 21) - 1;
+  x = static_cast<std::int32_t>(static_cast<std::int64_t>(key & kMask) - kOffset);
+  y = static_cast<std::int32_t>(static_cast<std::int64_t>((key >> 21) & kMask) - kOffset);
+  z = static_cast<std::int32_t>(static_cast<std::int64_t>((key >> 42) & kMask) - kOffset);
+}
+
 class KeyIndex {
  public:
   static constexpr std::uint32_t kNotFound = 0xffffffffu;
