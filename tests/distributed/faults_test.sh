@@ -27,14 +27,15 @@ case $mode-$clock in
   kill-realtime) export SELFMOTION_DOMAIN=115 ;;
   *) export SELFMOTION_DOMAIN=116 ;;
 esac
+# The fault comes at this cycle of the arm host's status (2 s start hold, then 2.5 s into the 6 s
+# motion), whatever the speed of the machine.
+fault_cycle=${FAULT_CYCLE:-4500}
 if [ "$clock" = realtime ]; then
   G=$SM_SRC/configs/solar_panel_distributed_realtime.yaml
   sets=()
-  fault_after=4.5  # s after the first status: 2 s start hold, then 2.5 s into the 6 s motion
 else
   G=$SM_SRC/configs/solar_panel_distributed.yaml
   sets=(--set controller.lockstep_wait_ms=20 --set trajectory.hold_ramp_s=0.05)
-  fault_after=${FAULT_AFTER_S:-3.5}
 fi
 run=("$SM_BIN" run "$G" --log-level warn)
 echo_arm=("$SM_BIN" echo --graph "$G" --host arm --stamp --timeout 120)
@@ -48,7 +49,7 @@ sleep 1.5
 netns_spawn arm 1 timeout 140 "${run[@]}" --host arm "${sets[@]}" --set "recorder.output_dir=$SM_OUT/rec" \
   --summary "$SM_OUT/arm.json"
 wait_for_line "$SM_OUT/status.jsonl" '"mode"' 40 || { echo "FAIL: no controller status"; exit 1; }
-sleep "$fault_after"
+wait_for_cycle "$SM_OUT/status.jsonl" "$fault_cycle" 60 || { echo "FAIL: the run never reached cycle $fault_cycle"; exit 1; }
 t_fault=$(monotonic_ns)
 if [ "$mode" = kill ]; then
   kill -KILL "$perception"
@@ -69,9 +70,10 @@ kill -TERM "$perception" "$planner" "$echo_d" "$echo_s" "$echo_j" 2>/dev/null
 wait 2>/dev/null
 [ $rc -eq 0 ] || exit 1
 
-python3 - "$SM_OUT" "$t_fault" "$t_back" "$mode" "$clock" <<'PY'
+python3 - "$SM_OUT" "$t_fault" "$t_back" "$mode" "$clock" "$fault_cycle" <<'PY'
 import json, sys
 out, t_fault, t_back, mode, clock = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5]
+fault_cycle = int(sys.argv[6])
 DEADLINE_NS, HOLD = 20_000_000, 5
 def lines(f):
     for l in open(f"{out}/{f}"):
@@ -81,8 +83,10 @@ def lines(f):
 status = sorted(((s["received_ns"], s["mode"], s["stamp"]["cycle"]) for s in lines("status.jsonl")))
 hold = next(((t, c) for t, m, c in status if m == HOLD and t >= t_fault), None)
 if hold is None:
-    print("FAIL: no safe hold after the fault"); sys.exit(1)
+    print(f"FAIL: no safe hold after the fault (at cycle {fault_cycle}; last status cycle {status[-1][2]})")
+    sys.exit(1)
 t_hold, cycle = hold
+MOTION = (2000, 8000)  # cycles of the 6 s motion, after the 2 s start hold
 if clock == "lockstep":
     # The hold answers joint state `cycle`, whose distance report never came: due 20 ms after it.
     js = {j["stamp"]["cycle"]: j["received_ns"] for j in lines("joint_state.jsonl")}
@@ -96,6 +100,7 @@ detect_ms = (t_hold - due) * 1e-6
 resumed = next((t for t, m, c in status if m != HOLD and t > t_back), None)
 a = json.load(open(out + "/arm.json"))
 print(f"fault '{mode}' of the perception host ({'SIGKILL' if mode == 'kill' else 'link down'}, 2 s), {clock}:")
+print(f"  fault at cycle {fault_cycle}, safe hold at cycle {cycle} (the motion: cycles {MOTION[0]}-{MOTION[1]})")
 print(f"  safe hold {((t_hold - t_fault) * 1e-6):.1f} ms after the fault; detection on the wire: "
       f"{detect_ms:.2f} ms after the deadline ({what})")
 print(f"  controller's report: hold_detection_max_ms {a.get('controller.hold_detection_max_ms')}, "
@@ -108,10 +113,10 @@ for k in ["min_distance_m", "collided", "max_ee_error_m", "final_ee_error_m", "t
 # The wire times are the echo's receipt times: the echo can take the joint state a few ms after
 # the controller did (seen: 2.9 ms on a loaded machine), so a hold may look early by that much;
 # more than 5 ms early would mean the measurement is off, not the controller.
-ok = (-5.0 <= detect_ms and detect_ms <= 20.0 and a["collided"] is False and a["task_done"] is True
+ok = (MOTION[0] <= cycle < MOTION[1] and -5.0 <= detect_ms and detect_ms <= 20.0 and a["collided"] is False and a["task_done"] is True
       and resumed is not None and a["final_ee_error_m"] <= 0.002 and a["min_distance_m"] >= 0.04
       and a.get("driver.final_state") != "fault")
-print("PASS" if ok else "FAIL: expected a hold within 20 ms of the deadline, no collision (>= 40 mm), the task "
+print("PASS" if ok else "FAIL: expected a hold during the motion within 20 ms of the deadline, no collision (>= 40 mm), the task "
       "resumed and done (final error <= 2 mm), the joints not faulted")
 sys.exit(0 if ok else 1)
 PY

@@ -16,3 +16,17 @@ wait_for_line() {
   done
   return 1
 }
+
+# wait_for_cycle FILE CYCLE SECONDS: true once the newest stamp in FILE (JSON lines of
+# `selfmotion echo`) has reached CYCLE. Faults are injected at a cycle, not after a wall-clock
+# delay: a lockstep run goes as fast as the machine allows, so a delay lands at a different point
+# of the motion (or after its end) on every machine.
+wait_for_cycle() {
+  local end=$((SECONDS + $3)) c
+  while [ $SECONDS -lt $end ]; do
+    c=$(tail -n 3 "$1" 2>/dev/null | grep -o '"cycle":[0-9]*' | tail -n 1 | cut -d: -f2)
+    [ -n "$c" ] && [ "$c" -ge "$2" ] && return 0
+    sleep 0.01
+  done
+  return 1
+}
