@@ -1,10 +1,13 @@
 // selfmotion_intruder GRAPH HOST SECONDS: a DDS participant with HOST's settings from GRAPH's
-// hosts: section (its security or none) that tries what an intruder would: discover the graph's
-// participants, then write torque commands on the driver's command topic sm/controller/command.
-// Prints one JSON line: whether its participant and writer were created (or refused, with
-// Cyclone's reason), how many remote participants (SPDP, public by the DDS Security spec) and
-// remote readers and writers (SEDP, protected) it discovered, how many readers its writer
-// matched and how many commands it wrote. Test tool of tests/distributed/security_test.sh.
+// hosts: section (its security or none) that tries what an intruder would, until SECONDS or
+// SIGINT: discover the graph's participants, readers and writers, and write a torque command
+// every 1 ms on the driver's command topic sm/controller/command. The test starts it before the
+// arm host and stops it (SIGINT) after, so the attempt spans the whole run however fast the
+// machine. Prints one JSON line: whether its participant and writer were created (or refused,
+// with Cyclone's reason), how many remote participants (SPDP, public by the DDS Security spec)
+// and remote readers and writers (SEDP, protected) it discovered over the run, how many readers
+// its writer matched and how many commands it wrote. Test tool of
+// tests/distributed/security_test.sh.
 //
 // selfmotion_intruder GRAPH HOST SECONDS bad: writes bad samples instead (HOST "-": the
 // loopback default), 20 per second in turn: commands with NaN torque, infinite hold target,
@@ -36,11 +39,11 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop = true; }
 
-// Remote participants seen in the DCPSParticipant built-in topic (our own one left out).
-int remote_participants(dds_entity_t participant, dds_entity_t reader) {
+// Remote participants seen so far in the DCPSParticipant built-in topic READER (our own one left
+// out), kept by key in SEEN.
+int remote_participants(dds_entity_t participant, dds_entity_t reader, std::set<std::string>& seen) {
   dds_guid_t own;
   dds_get_guid(participant, &own);
-  static std::set<std::string> seen;
   void* samples[32] = {nullptr};
   dds_sample_info_t infos[32];
   const int n = dds_read(reader, samples, infos, 32, 32);
@@ -54,21 +57,22 @@ int remote_participants(dds_entity_t participant, dds_entity_t reader) {
   return static_cast<int>(seen.size());
 }
 
-// Readers and writers of other participants seen in the DCPSPublication/DCPSSubscription
-// built-in topics: what discovery (SEDP) told us about the graph's topics.
-int remote_endpoints(dds_entity_t participant, dds_entity_t reader) {
+// Readers and writers of other participants seen so far in the DCPSPublication or
+// DCPSSubscription built-in topic READER: what discovery (SEDP) told us about the graph's topics.
+// SEEN keeps them by key, so an endpoint still counts after its participant has left.
+int remote_endpoints(dds_entity_t participant, dds_entity_t reader, std::set<std::string>& seen) {
   dds_guid_t own;
   dds_get_guid(participant, &own);
-  int count = 0;
   void* samples[64] = {nullptr};
   dds_sample_info_t infos[64];
   const int n = dds_read(reader, samples, infos, 64, 64);
   for (int i = 0; i < n; ++i) {
     const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
-    if (infos[i].valid_data && std::memcmp(ep->participant_key.v, own.v, sizeof(own.v)) != 0) ++count;
+    if (infos[i].valid_data && std::memcmp(ep->participant_key.v, own.v, sizeof(own.v)) != 0)
+      seen.insert(std::string(reinterpret_cast<const char*>(ep->key.v), sizeof(ep->key.v)));
   }
   if (n > 0) dds_return_loan(reader, samples, n);
-  return count;
+  return static_cast<int>(seen.size());
 }
 
 }  // namespace
@@ -143,19 +147,18 @@ int main(int argc, char** argv) {
     std::printf("{\"host\": \"%s\", \"participant\": \"refused: %s\"}\n", argv[2], e.what());
     return 0;
   }
-  if (bad) {
-    std::signal(SIGINT, on_stop_signal);  // the test stops the injection when its run is over
-    return write_bad_samples(*participant, seconds);
-  }
+  std::signal(SIGINT, on_stop_signal);  // the test stops the attempt when its run is over
+  if (bad) return write_bad_samples(*participant, seconds);
   dds::Entity builtin(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr));
   dds::Entity publications(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr));
   dds::Entity subscriptions(dds_create_reader(participant->get(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr));
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  while (elapsed() < seconds / 2) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  const int discovered = remote_participants(participant->get(), builtin.get());
-  const int endpoints = remote_endpoints(participant->get(), publications.get()) +
-                        remote_endpoints(participant->get(), subscriptions.get());
+  std::set<std::string> participants_seen, publications_seen, subscriptions_seen;
+  int discovered = 0, endpoints = 0;
+  auto discover = [&] {
+    discovered = remote_participants(participant->get(), builtin.get(), participants_seen);
+    endpoints = remote_endpoints(participant->get(), publications.get(), publications_seen) +
+                remote_endpoints(participant->get(), subscriptions.get(), subscriptions_seen);
+  };
 
   std::string writer_result = "ok";
   long written = 0;
@@ -164,23 +167,26 @@ int main(int argc, char** argv) {
                                               "sm/controller/command", nullptr, nullptr);
   dds_entity_t writer = topic;
   if (topic > 0) writer = dds_create_writer(participant->get(), topic, nullptr, nullptr);
-  if (writer < 0) {
-    writer_result = std::string("refused: ") + dds::error_text(writer);
-  } else {
-    // Torques a driver must never see: a command built on no state it published.
-    msg::JointCommand cmd{};
-    cmd.mode = selfmotion_msgs_kCommandModeTorque;
-    for (double& t : cmd.tau) t = 5.0;
-    while (elapsed() < seconds) {
+  if (writer < 0) writer_result = std::string("refused: ") + dds::error_text(writer);
+  // Torques a driver must never see: a command built on no state it published.
+  msg::JointCommand cmd{};
+  cmd.mode = selfmotion_msgs_kCommandModeTorque;
+  for (double& t : cmd.tau) t = 5.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  for (long tick = 0; !g_stop && elapsed() < seconds; ++tick) {
+    if (writer > 0) {
       cmd.state_cycle = static_cast<std::uint64_t>(written);
       if (dds_write(writer, &cmd) == DDS_RETCODE_OK) ++written;
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    dds_publication_matched_status_t st;
-    if (dds_get_publication_matched_status(writer, &st) == DDS_RETCODE_OK) matched = st.total_count;
+    if (tick % 100 == 0) discover();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
+  discover();
+  dds_publication_matched_status_t st;
+  if (writer > 0 && dds_get_publication_matched_status(writer, &st) == DDS_RETCODE_OK) matched = st.total_count;
   std::printf("{\"host\": \"%s\", \"participant\": \"ok\", \"discovered_participants\": %d, \"writer\": \"%s\", "
-              "\"discovered_endpoints\": %d, \"matched_readers\": %u, \"written\": %ld}\n",
-              argv[2], discovered, writer_result.c_str(), endpoints, matched, written);
+              "\"discovered_endpoints\": %d, \"matched_readers\": %u, \"written\": %ld, \"seconds\": %.1f}\n",
+              argv[2], discovered, writer_result.c_str(), endpoints, matched, written, elapsed());
   return 0;
 }

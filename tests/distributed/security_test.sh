@@ -1,7 +1,8 @@
 #!/bin/bash
 # DDS Security over four test hosts: the distributed experiment with every host authenticated
 # and encrypted (configs/solar_panel_distributed_secure.yaml, with a PKI made here by
-# configs/security/make_test_pki.sh), and on a fourth host, while it runs:
+# configs/security/make_test_pki.sh), and on a fourth host, from before the arm host starts
+# until it has stopped:
 #   intruder: no security at all           -> discovers no reader or writer of the graph (it may
 #                                             see that participants exist: SPDP is public), its
 #                                             commands reach no reader
@@ -45,21 +46,20 @@ netns_up "$(netns_tag sc)" 4
 export SELFMOTION_DOMAIN=113
 netns_spawn perception 2 "$SM_BIN" run "$G" --host perception --log-level warn --summary "$SM_OUT/perception.json"
 netns_spawn planner 3 "$SM_BIN" run "$G" --host planner --log-level warn
+# The intruders try from before the arm host starts until after it has stopped (SIGINT), so
+# their attempt spans the whole run however fast the machine runs it.
+INTRUDER=$1/bin/selfmotion_intruder
+netns_spawn i1 4 "$INTRUDER" "$SM_OUT/intruder.yaml" intruder 170 >"$SM_OUT/intruder.json" 2>"$SM_OUT/intruder.err"
+netns_spawn i2 4 "$INTRUDER" "$G" rogue 170 >"$SM_OUT/rogue.json" 2>"$SM_OUT/rogue.err"
+netns_spawn i3 4 "$INTRUDER" "$G" outsider 170 >"$SM_OUT/outsider.json" 2>"$SM_OUT/outsider.err"
 sleep 1.5
 netns_spawn arm 1 timeout 150 "$SM_BIN" run "$G" --host arm --log-level warn --set "recorder.output_dir=$SM_OUT/rec" \
   --summary "$SM_OUT/arm.json"
-sleep 3
-INTRUDER=$1/bin/selfmotion_intruder
-netns_exec 4 "$INTRUDER" "$SM_OUT/intruder.yaml" intruder 6 >"$SM_OUT/intruder.json" 2>"$SM_OUT/intruder.err" &
-i1=$!
-netns_exec 4 "$INTRUDER" "$G" rogue 6 >"$SM_OUT/rogue.json" 2>"$SM_OUT/rogue.err" &
-i2=$!
-netns_exec 4 "$INTRUDER" "$G" outsider 6 >"$SM_OUT/outsider.json" 2>"$SM_OUT/outsider.err" &
-i3=$!
-wait $i1 $i2 $i3
 wait "$arm"
 rc=$?
 echo "arm host: exit $rc"
+kill -INT "$i1" "$i2" "$i3" 2>/dev/null
+wait "$i1" "$i2" "$i3"
 kill -TERM "$perception" "$planner" 2>/dev/null
 wait 2>/dev/null
 cat "$SM_OUT"/intruder.json "$SM_OUT"/rogue.json "$SM_OUT"/outsider.json
@@ -78,6 +78,8 @@ for n in ["intruder", "rogue"]:
     x = r[n]
     if x["participant"] == "ok" and (x["discovered_endpoints"] != 0 or x["matched_readers"] != 0):
         fails.append(f"{n}: discovered {x['discovered_endpoints']} endpoints, matched {x['matched_readers']} readers")
+    if x["participant"] == "ok" and x["written"] == 0:
+        fails.append(f"{n}: wrote no command, so the test proved nothing")
 o = r["outsider"]
 if o["participant"] != "ok" or o["discovered_endpoints"] < 1 or not o["writer"].startswith("refused"):
     fails.append(f"outsider: {o}")
@@ -89,7 +91,8 @@ print("security (authenticated, encrypted; 3 hosts + intruders on a 4th):")
 for n, x in r.items():
     print(f"  {n}: participant {x['participant']}, saw {x.get('discovered_participants')} participants (SPDP), "
           f"discovered {x.get('discovered_endpoints')} readers/writers (SEDP), "
-          f"writer {x.get('writer')}, matched {x.get('matched_readers')} readers, wrote {x.get('written')}")
+          f"writer {x.get('writer')}, matched {x.get('matched_readers')} readers, wrote {x.get('written')} "
+          f"over {x.get('seconds')} s")
 print(f"  commands: controller sent {sent}, driver received {received}, driver rejected {a.get('driver.rejected_commands')}")
 for k in ["min_distance_m", "collided", "max_ee_error_m", "final_ee_error_m", "task_done", "deadline_misses"]:
     print(f"  {k}: {a.get(k)}")
