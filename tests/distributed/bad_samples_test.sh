@@ -15,8 +15,8 @@ G=$SM_SRC/configs/solar_panel.yaml
 "$SM_BIN" run "$G" --log-level warn --summary "$SM_OUT/run.json" --set "recorder.output_dir=$SM_OUT/rec" \
   --set sim.local_port=47602 --set sim.peer_port=47601 --set driver.local_port=47601 --set driver.peer_port=47602 &
 run=$!
-# The injector starts with the run (the lockstep run may take only 5 s): it waits 1 s for
-# discovery, then writes for 8 s or until the run is over.
+# The injector starts with the run (the lockstep run may take only 3 s): it waits until its
+# writers match the run's readers, then writes for up to 9 s or until the run is over.
 "$1/bin/selfmotion_intruder" "$G" - 9 bad >"$SM_OUT/injected.json" &
 injector=$!
 trap 'kill -TERM $run $injector 2>/dev/null' EXIT

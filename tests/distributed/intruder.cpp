@@ -12,8 +12,8 @@
 // selfmotion_intruder GRAPH HOST SECONDS bad: writes bad samples instead (HOST "-": the
 // loopback default), 20 per second in turn: commands with NaN torque, infinite hold target,
 // torque 1e4 N m, unknown mode; distance reports with NaN minimum, infinite witness, count
-// 1000 of 8 (tests/distributed/bad_samples_test.sh), until SECONDS or SIGINT. Prints how many
-// of each it wrote.
+// 1000 of 8 (tests/distributed/bad_samples_test.sh), from the moment its writers match the run's
+// readers until SECONDS or SIGINT. Prints how many of each it wrote.
 #include <dds/dds.h>
 
 #include <atomic>
@@ -86,7 +86,17 @@ int write_bad_samples(dds::Participant& participant, double seconds) {
   dds::Entity cmd_writer(dds_create_writer(participant.get(), cmd_topic, qos, nullptr));
   dds::Entity dist_writer(dds_create_writer(participant.get(), dist_topic, qos, nullptr));
   dds_delete_qos(qos);
-  std::this_thread::sleep_for(std::chrono::seconds(1));  // discovery
+  // Discovery: until both writers have matched a reader of the run (its processes create every
+  // reader before the first cycle), then a little longer for the rest of its readers.
+  auto matched = [](dds_entity_t w) {
+    dds_publication_matched_status_t st;
+    return dds_get_publication_matched_status(w, &st) == DDS_RETCODE_OK && st.current_count > 0;
+  };
+  const auto t_discovery = std::chrono::steady_clock::now();
+  while (!g_stop && !(matched(cmd_writer.get()) && matched(dist_writer.get())) &&
+         std::chrono::steady_clock::now() - t_discovery < std::chrono::seconds(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const char* names[7] = {"command_nan_torque", "command_inf_position", "command_over_effort", "command_bad_mode",
                           "distance_nan",        "distance_inf_witness", "distance_count_1000"};
   long counts[7] = {0, 0, 0, 0, 0, 0, 0};
