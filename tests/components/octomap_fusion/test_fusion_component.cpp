@@ -164,7 +164,9 @@ TEST(OctomapFusion, ACloudWithoutAJointStateNearItsStampIsDropped) {
   EXPECT_EQ(maps, 0) << "a cloud without its arm pose was fused";
   f.frame = 1;
   f.send_joints(s.q, 1100000000);
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // self_filter_wait_ms is 0 here, so the state must be in before the cloud: a wide margin for
+  // its delivery on a loaded machine.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   ASSERT_EQ(f.fuse(xyz, s.camera(), 1100000000), 1);
   EXPECT_FALSE(occupied_centres(*f.map.tree()).empty());
 }
