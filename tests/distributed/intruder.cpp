@@ -39,37 +39,21 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop = true; }
 
-// Remote participants seen so far in the DCPSParticipant built-in topic READER (our own one left
-// out), kept by key in SEEN.
-int remote_participants(dds_entity_t participant, dds_entity_t reader, std::set<std::string>& seen) {
-  dds_guid_t own;
-  dds_get_guid(participant, &own);
-  void* samples[32] = {nullptr};
-  dds_sample_info_t infos[32];
-  const int n = dds_read(reader, samples, infos, 32, 32);
-  for (int i = 0; i < n; ++i) {
-    if (!infos[i].valid_data) continue;
-    const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
-    const std::string key(reinterpret_cast<const char*>(p->key.v), sizeof(p->key.v));
-    if (key != std::string(reinterpret_cast<const char*>(own.v), sizeof(own.v))) seen.insert(key);
-  }
-  if (n > 0) dds_return_loan(reader, samples, n);
-  return static_cast<int>(seen.size());
-}
-
-// Readers and writers of other participants seen so far in the DCPSPublication or
-// DCPSSubscription built-in topic READER: what discovery (SEDP) told us about the graph's topics.
-// SEEN keeps them by key, so an endpoint still counts after its participant has left.
-int remote_endpoints(dds_entity_t participant, dds_entity_t reader, std::set<std::string>& seen) {
+// Samples of a built-in topic READER (DCPSParticipant for participants, SPDP; DCPSPublication
+// or DCPSSubscription for writers and readers, SEDP) that belong to a participant other than
+// ours, the one named by the sample's OWNER member. SEEN keeps them by key, so that one still
+// counts after its participant has left. Returns how many SEEN holds.
+template <typename Sample>
+int remote_seen(dds_entity_t participant, dds_entity_t reader, dds_guid_t Sample::*owner, std::set<std::string>& seen) {
   dds_guid_t own;
   dds_get_guid(participant, &own);
   void* samples[64] = {nullptr};
   dds_sample_info_t infos[64];
   const int n = dds_read(reader, samples, infos, 64, 64);
   for (int i = 0; i < n; ++i) {
-    const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
-    if (infos[i].valid_data && std::memcmp(ep->participant_key.v, own.v, sizeof(own.v)) != 0)
-      seen.insert(std::string(reinterpret_cast<const char*>(ep->key.v), sizeof(ep->key.v)));
+    const auto* sample = static_cast<const Sample*>(samples[i]);
+    if (infos[i].valid_data && std::memcmp((sample->*owner).v, own.v, sizeof(own.v)) != 0)
+      seen.insert(std::string(reinterpret_cast<const char*>(sample->key.v), sizeof(sample->key.v)));
   }
   if (n > 0) dds_return_loan(reader, samples, n);
   return static_cast<int>(seen.size());
@@ -165,9 +149,11 @@ int main(int argc, char** argv) {
   std::set<std::string> participants_seen, publications_seen, subscriptions_seen;
   int discovered = 0, endpoints = 0;
   auto discover = [&] {
-    discovered = remote_participants(participant->get(), builtin.get(), participants_seen);
-    endpoints = remote_endpoints(participant->get(), publications.get(), publications_seen) +
-                remote_endpoints(participant->get(), subscriptions.get(), subscriptions_seen);
+    discovered = remote_seen(participant->get(), builtin.get(), &dds_builtintopic_participant_t::key, participants_seen);
+    endpoints =
+        remote_seen(participant->get(), publications.get(), &dds_builtintopic_endpoint_t::participant_key, publications_seen) +
+        remote_seen(participant->get(), subscriptions.get(), &dds_builtintopic_endpoint_t::participant_key,
+                    subscriptions_seen);
   };
 
   std::string writer_result = "ok";
