@@ -246,9 +246,8 @@ class Viewer final : public Component {
     last_map_ns_ = info.time_ns;
     std::vector<geometry::VoxelKey> keys, added, removed;
     map_.keys(keys);
-    if ((keys.size() > max_voxels_ || map_.truncated()) && !warned_voxels_) {
-      log_->warn("map: more than max_voxels = {} occupied voxels; the page gets {} of them", max_voxels_,
-                 std::min(keys.size(), max_voxels_));
+    if (map_.truncated() && !warned_voxels_) {  // map_ keeps at most max_voxels_
+      log_->warn("map: more than max_voxels = {} occupied voxels; the page gets {} of them", max_voxels_, keys.size());
       warned_voxels_ = true;
     }
     voxel_resolution_ = map_.resolution();
