@@ -137,7 +137,7 @@ int run_command(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   if (Status s = runtime->start(); !s) {
     std::fprintf(stderr, "selfmotion run: %s\n", s.reason().c_str());
-    return 1;
+    return s.invalid() ? 2 : 1;
   }
   while (!g_signalled && !runtime->stop_requested()) {
     if (duration && std::chrono::steady_clock::now() - t0 >= std::chrono::duration<double>(*duration)) break;
@@ -147,6 +147,7 @@ int run_command(int argc, char** argv) {
   runtime->stop();
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string fault = runtime->fault();
+  const bool refused = runtime->fault_is_invalid_input();
   const auto reported = runtime->summary();
   runtime.reset();
 
@@ -163,7 +164,7 @@ int run_command(int argc, char** argv) {
   }
   if (!fault.empty()) {
     std::fprintf(stderr, "selfmotion run: %s\n", fault.c_str());
-    return 1;
+    return refused ? 2 : 1;
   }
   return 0;
 }

@@ -98,6 +98,8 @@ class NodeContext final : public Context {
   std::vector<HostedPlugin> hosted_laws() const override;
   void report(const std::string& key, const ParamValue& value) override;
   void request_stop() override;
+  void fault(const std::string& reason) override;
+  void refuse(const std::string& reason) override;
   std::string apply_realtime_to_calling_thread() const override;
 
  protected:
@@ -148,16 +150,20 @@ struct Runtime::Impl {
   bool stopped = true;
   mutable std::mutex fault_mutex;
   std::string fault;
+  bool fault_invalid_input = false;           // guarded by fault_mutex
   std::map<std::string, ParamValue> summary;  // guarded by fault_mutex
   dds::Entity request_reader, reply_writer;
   dds_listener_t* trigger_listener = nullptr;
   dds_listener_t* request_listener = nullptr;
 
   Impl(const ResolvedGraph& g, RunOptions o) : graph(g), opts(std::move(o)) {}
-  void set_fault(const std::string& reason) {
+  void set_fault(const std::string& reason, bool invalid_input = false) {
     {
       std::lock_guard<std::mutex> lock(fault_mutex);
-      if (fault.empty()) fault = reason;
+      if (fault.empty()) {
+        fault = reason;
+        fault_invalid_input = invalid_input;
+      }
     }
     stop_requested = true;
   }
@@ -170,6 +176,14 @@ const std::string& NodeContext::graph_name() const { return runner_.runtime->gra
 const Parameters& NodeContext::params() const { return runner_.resolved->params; }
 std::shared_ptr<spdlog::logger> NodeContext::logger() const { return runner_.logger; }
 void NodeContext::request_stop() { runner_.runtime->stop_requested = true; }
+void NodeContext::fault(const std::string& reason) {
+  runner_.logger->error("fault: {}", reason);
+  runner_.runtime->set_fault("node '" + runner_.spec().name + "': " + reason);
+}
+void NodeContext::refuse(const std::string& reason) {
+  runner_.logger->error("refused: {}", reason);
+  runner_.runtime->set_fault("node '" + runner_.spec().name + "': " + reason, true);
+}
 ClockMode NodeContext::clock_mode() const { return runner_.runtime->graph.spec->clock; }
 
 std::string NodeContext::apply_realtime_to_calling_thread() const { return apply_realtime(runner_.spec().realtime); }
@@ -437,7 +451,8 @@ Status Runtime::start() {
     }
     if (!s) {
       stop();
-      return Status::Error("node '" + n->spec().name + "' failed to configure: " + s.reason());
+      const std::string reason = "node '" + n->spec().name + "' failed to configure: " + s.reason();
+      return s.invalid() ? Status::Invalid(reason) : Status::Error(reason);
     }
     n->configured = true;
     n->logger->debug("configured");
@@ -451,7 +466,8 @@ Status Runtime::start() {
     }
     if (!s) {
       stop();
-      return Status::Error("node '" + n->spec().name + "' failed to activate: " + s.reason());
+      const std::string reason = "node '" + n->spec().name + "' failed to activate: " + s.reason();
+      return s.invalid() ? Status::Invalid(reason) : Status::Error(reason);
     }
     n->activated = true;
   }
@@ -512,6 +528,11 @@ std::size_t Runtime::node_count() const { return impl_->nodes.size(); }
 std::string Runtime::fault() const {
   std::lock_guard<std::mutex> lock(impl_->fault_mutex);
   return impl_->fault;
+}
+
+bool Runtime::fault_is_invalid_input() const {
+  std::lock_guard<std::mutex> lock(impl_->fault_mutex);
+  return impl_->fault_invalid_input;
 }
 
 std::map<std::string, ParamValue> Runtime::summary() const {

@@ -75,6 +75,21 @@ class Context {
   virtual void report(const std::string& key, const ParamValue& value) = 0;
   // Asks the runtime to stop the whole graph (e.g. a finished task); returns at once.
   virtual void request_stop() = 0;
+  // Marks the run faulted (the first reason is kept: the run's summary `fault`, exit code 1) and
+  // stops the graph. For a component that detects a fault of the robot or its own (a joint
+  // fault, a stale input it cannot ride out). Thread-safe; it builds strings, so call it once
+  // per fault from a step, not every cycle.
+  virtual void fault(const std::string& reason) {
+    logger()->error("fault: {}", reason);
+    request_stop();
+  }
+  // A pre-flight refusal found while running, before the first torque (a start outside the
+  // joint limits or inside an obstacle, a task the arm cannot do): like fault(), but the run
+  // ends as bad input (exit code 2). From configure or activate, return Status::Invalid instead.
+  virtual void refuse(const std::string& reason) {
+    logger()->error("refused: {}", reason);
+    request_stop();
+  }
   // For a component that runs a thread of its own (the simulated arm's bus): applies the node's
   // `realtime:` priority and CPU to the calling thread, as the runtime does for the node's step
   // thread. Returns an empty string when done or when the node asks for nothing, else the

@@ -54,7 +54,7 @@ class Runtime {
   Runtime& operator=(const Runtime&) = delete;
 
   // configure() then activate() every node, in file order; on the first failure everything
-  // started so far is stopped again and the reason returned.
+  // started so far is stopped again and the reason returned (Status::invalid() kept).
   Status start();
   // Stops activity, deactivates in reverse order, cleans up. Idempotent, returns within ~1 s.
   void stop();
@@ -63,6 +63,8 @@ class Runtime {
   bool stop_requested() const;
   // The reason a node gave for a fault (empty when none).
   std::string fault() const;
+  // True when that fault is a refusal of bad input (Context::refuse): the CLI exits 2, not 1.
+  bool fault_is_invalid_input() const;
 
   std::vector<NodeStats> stats() const;
   // The values nodes contributed with Context::report (after stop()).

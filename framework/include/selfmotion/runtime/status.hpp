@@ -3,6 +3,10 @@
 // Lifecycle hooks (configure, activate, deactivate, cleanup) run outside the real-time path and
 // return a Status: success, or a reason in words. The periodic step returns a StepResult, a tiny
 // enum, so the real-time path never builds a string.
+//
+// Two kinds of failure: Error (something went wrong while running: the CLI exits 1) and Invalid
+// (the input is wrong: a parameter, a referenced file, a start or a task that cannot be done;
+// the CLI exits 2, as for a bad graph). Invalid reasons name what is wrong and where.
 #pragma once
 
 #include <string>
@@ -14,8 +18,15 @@ class Status {
  public:
   static Status Ok() { return Status(); }
   static Status Error(std::string reason) { return Status(std::move(reason)); }
+  static Status Invalid(std::string reason) {
+    Status s(std::move(reason));
+    s.invalid_ = true;
+    return s;
+  }
 
   bool ok() const { return ok_; }
+  // True for a failure of the input (exit code 2), false for a runtime failure (exit code 1).
+  bool invalid() const { return invalid_; }
   explicit operator bool() const { return ok_; }
   const std::string& reason() const { return reason_; }
 
@@ -23,6 +34,7 @@ class Status {
   Status() = default;
   explicit Status(std::string reason) : ok_(false), reason_(std::move(reason)) {}
   bool ok_ = true;
+  bool invalid_ = false;
   std::string reason_;
 };
 
