@@ -2,6 +2,7 @@
 // (commands.hpp); this file only dispatches.
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <string>
 
 #include "commands.hpp"
@@ -28,17 +29,11 @@ commands:
   robot URDF [--tip FRAME] [--q Q1,...,Q7] [--json]
                                inspect a robot description
 
-Every command takes --help. Exit codes: 0 ok, 1 runtime failure, 2 bad input.
+Every command takes --help; options are --opt VALUE or --opt=VALUE.
+Exit codes: 0 ok, 1 runtime failure, 2 bad input.
 )";
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
-    std::fputs(kUsage, argc < 2 ? stderr : stdout);
-    return argc < 2 ? 2 : 0;
-  }
-  const std::string command = argv[1];
+int dispatch(const std::string& command, int argc, char** argv) {
   using namespace selfmotion::cli;
   if (command == "run") return run_command(argc - 1, argv + 1);
   if (command == "validate") return validate_command(argc - 1, argv + 1);
@@ -52,4 +47,25 @@ int main(int argc, char** argv) {
   if (command == "replay") return replay_command(argc - 1, argv + 1);
   std::fprintf(stderr, "selfmotion: unknown command '%s'\n\n%s", command.c_str(), kUsage);
   return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  // The last resort: every command reports its own failures with an exit code; an exception
+  // that still escapes one is a bug, but it ends as a message and exit 1, never as
+  // "terminate called" and an abort.
+  try {
+    return dispatch(command, argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "selfmotion %s: internal error: %s\n", command.c_str(), e.what());
+  } catch (...) {
+    std::fprintf(stderr, "selfmotion %s: internal error: an unknown exception\n", command.c_str());
+  }
+  return 1;
 }
