@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -70,14 +71,22 @@ int echo_command(int argc, char** argv) {
   long count = -1;
   double timeout = 1e9;
   std::uint32_t domain = 0;
-  if (const char* env = std::getenv("SELFMOTION_DOMAIN")) domain = static_cast<std::uint32_t>(std::atoi(env));
-  try {
-    if (auto v = args.value("--count")) count = std::stol(*v);
-    if (auto v = args.value("--timeout")) timeout = std::stod(*v);
-    if (auto v = args.value("--domain")) domain = static_cast<std::uint32_t>(std::stoul(*v));
-  } catch (const std::exception&) {
-    return usage_error("echo", "--count, --timeout and --domain take numbers", kEchoUsage);
+  std::string error;
+  std::optional<std::uint32_t> env;
+  if (auto v = args.value("--count"); v && !parse_count("--count", *v, count, error)) {
+    return usage_error("echo", error, kEchoUsage);
   }
+  if (auto v = args.value("--timeout"); v && !parse_positive("--timeout", *v, timeout, error)) {
+    return usage_error("echo", error, kEchoUsage);
+  }
+  if (auto v = args.value("--domain")) {
+    if (!parse_domain("--domain", *v, domain, error)) return usage_error("echo", error, kEchoUsage);
+  } else if (!env_domain(env, error)) {
+    return usage_error("echo", error, kEchoUsage);
+  } else if (env) {
+    domain = *env;
+  }
+  if (args.has("--host") && !args.has("--graph")) return usage_error("echo", "--host needs --graph", kEchoUsage);
   std::signal(SIGINT, on_echo_signal);
   std::signal(SIGTERM, on_echo_signal);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(

@@ -108,11 +108,25 @@ int run_command(int argc, char** argv) {
     else opts.log_levels[l.substr(0, eq)] = level;
   }
   std::optional<double> duration;
-  try {
-    if (auto d = args.value("--duration")) duration = std::stod(*d);
-    if (auto d = args.value("--domain")) opts.domain = static_cast<std::uint32_t>(std::stoul(*d));
-  } catch (const std::exception&) {
-    return usage_error("run", "--duration and --domain take numbers", kRunUsage);
+  std::string error;
+  if (auto d = args.value("--duration")) {
+    double seconds = 0;
+    if (!parse_positive("--duration", *d, seconds, error)) return usage_error("run", error, kRunUsage);
+    duration = seconds;
+  }
+  if (auto d = args.value("--domain")) {
+    std::uint32_t domain = 0;
+    if (!parse_domain("--domain", *d, domain, error)) return usage_error("run", error, kRunUsage);
+    opts.domain = domain;
+  } else if (std::optional<std::uint32_t> env; !env_domain(env, error)) {
+    return usage_error("run", error, kRunUsage);
+  }
+  // Before the run, not after it: a summary that cannot be written is bad input.
+  if (auto file = args.value("--summary")) {
+    if (const std::string why = output_file_problem(*file); !why.empty()) {
+      std::fprintf(stderr, "selfmotion run: --summary %s: %s\n", file->c_str(), why.c_str());
+      return 2;
+    }
   }
   spdlog::set_level(spdlog::level::from_str(opts.default_log_level));
 
@@ -160,7 +174,13 @@ int run_command(int argc, char** argv) {
     for (const auto& [key, value] : reported) {
       std::visit([&](const auto& v) { j[key] = v; }, value);
     }
-    std::ofstream(*file) << j.dump(2) << "\n";
+    std::ofstream f(*file);
+    f << j.dump(2) << "\n";
+    f.close();
+    if (!f) {
+      std::fprintf(stderr, "selfmotion run: --summary %s: writing failed\n", file->c_str());
+      if (fault.empty()) return 1;
+    }
   }
   if (!fault.empty()) {
     std::fprintf(stderr, "selfmotion run: %s\n", fault.c_str());
@@ -196,6 +216,9 @@ int plugins_command(int argc, char** argv) {
   Args args(argc, argv, {"--describe"}, {});
   if (args.help()) return std::fputs(kPluginsUsage, stdout), 0;
   if (!args.error().empty()) return usage_error("plugins", args.error(), kPluginsUsage);
+  if (!args.positional().empty()) {
+    return usage_error("plugins", "unexpected argument '" + args.positional()[0] + "' (use --describe NAME)", kPluginsUsage);
+  }
   PluginRegistry registry;
   if (auto name = args.value("--describe")) {
     std::string error, other_error;

@@ -5,6 +5,9 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
+#include <utility>
+#include <memory>
 #include <random>
 #include <thread>
 
@@ -30,9 +33,16 @@ Sends a request to NODE of a running graph (e.g. "hold", "resume" to a trajector
 map) and prints the reply.
 )";
 
-int send_request(const std::string& node, const std::string& verb, const std::string& argument, double timeout,
+int send_request(const char* command, const std::string& node, const std::string& verb, const std::string& argument, double timeout,
                  std::uint32_t domain) {
-  dds::Participant participant(domain, dds::loopback_config_xml());
+  std::unique_ptr<dds::Participant> owned;
+  try {
+    owned = std::make_unique<dds::Participant>(domain, dds::loopback_config_xml());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "selfmotion %s: %s\n", command, e.what());
+    return 1;
+  }
+  dds::Participant& participant = *owned;
   dds::Qos q;
   q.depth = 16;
   dds_qos_t* qos = dds::make_qos(q);
@@ -70,7 +80,8 @@ int send_request(const std::string& node, const std::string& verb, const std::st
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  std::fprintf(stderr, "selfmotion: no answer from node '%s' in domain %u within %.1f s\n", node.c_str(), domain, timeout);
+  std::fprintf(stderr, "selfmotion %s: no answer from node '%s' in domain %u within %.1f s\n", command, node.c_str(),
+               domain, timeout);
   return 1;
 }
 
@@ -80,17 +91,35 @@ int request_main(const char* name, int argc, char** argv, std::size_t min_args, 
   if (!args.error().empty()) return usage_error(name, args.error(), usage);
   const auto& pos = args.positional();
   if (pos.size() < min_args || pos.size() > 3) return usage_error(name, "wrong number of arguments", usage);
+  if (std::string(name) == "switch" && pos.size() != 2) return usage_error(name, "expected NODE LAW", usage);
   double timeout = 5.0;
   std::uint32_t domain = 0;
-  if (const char* env = std::getenv("SELFMOTION_DOMAIN")) domain = static_cast<std::uint32_t>(std::atoi(env));
-  try {
-    if (auto v = args.value("--timeout")) timeout = std::stod(*v);
-    if (auto v = args.value("--domain")) domain = static_cast<std::uint32_t>(std::stoul(*v));
-  } catch (const std::exception&) {
-    return usage_error(name, "--timeout and --domain take numbers", usage);
+  std::string error;
+  std::optional<std::uint32_t> env;
+  if (auto v = args.value("--timeout"); v && !parse_positive("--timeout", *v, timeout, error)) {
+    return usage_error(name, error, usage);
   }
-  if (std::string(name) == "switch") return send_request(pos[0], "switch", pos[1], timeout, domain);
-  return send_request(pos[0], pos[1], pos.size() > 2 ? pos[2] : "", timeout, domain);
+  if (auto v = args.value("--domain")) {
+    if (!parse_domain("--domain", *v, domain, error)) return usage_error(name, error, usage);
+  } else if (!env_domain(env, error)) {
+    return usage_error(name, error, usage);
+  } else if (env) {
+    domain = *env;
+  }
+  // The message's fields are bounded: a longer name would be cut and reach another node.
+  const std::pair<const char*, std::size_t> limits[] = {{"NODE", sizeof(msg::NodeRequest{}.node)},
+                                                        {"VERB", sizeof(msg::NodeRequest{}.verb)},
+                                                        {"ARGUMENT", sizeof(msg::NodeRequest{}.argument)}};
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    const bool law = std::string(name) == "switch" && i == 1;
+    const std::size_t field = law ? 2 : i;
+    if (pos[i].size() >= limits[field].second) {
+      return usage_error(name, std::string(law ? "LAW" : limits[field].first) + " '" + pos[i] + "' is too long (at most " +
+                                   std::to_string(limits[field].second - 1) + " characters)", usage);
+    }
+  }
+  if (std::string(name) == "switch") return send_request(name, pos[0], "switch", pos[1], timeout, domain);
+  return send_request(name, pos[0], pos[1], pos.size() > 2 ? pos[2] : "", timeout, domain);
 }
 
 }  // namespace

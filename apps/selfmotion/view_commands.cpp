@@ -124,6 +124,31 @@ int replay_command(int argc, char** argv) {
   if (!args.error().empty()) return usage_error("replay", args.error(), kReplayUsage);
   if (args.positional().size() != 1) return usage_error("replay", "expected one recorder folder DIR", kReplayUsage);
   const auto absolute = [](const std::string& p) { return std::filesystem::absolute(p).lexically_normal().string(); };
+  {
+    std::error_code ec;
+    const std::string& dir = args.positional()[0];
+    if (!std::filesystem::exists(dir, ec)) return usage_error("replay", dir + ": no such folder", kReplayUsage);
+    if (!std::filesystem::is_directory(dir, ec)) return usage_error("replay", dir + ": not a folder", kReplayUsage);
+  }
+  std::optional<double> duration;
+  RunOptions opts;
+  std::string error;
+  if (auto d = args.value("--duration")) {
+    double seconds = 0;
+    if (!parse_positive("--duration", *d, seconds, error)) return usage_error("replay", error, kReplayUsage);
+    duration = seconds;
+  }
+  if (auto d = args.value("--speed")) {
+    double speed = 0;
+    if (!parse_positive("--speed", *d, speed, error)) return usage_error("replay", error, kReplayUsage);
+  }
+  if (auto d = args.value("--domain")) {
+    std::uint32_t domain = 0;
+    if (!parse_domain("--domain", *d, domain, error)) return usage_error("replay", error, kReplayUsage);
+    opts.domain = domain;
+  } else if (std::optional<std::uint32_t> env; !env_domain(env, error)) {
+    return usage_error("replay", error, kReplayUsage);
+  }
 
   Diagnostics diag;
   GraphSpec source;
@@ -133,7 +158,12 @@ int replay_command(int argc, char** argv) {
   spec.file = args.value("--graph") ? absolute(*args.value("--graph")) : absolute("replay");
   NodeSpec viewer = viewer_node(source, "selfmotion replay");
   const auto set = [&](const char* param, const std::string& yaml) {
-    viewer.params[param] = ParamEntry{YAML::Load(yaml), SourceLocation{std::string("selfmotion replay ") + param, 0, 0}};
+    const SourceLocation where{std::string("selfmotion replay ") + param, 0, 0};
+    try {
+      viewer.params[param] = ParamEntry{YAML::Load(yaml), where};
+    } catch (const YAML::Exception& e) {
+      diag.error(where, "'" + yaml + "' is not valid YAML: " + e.msg);
+    }
   };
   const auto quoted = [](const std::string& s) { return "'" + s + "'"; };
   set("replay_dir", quoted(absolute(args.positional()[0])));
@@ -144,14 +174,6 @@ int replay_command(int argc, char** argv) {
   if (auto v = args.value("--speed")) set("replay_speed", *v);
   spec.nodes.push_back(std::move(viewer));
 
-  std::optional<double> duration;
-  RunOptions opts;
-  try {
-    if (auto d = args.value("--duration")) duration = std::stod(*d);
-    if (auto d = args.value("--domain")) opts.domain = static_cast<std::uint32_t>(std::stoul(*d));
-  } catch (const std::exception&) {
-    return usage_error("replay", "--duration and --domain take numbers", kReplayUsage);
-  }
   PluginRegistry plugins;
   ResolvedGraph resolved;
   if (diag.empty()) resolved = validate_graph(spec, plugins, diag);
