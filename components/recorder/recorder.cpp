@@ -138,13 +138,19 @@ class Recorder final : public Component {
     add<msg::Health>(ctx, "health");
     if (logs_.empty()) logger_->warn("no input is connected: nothing to record");
 
+    // A folder that cannot be written is the graph's bad input (exit 2), found here before the
+    // first cycle, not a failure of the run.
     const std::filesystem::path dir = ctx.params().get_string("output_dir");
     std::error_code ec;
+    if (dir.empty()) return Status::Invalid("output_dir: empty path");
+    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) {
+      return Status::Invalid("output_dir '" + dir.string() + "': exists and is not a directory");
+    }
     std::filesystem::create_directories(dir, ec);
-    if (ec) return Status::Error("output_dir: cannot create '" + dir.string() + "': " + ec.message());
+    if (ec) return Status::Invalid("output_dir '" + dir.string() + "': cannot create: " + ec.message());
     for (auto& log : logs_) {
       if (std::string e = log->open(dir, ctx.params().get_int("decimation")); !e.empty()) {
-        return Status::Error("output_dir: " + e);
+        return Status::Invalid("output_dir: " + e);
       }
     }
     logger_->info("recording {} port(s) into '{}'", logs_.size(), dir.string());
