@@ -4,10 +4,12 @@ add_executable(selfmotion_cli
   echo_command.cpp
   request_command.cpp
   experiment_command.cpp
+  experiment_spec.cpp
   robot_command.cpp
   view_commands.cpp)
 set_target_properties(selfmotion_cli PROPERTIES OUTPUT_NAME selfmotion)
-target_link_libraries(selfmotion_cli PRIVATE selfmotion::runtime selfmotion::arm)
+# urdfdom's console_bridge: `robot` folds its parse errors into its own message.
+target_link_libraries(selfmotion_cli PRIVATE selfmotion::runtime selfmotion::arm PkgConfig::URDFDOM)
 target_compile_options(selfmotion_cli PRIVATE ${SELFMOTION_WARNINGS})
 # The CLI is the one binary users start: building it builds the plugins it loads.
 add_dependencies(selfmotion_cli selfmotion_plugins)

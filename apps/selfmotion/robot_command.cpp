@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <console_bridge/console.h>
 #include <nlohmann/json.hpp>
 
 #include "args.hpp"
@@ -32,6 +33,19 @@ the gravity torques and the arm-angle quantities (rho, J_N, n_q).
   --q Q1,...    joint positions in radians, one per joint
   --json        one JSON object instead of text (keys: docs/ARM.md)
 )";
+
+// urdfdom reports a parse error through console_bridge, to stderr, before our own message;
+// collected here instead, its first error becomes the detail of ours.
+class UrdfErrors final : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_.empty()) first_ = text;
+  }
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string first_;
+};
 
 std::vector<double> parse_q(const std::string& text, std::string& error) {
   std::vector<double> q;
@@ -212,6 +226,11 @@ int robot_command(int argc, char** argv) {
     return usage_error("robot", "expected one URDF file, got " + std::to_string(args.positional().size()) + " arguments",
                        kUsage);
   const std::string urdf = args.positional().front();
+  UrdfErrors urdf_errors;
+  console_bridge::useOutputHandler(&urdf_errors);
+  struct Restore {
+    ~Restore() { console_bridge::restorePreviousOutputHandler(); }
+  } restore;
   try {
     arm::LoadOptions options;
     options.tip_frame = args.value("--tip").value_or("");
@@ -239,7 +258,8 @@ int robot_command(int argc, char** argv) {
       return 2;
     }
   } catch (const arm::ModelError& e) {
-    std::fprintf(stderr, "selfmotion robot: %s\n", e.what());
+    const std::string detail = urdf_errors.first().empty() ? "" : " (urdfdom: " + urdf_errors.first() + ")";
+    std::fprintf(stderr, "selfmotion robot: %s%s\n", e.what(), detail.c_str());
     return 2;
   }
   return 0;
