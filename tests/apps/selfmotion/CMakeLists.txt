@@ -6,3 +6,8 @@ add_dependencies(experiment_test selfmotion_cli)
 selfmotion_add_test(law_switch_test SOURCES law_switch_test.cpp TIMEOUT 300 LABELS e2e)
 target_include_directories(law_switch_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(law_switch_test selfmotion_cli)
+
+# Every command with bad arguments and bad files: exit codes and messages (fast; no run goes
+# past configure).
+selfmotion_add_test(cli_errors_test SOURCES cli_errors_test.cpp TIMEOUT 300)
+add_dependencies(cli_errors_test selfmotion_cli)
