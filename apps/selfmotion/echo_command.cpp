@@ -87,6 +87,9 @@ int echo_command(int argc, char** argv) {
     domain = *env;
   }
   if (args.has("--host") && !args.has("--graph")) return usage_error("echo", "--host needs --graph", kEchoUsage);
+  if (auto t = args.value("--type"); t && !find_message_type(*t)) {
+    return usage_error("echo", "--type " + *t + ": not a message type this selfmotion knows", kEchoUsage);
+  }
   std::signal(SIGINT, on_echo_signal);
   std::signal(SIGTERM, on_echo_signal);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(

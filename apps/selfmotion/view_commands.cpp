@@ -187,7 +187,7 @@ int replay_command(int argc, char** argv) {
     Runtime runtime(resolved, opts);
     if (Status s = runtime.start(); !s) {
       std::fprintf(stderr, "selfmotion replay: %s\n", s.reason().c_str());
-      return 1;
+      return s.invalid() ? 2 : 1;
     }
     const auto t0 = std::chrono::steady_clock::now();
     while (!g_replay_signalled && !runtime.stop_requested()) {
