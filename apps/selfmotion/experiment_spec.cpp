@@ -77,8 +77,15 @@ class SpecReader {
     return SourceLocation{file_, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
   }
   void error(const YAML::Node& n, const std::string& message) { error(at(n), message); }
-  void error(const SourceLocation& where, const std::string& message) {
-    errors_.push_back(Diagnostic{where, message}.str());
+  void error(const SourceLocation& where, const std::string& message) { found_.push_back(Diagnostic{where, message}); }
+
+  // The spec's own problems in the order of the file.
+  void flush() {
+    std::stable_sort(found_.begin(), found_.end(), [](const Diagnostic& a, const Diagnostic& b) {
+      return std::pair(a.where.line, a.where.column) < std::pair(b.where.line, b.where.column);
+    });
+    for (const auto& d : found_) errors_.push_back(d.str());
+    found_.clear();
   }
 
   // `n` is a map whose keys are all in `allowed` and hold every one of `required`.
@@ -190,6 +197,7 @@ class SpecReader {
  private:
   std::string file_;
   std::vector<std::string>& errors_;
+  std::vector<Diagnostic> found_;
 };
 
 // The spec's own placement of a `set:` entry, for the diagnostics of the parameter it sets.
@@ -316,6 +324,7 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
   const std::vector<std::string> top = {"experiment", "runs", "agree", "plots"};
   if (!root.IsMap()) {
     r.error(SourceLocation{file, 1, 1}, "expected a map with keys " + join(top));
+    r.flush();
     return spec;
   }
   r.keys(root, "experiment spec", top, {"runs"});
@@ -458,12 +467,13 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
   }
 
   // Every run's graph as it will run: loaded, overridden, validated; nothing has started yet.
+  std::vector<std::string> graph_errors;
   PluginRegistry plugins;
   for (std::size_t i = 0; i < spec.runs.size(); ++i) {
     ExperimentRun& run = spec.runs[i];
     std::error_code ec;
     if (run.graph.empty() || !fs::is_regular_file(run.graph, ec)) continue;
-    check_graph(run, set_places[i], sets, plugins, errors);
+    check_graph(run, set_places[i], sets, plugins, graph_errors);
   }
 
   // Plots against what the runs record: the input must be recorded, the column must be in it.
@@ -501,6 +511,8 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
     for (const ExperimentRun& run : spec.runs) all_validated = all_validated && run.validated;
     if (!any && p.runs.empty() && all_validated) r.error(p.input_where, what + ": no run records input '" + p.input + "'");
   }
+  r.flush();
+  errors.insert(errors.end(), graph_errors.begin(), graph_errors.end());
   return spec;
 }
 

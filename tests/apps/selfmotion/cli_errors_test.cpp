@@ -146,6 +146,7 @@ TEST(CliErrors, EchoSwitchRequest) {
        "selfmotion echo: --domain 231: out of range; DDS domain ids are 0..230 with the default port mapping (UDP "
        "port 7400 + 250 per domain must fit in 16 bits)"},
       {"echo sm/x --host a", 2, "selfmotion echo: --host needs --graph"},
+      {"echo sm/x --type=nosuch", 2, "selfmotion echo: --type nosuch: not a message type this selfmotion knows"},
       {"echo sm/x --graph /no/such/graph.yaml --host a", 2,
        "selfmotion echo: --graph /no/such/graph.yaml --host 'a': /no/such/graph.yaml: error: cannot read graph file '/no/such/graph.yaml'"},
       {"switch controller", 2, "selfmotion switch: wrong number of arguments"},
@@ -231,8 +232,8 @@ TEST(CliErrors, ExperimentSpecSchema) {
       {"experiment " + spec("noruns", "experiment: x\n") + kNoOut, 2, f + "noruns.yaml:1:1: error: experiment spec: missing key 'runs'"},
       {"experiment " + spec("unknown", "experiment: x\nrun: []\nruns:\n  - {name: a, graph: " + kGraph + "}\n") + kNoOut, 2,
        f + "unknown.yaml:2:1: error: experiment spec: unknown key 'run' (valid: experiment, runs, agree, plots)"},
-      {"experiment " + spec("runkeys", "runs:\n  - {name: a, grph: x.yaml}\n") + kNoOut, 2,
-       f + "runkeys.yaml:2:15: error: runs[0]: unknown key 'grph' (valid: name, label, graph, set, expect)"},
+      {"experiment " + spec("runkeys", "runs:\n  - {grph: x.yaml, name: a, graph: " + kGraph + "}\n") + kNoOut, 2,
+       f + "runkeys.yaml:2:6: error: runs[0]: unknown key 'grph' (valid: name, label, graph, set, expect)"},
       {"experiment " + spec("nograph", "runs:\n  - {name: a, graph: missing.yaml}\n") + kNoOut, 2,
        f + "nograph.yaml:2:22: error: run 'a': graph " + f + "missing.yaml: no such file"},
       {"experiment " + spec("twice", "runs:\n  - {name: a, graph: " + kGraph + "}\n  - {name: a, graph: " + kGraph + "}\n") + kNoOut, 2,
@@ -279,8 +280,8 @@ TEST(CliErrors, ExperimentGraphsAndPlots) {
       {"experiment " + spec("plotinput", run + "plots:\n  - {file: x.png, input: health, column: node, runs: [a]}\n") + kNoOut, 2,
        f + "plotinput.yaml:5:55: error: plots[0] (x.png): run 'a' records no input 'health' (its recorder "
            "records: command, distance, joint_state, reference, status, truth)"},
-      {"experiment " + spec("plotkeys", run + "plots:\n  - {file: x.png, column: psi, colour: red}\n") + kNoOut, 2,
-       f + "plotkeys.yaml:5:32: error: plots[0]: unknown key 'colour' (valid: file, title, input, column, scale, "
+      {"experiment " + spec("plotkeys", run + "plots:\n  - {colour: red, file: x.png, input: status, column: psi}\n") + kNoOut, 2,
+       f + "plotkeys.yaml:5:6: error: plots[0]: unknown key 'colour' (valid: file, title, input, column, scale, "
            "ylabel, lines, runs)"},
       {"experiment " + spec("agree", run + "agree:\n  - {runs: [a, c], key: final_distance_m, within: -1}\n") + kNoOut, 2,
        f + "agree.yaml:5:16: error: agree[0].runs: unknown run 'c' (runs: a)"},
