@@ -133,30 +133,6 @@ bool plot(const Plot& p, const std::vector<ExperimentRun>& runs, const fs::path&
   return true;
 }
 
-// Why a run did not succeed, from its exit status and its summary ("" when it did): a non-zero
-// exit, an `outcome` other than "done", or a `fault`.
-std::string run_failure(int status, const json* summary) {
-  std::string why;
-  if (status == -1) why = "could not be started";
-  else if (WIFSIGNALED(status)) why = "killed by signal " + std::to_string(WTERMSIG(status));
-  else if (WEXITSTATUS(status) != 0) why = "exit " + std::to_string(WEXITSTATUS(status));
-  if (summary) {
-    if (summary->contains("outcome") && (*summary)["outcome"] != "done") {
-      const json& o = (*summary)["outcome"];
-      why += (why.empty() ? "" : ", ") + std::string("outcome ") + (o.is_string() ? o.get<std::string>() : o.dump());
-    }
-    if (summary->contains("fault")) {
-      const json& f = (*summary)["fault"];
-      if (!f.is_string() || !f.get<std::string>().empty()) {
-        why += (why.empty() ? "" : ", ") + std::string("fault: ") + (f.is_string() ? f.get<std::string>() : f.dump());
-      }
-    }
-  } else if (!why.empty()) {
-    why += ", no summary written";
-  }
-  return why;
-}
-
 }  // namespace
 
 int experiment_command(int argc, char** argv) {

@@ -1,6 +1,7 @@
 // The experiment spec's schema and its checks (experiment_spec.hpp).
 #include "experiment_spec.hpp"
 
+#include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -261,6 +262,30 @@ std::string recorder_override(const std::string& dir) {
   std::string quoted = "'";
   for (char c : dir) quoted += c == '\'' ? std::string("''") : std::string(1, c);
   return "recorder.output_dir=" + quoted + "'";
+}
+
+// Why a run did not succeed, from its exit status and its summary ("" when it did): a non-zero
+// exit, an `outcome` other than "done", or a `fault`.
+std::string run_failure(int status, const nlohmann::json* summary) {
+  std::string why;
+  if (status == -1) why = "could not be started";
+  else if (WIFSIGNALED(status)) why = "killed by signal " + std::to_string(WTERMSIG(status));
+  else if (WEXITSTATUS(status) != 0) why = "exit " + std::to_string(WEXITSTATUS(status));
+  if (summary) {
+    if (summary->contains("outcome") && (*summary)["outcome"] != "done") {
+      const nlohmann::json& o = (*summary)["outcome"];
+      why += (why.empty() ? "" : ", ") + std::string("outcome ") + (o.is_string() ? o.get<std::string>() : o.dump());
+    }
+    if (summary->contains("fault")) {
+      const nlohmann::json& f = (*summary)["fault"];
+      if (!f.is_string() || !f.get<std::string>().empty()) {
+        why += (why.empty() ? "" : ", ") + std::string("fault: ") + (f.is_string() ? f.get<std::string>() : f.dump());
+      }
+    }
+  } else {
+    why += std::string(why.empty() ? "" : ", ") + "no summary written";
+  }
+  return why;
 }
 
 bool Expectation::check(const nlohmann::json& summary, std::string& why) const {

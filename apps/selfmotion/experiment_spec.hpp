@@ -66,6 +66,11 @@ struct ExperimentSpec {
 ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<std::string>& sets,
                                     std::vector<std::string>& errors);
 
+// Why a run did not succeed ("" when it did), from its wait status (std::system's; -1: not
+// started) and its summary (nullptr: none written): a non-zero exit or a signal, an `outcome`
+// present and other than "done", a non-empty `fault`.
+std::string run_failure(int status, const nlohmann::json* summary);
+
 // The recorder's output_dir override that `selfmotion experiment` gives a run recording into `dir`.
 std::string recorder_override(const std::string& dir);
 

@@ -11,3 +11,10 @@ add_dependencies(law_switch_test selfmotion_cli)
 # past configure).
 selfmotion_add_test(cli_errors_test SOURCES cli_errors_test.cpp TIMEOUT 300)
 add_dependencies(cli_errors_test selfmotion_cli)
+
+# The experiment's verdicts: failed runs (exit status, outcome, fault) and expectations.
+selfmotion_add_test(experiment_spec_test
+  SOURCES experiment_spec_test.cpp ${PROJECT_SOURCE_DIR}/apps/selfmotion/experiment_spec.cpp
+  LIBRARIES selfmotion::runtime)
+# It validates a shipped graph, so it needs the plugins built.
+add_dependencies(experiment_spec_test selfmotion_plugins)
