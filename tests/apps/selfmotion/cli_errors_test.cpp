@@ -127,6 +127,10 @@ TEST(CliErrors, ValidateGraphPlugins) {
       {"plugins extra", 2, "selfmotion plugins: unexpected argument 'extra' (use --describe NAME)"},
       {"plugins --describe", 2, "selfmotion plugins: --describe needs a value"},
       {"nosuch", 2, "selfmotion: unknown command 'nosuch'"},
+      {"", 2, "selfmotion - a dataflow runtime for redundant-arm control"},
+      {"validate " + file("empty_graph.yaml", ""), 2,
+       dir() + "/empty_graph.yaml:1:1: error: a graph file must be a mapping with nodes: and connections:"},
+      {"run " + dir(), 2, dir() + ": error: cannot read graph file '" + dir() + "'"},
   });
   // --opt=value is the same as --opt value.
   const auto ok = run_process(kCli + " validate " + kGraph + " --set=controller.nullspace_avoidance.K=5 2>&1", 60);
@@ -181,6 +185,9 @@ TEST(CliErrors, ReplayRobot) {
       {"robot", 2, "selfmotion robot: expected one URDF file, got 0 arguments"},
       {"robot /no/such.urdf", 2, "selfmotion robot: /no/such.urdf: expected a readable URDF file, got none"},
       {"robot " + garbage, 2, "selfmotion robot: " + garbage + ": expected a URDF robot description, got one urdfdom cannot parse (urdfdom: Failed to read Element name)"},
+      {"robot " + dir(), 2,
+       "selfmotion robot: " + dir() + ": expected a URDF robot description, got one urdfdom cannot parse (urdfdom: Error "
+       "document empty.)"},
       {"robot " + kUrdf + " --q 1,2", 2, "selfmotion robot: --q: expected 7 comma-separated numbers, got 2"},
       {"robot " + kUrdf + " --q=1,2,x,4,5,6,7", 2, "selfmotion robot: --q: expected numbers (radians), got 'x'"},
       {"robot " + kUrdf + " --tip nosuch", 2, "selfmotion robot: " + kUrdf + ": unknown tip frame 'nosuch': expected a link of the chain, one of base, link_1, "
