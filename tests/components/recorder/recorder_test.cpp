@@ -94,12 +94,14 @@ TEST(RecorderGraph, EverySampleOfA1kHzSourceIsRecorded) {
   EXPECT_NE(r.out.find("0 cycle gaps"), std::string::npos) << r.out;
 }
 
+// A folder that cannot be made is the graph's bad input: exit 2, at configure.
 TEST(RecorderGraph, UncreatableFolderFailsConfigureByName) {
   const auto r = run_process("SELFMOTION_DOMAIN=23 " + kCli + " run " + kGraph +
                                  " --duration 5 --set recorder.output_dir=/proc/selfmotion_no_such/run",
                              60);
-  EXPECT_EQ(r.exit_code, 1) << r.out;
-  EXPECT_NE(r.out.find("node 'recorder' failed to configure: output_dir: cannot create '/proc/selfmotion_no_such/run'"),
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("node 'recorder' failed to configure: output_dir '/proc/selfmotion_no_such/run': cannot create: "
+                       "No such file or directory"),
             std::string::npos)
       << r.out;
   EXPECT_LT(r.seconds, 4.0);
