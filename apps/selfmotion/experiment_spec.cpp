@@ -410,7 +410,6 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
         }
       }
       if (!ok && run.name.empty()) continue;
-      run.where = r.at(n);
       spec.runs.push_back(run);
       set_places.push_back(places.size() == run.sets.size() ? places : std::vector<SourceLocation>(run.sets.size(), run.where));
     }
@@ -483,6 +482,7 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
       }
       std::vector<SourceLocation> places;
       if (n["runs"]) {
+        if (n["runs"].IsSequence() && n["runs"].size() == 0) r.error(n["runs"], what + ".runs: name one run or more");
         known_runs(n["runs"], what + ".runs", p.runs);
         for (std::size_t k = 0; n["runs"].IsSequence() && k < n["runs"].size(); ++k) places.push_back(r.at(n["runs"][k]));
       }

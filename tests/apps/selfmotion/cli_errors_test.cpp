@@ -290,6 +290,8 @@ TEST(CliErrors, ExperimentGraphsAndPlots) {
       {"experiment " + spec("plotkeys", run + "plots:\n  - {colour: red, file: x.png, input: status, column: psi}\n") + kNoOut, 2,
        f + "plotkeys.yaml:5:6: error: plots[0]: unknown key 'colour' (valid: file, title, input, column, scale, "
            "ylabel, lines, runs)"},
+      {"experiment " + spec("plotnone", run + "plots:\n  - {file: x.png, input: status, column: psi, runs: []}\n") + kNoOut, 2,
+       f + "plotnone.yaml:5:53: error: plots[0].runs: name one run or more"},
       {"experiment " + spec("agree", run + "agree:\n  - {runs: [a, c], key: final_distance_m, within: -1}\n") + kNoOut, 2,
        f + "agree.yaml:5:16: error: agree[0].runs: unknown run 'c' (runs: a)"},
   });
