@@ -98,7 +98,7 @@ bool plot(const Plot& p, const std::vector<ExperimentRun>& runs, const fs::path&
   for (const auto& r : runs) {
     if (!p.runs.empty() && std::find(p.runs.begin(), p.runs.end(), r.name) == p.runs.end()) continue;
     const fs::path csv = out / r.name / (p.input + ".csv");
-    if (!fs::exists(csv)) continue;
+    if (std::error_code ec; !fs::exists(csv, ec)) continue;
     // The columns were checked before the runs where the message type's CSV layout is known;
     // this is the check for the others.
     const int col = column_of(csv, p.column);
