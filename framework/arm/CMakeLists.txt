@@ -4,7 +4,9 @@ add_library(selfmotion_arm SHARED
   data.cpp
   dynamics.cpp
   kinematics.cpp
+  limits.cpp
   model.cpp
+  reach.cpp
   srs.cpp
   urdf_loader.cpp)
 add_library(selfmotion::arm ALIAS selfmotion_arm)

@@ -15,6 +15,11 @@ selfmotion_add_test(test_arm
   LIBRARIES selfmotion::arm selfmotion_arm_kdl_oracle
   TIMEOUT 120)
 
+selfmotion_add_test(test_arm_reach
+  SOURCES test_reach.cpp
+  LIBRARIES selfmotion::arm selfmotion_arm_kdl_oracle
+  TIMEOUT 120)
+
 selfmotion_add_test(test_arm_no_allocation
   SOURCES test_no_allocation.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
   LIBRARIES selfmotion::arm selfmotion_arm_kdl_oracle
