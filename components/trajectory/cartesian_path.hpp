@@ -39,7 +39,7 @@ class CartesianPath {
   double end_time() const noexcept { return end_; }  // start hold plus every segment
   std::size_t waypoint_count() const noexcept { return segments_.size() + 1; }
 
- private:
+ public:
   struct Segment {
     double T_begin = 0, duration = 1;
     Eigen::Vector3d p_a, dp;     // start and displacement
@@ -48,6 +48,9 @@ class CartesianPath {
     Eigen::Vector3d axis_B;      // R_a k: constant along the segment
     double angle = 0;            // theta in [0, pi]
   };
+  const std::vector<Segment>& segments() const noexcept { return segments_; }
+
+ private:
   std::vector<Segment> segments_;
   double start_hold_ = 0, end_ = 0;
 };

@@ -9,3 +9,6 @@ add_dependencies(trajectory_component_test selfmotion_trajectory)
 selfmotion_add_test(trajectory_end_to_end_test SOURCES end_to_end_test.cpp LIBRARIES selfmotion::runtime TIMEOUT 120)
 target_include_directories(trajectory_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(trajectory_end_to_end_test selfmotion_cli selfmotion_trajectory selfmotion_recorder)
+
+# The pre-flight checks of the task against the arm (reach, start, feasibility).
+selfmotion_add_test(trajectory_task_check_test SOURCES task_check_test.cpp LIBRARIES selfmotion_trajectory_core TIMEOUT 120)
