@@ -30,6 +30,7 @@
 
 #include "bus_simulator.hpp"
 #include "robot_description.hpp"
+#include "selfmotion/arm/limits.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
 #include "selfmotion/runtime/component.hpp"
 
@@ -122,6 +123,14 @@ class ArmSimulator final : public Component, private sim::StepObserver {
       const scene::Scene scene = sim::load_scene_or_empty(path_param(ctx, "scene"));
       const std::string geometry = p.get_string("geometry") == "none" ? "none" : path_param(ctx, "geometry");
       const sim::RobotDescription robot = sim::load_robot(path_param(ctx, "urdf"), scene, geometry);
+      // Pre-flight: the start within the joint limits (before any model is built).
+      const auto& q0_deg = p.get_doubles("q0_deg");
+      for (int j = 0; j < sim::kArmJoints; ++j) q0_[j] = q0_deg[j] * M_PI / 180.0;
+      if (const std::string e = arm::joint_limit_violation(*robot.arm, Eigen::Map<const arm::Vector7>(q0_deg.data()),
+                                                           arm::AngleUnit::kDegrees);
+          !e.empty()) {
+        return Status::Invalid("q0_deg: " + e);
+      }
       sim::ModelOptions mo;
       mo.timestep = p.get_double("timestep");
       mo.integrator = p.get_string("integrator");
@@ -159,9 +168,8 @@ class ArmSimulator final : public Component, private sim::StepObserver {
       transport_ = std::make_unique<ppseco::UdpTransport>(uc);
       bus_ = std::make_unique<sim::BusSimulator>(*plant_, *joints_, *transport_, f,
                                                  lockstep_ ? sim::Clocking::kLockstep : sim::Clocking::kRealtime);
-      const auto& q0_deg = p.get_doubles("q0_deg");
-      for (int j = 0; j < sim::kArmJoints; ++j) q0_[j] = q0_deg[j] * M_PI / 180.0;
       bus_->reset(q0_);
+      if (const std::string e = contact_at_start(); !e.empty()) return Status::Invalid("q0_deg: " + e);
       bus_->set_observer(this);
       logger_->info("{} in scene '{}' ({} obstacles), {} capsules{}, {} clock, joints on 127.0.0.1:{}",
                     robot.arm->name(), scene.name, scene.obstacles.size(), plant_->sim_model().capsules().size(),
@@ -211,6 +219,7 @@ class ArmSimulator final : public Component, private sim::StepObserver {
     const std::string n = ctx_->node_name() + ".";
     for (const auto& [key, value] : {std::pair<const char*, std::uint64_t>{"steps", c.steps},
                                      {"commands", c.rx_commands},
+                                     {"torque_frames", c.rx_torque_frames},
                                      {"enumerations", c.rx_enumerations},
                                      {"refused_frames", c.rx_invalid},
                                      {"injected_drops", c.rx_dropped + c.tx_dropped},
@@ -239,6 +248,48 @@ class ArmSimulator final : public Component, private sim::StepObserver {
   }
 
  private:
+  // Pre-flight: the arm at q0 (the plant just reset there) must not touch the world. The
+  // ground-truth distance of every capsule to every obstacle (distance.hpp) and MuJoCo's own
+  // contacts at q0; empty when clear, else the capsule, the obstacle and the depth.
+  std::string contact_at_start() {
+    plant_->forward(sim::Vector7::Zero());  // positions, and the contacts at q0
+    const mjModel* m = plant_->model();
+    const mjData* d = plant_->data();
+    const sim::SimModel& sm = plant_->sim_model();
+    double worst = 0.0;
+    std::string what;
+    for (const sim::ObstacleGeom& o : sm.obstacles()) {
+      const sim::Primitive prim = sim::Primitive::from(o.obstacle);
+      for (const sim::ArmCapsule& c : sm.capsules()) {
+        const mjtNum* x = d->geom_xpos + 3 * c.geom;
+        const mjtNum* R = d->geom_xmat + 9 * c.geom;
+        const Eigen::Vector3d centre(x[0], x[1], x[2]), axis(R[2], R[5], R[8]);
+        const double s =
+            sim::segment_signed_distance(prim, centre - c.half_length * axis, centre + c.half_length * axis) - c.radius;
+        if (s < worst) {
+          worst = s;
+          const char* geom = mj_id2name(m, mjOBJ_GEOM, c.geom);
+          what = fmt::format("the arm starts in contact with the world: capsule '{}' is {:.1f} mm inside obstacle "
+                             "'{}'",
+                             geom ? geom : "?", -s * 1e3, o.obstacle.name);
+        }
+      }
+    }
+    if (!what.empty()) return what;
+    for (int k = 0; k < d->ncon; ++k) {
+      const mjContact& con = d->contact[k];
+      if (sm.is_arm_body(m->geom_bodyid[con.geom1]) == sm.is_arm_body(m->geom_bodyid[con.geom2]) || con.dist >= 0) {
+        continue;
+      }
+      const char* g1 = mj_id2name(m, mjOBJ_GEOM, con.geom1);
+      const char* g2 = mj_id2name(m, mjOBJ_GEOM, con.geom2);
+      return fmt::format("the arm starts in contact with the world: MuJoCo contact between '{}' and '{}', {:.1f} mm "
+                         "deep",
+                         g1 ? g1 : "?", g2 ? g2 : "?", -con.dist * 1e3);
+    }
+    return {};
+  }
+
   // Bus thread, after every physics step.
   void on_step(std::uint64_t host_cycle, std::int64_t sim_time_ns) noexcept override {
     if (++steps_since_truth_ < truth_every_) return;

@@ -41,6 +41,7 @@ void BusSimulator::reset(const Vector7& q0) noexcept {
   steps_.store(0, std::memory_order_relaxed);
   for (auto& d : delayed_) d.size = 0;
   for (auto* a : {&c_.rx_datagrams, &c_.rx_handled, &c_.rx_dropped, &c_.rx_corrupted, &c_.rx_invalid, &c_.rx_commands,
+                  &c_.rx_torque_frames,
                   &c_.rx_enumerations, &c_.tx_status, &c_.tx_responses, &c_.tx_dropped, &c_.tx_corrupted,
                   &c_.tx_delayed, &c_.tx_errors, &c_.catch_up_steps, &c_.skipped_cycles, &c_.clock_resyncs,
                   &c_.late_ticks}) {
@@ -56,6 +57,7 @@ BusCounters BusSimulator::counters() const noexcept {
   out.rx_corrupted = load(c_.rx_corrupted);
   out.rx_invalid = load(c_.rx_invalid);
   out.rx_commands = load(c_.rx_commands);
+  out.rx_torque_frames = load(c_.rx_torque_frames);
   out.rx_enumerations = load(c_.rx_enumerations);
   out.tx_status = load(c_.tx_status);
   out.tx_responses = load(c_.tx_responses);
@@ -153,6 +155,12 @@ void BusSimulator::handle(std::span<const std::uint8_t> bytes) noexcept {
       return;
     }
     count(c_.rx_commands);
+    for (const ppseco::JointCommand& j : command.joints) {
+      if (j.mode == ppseco::JointMode::torque) {
+        count(c_.rx_torque_frames);
+        break;
+      }
+    }
     host_cycle_.store(command.cycle, std::memory_order_relaxed);
     if (clocking_ == Clocking::kLockstep) advance_to(command.cycle);
     joints_.apply(command, plant_);

@@ -52,6 +52,7 @@ struct BusCounters {
   std::uint64_t rx_corrupted = 0;   // injected
   std::uint64_t rx_invalid = 0;     // refused by the decoder (injected corruption included)
   std::uint64_t rx_commands = 0;    // valid command frames applied
+  std::uint64_t rx_torque_frames = 0;  // of those, frames with a joint in torque mode (a torque reached the arm)
   std::uint64_t rx_enumerations = 0;
   std::uint64_t tx_status = 0;      // status frames built (dropped ones included)
   std::uint64_t tx_responses = 0;   // enumeration responses built
@@ -137,7 +138,7 @@ class BusSimulator {
   std::uint8_t tx_buffer_[ppseco::kMaxFrameSize] = {};
 
   struct AtomicCounters {
-    std::atomic<std::uint64_t> rx_datagrams{0}, rx_handled{0}, rx_dropped{0}, rx_corrupted{0}, rx_invalid{0}, rx_commands{0},
+    std::atomic<std::uint64_t> rx_datagrams{0}, rx_handled{0}, rx_dropped{0}, rx_corrupted{0}, rx_invalid{0}, rx_commands{0}, rx_torque_frames{0},
         rx_enumerations{0}, tx_status{0}, tx_responses{0}, tx_dropped{0}, tx_corrupted{0}, tx_delayed{0},
         tx_errors{0}, catch_up_steps{0}, skipped_cycles{0}, clock_resyncs{0}, late_ticks{0};
   } c_;
