@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace selfmotion::components {
@@ -119,6 +120,7 @@ Status Controller::configure(Context& ctx) {
     if (Status s = law.instance->configure(*model_, *h.params, *log_); !s) {
       return Status::Error("law '" + h.name + "': " + s.reason());
     }
+    if (h.params->has("d_lim")) d_lim_ = std::max(d_lim_, h.params->get_double("d_lim"));
     laws_.push_back(std::move(law));
   }
   const std::string initial = p.get_string("law");
@@ -145,6 +147,7 @@ Status Controller::activate() {
   have_state_ = have_reference_ = have_joint_reference_ = have_distance_ = false;
   following_path_ = false;
   tau_applied_.setZero();
+  preflight_passed_ = refused_ = false;
   return Status::Ok();
 }
 
@@ -356,6 +359,21 @@ StepResult Controller::step(const StepInfo& info) {
     return StepResult::kHold;
   }
 
+  if (!preflight_passed_) {
+    // Before the first torque, once: a refusal holds the arm and ends the run as bad input.
+    if (!refused_) {
+      if (const std::string e = preflight(); !e.empty()) {
+        refused_ = true;
+        ctx_->refuse(e);
+      } else {
+        preflight_passed_ = true;
+      }
+    }
+    if (refused_) {
+      publish_hold(state_.stamp, errors);
+      return StepResult::kHold;
+    }
+  }
   fill_input();
   hand_over();
   if (!started_) {

@@ -16,6 +16,10 @@
 //             thread hands the new law over through an atomic, applied between two cycles.
 // Real time   step() allocates nothing, locks nothing of its own, throws nothing.
 //
+// Pre-flight: the first cycle with every input in is checked before any torque goes out: the
+// measured joint state within the URDF limits, and every distance witness farther than d_lim
+// (the largest d_lim among the hosted laws). A refusal (Context::refuse: exit 2) commands a
+// hold instead, and keeps holding until the graph has stopped.
 // Safety: a stale joint state, reference or distance report (older than its stale_*_ms, or in
 // lockstep more than `lockstep_wait_ms` without the matching sample) sends a hold command and
 // reports kModeSafeHold; non-finite inputs are rejected and counted; commanded torques are
@@ -61,6 +65,10 @@ class Controller final : public Component {
   bool inputs_ready() const;
   bool inputs_stale(std::int64_t now_ns) const;
   void fill_input();
+  // Pre-flight on the first cycle with every input in (before the first torque): the measured
+  // state within the joint limits, and no witness of the distance report within d_lim. Empty
+  // when it passes, else the reason (controller_preflight.cpp).
+  std::string preflight() const;
   void hand_over();
   void publish_hold(const msg::Stamp& state_stamp, unsigned errors);
   void publish(const control::ControlOutput& out, unsigned errors);
@@ -123,6 +131,11 @@ class Controller final : public Component {
   arm::Vector7 tau_applied_ = arm::Vector7::Zero();
   bool started_ = false;
   double t0_ = 0.0;
+
+  // Pre-flight (controller_preflight.cpp): d_lim is the largest of the hosted laws' d_lim
+  // parameters (0 when none has one: only touching is refused).
+  double d_lim_ = 0.0;
+  bool preflight_passed_ = false, refused_ = false;
 };
 
 }  // namespace selfmotion::components
