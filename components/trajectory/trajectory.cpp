@@ -23,7 +23,13 @@
 //                           resumes, or with joint_path_end: finish ends where the path took the tool
 // Requests: "hold", "resume" (a NodeRequest on sm/_request), held apart from the status input.
 // Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s,
-//          hold_on_fallback_request, joint_path_end, loop, loop_hold_s (see manifest()).
+//          hold_on_fallback_request, joint_path_end, loop, loop_hold_s; with urdf (and tip) the
+//          pre-flight (task_check.hpp): start_tolerance, start_orientation_tolerance_deg,
+//          feasibility_margin, joint_acceleration_limit (see manifest()).
+// Pre-flight (with urdf): at configure every waypoint and segment within reach (Status::Invalid);
+//          on the first joint state the measured tool at the first waypoint and every segment
+//          feasible from the measured q; nothing is published before that has passed, and a
+//          refusal (Context::refuse) publishes nothing at all (the controller holds), exit 2.
 // Activation:
 //   realtime graphs: periodic (`rate: 1000`); time is StepInfo.time_ns since the first step, the
 //     references carry that time and the step's cycle.
@@ -36,9 +42,12 @@
 // Real-time: the step allocates nothing, locks nothing of its own, throws nothing; logs only on
 // events (a completed loop among them), at most ten lines a second of each kind.
 #include <atomic>
+#include <cmath>
+#include <memory>
 #include <vector>
 
 #include "selfmotion/runtime/component.hpp"
+#include "task_check.hpp"
 #include "trajectory_generator.hpp"
 
 namespace selfmotion::components {
@@ -80,6 +89,18 @@ class Trajectory final : public Component {
         .param_bool("loop", false,
                     "repeat the task forever: after the last waypoint and loop_hold_s, back to the first, hold, again")
         .param_double("loop_hold_s", 2.0, 0.0, 1e6, "s", "with loop: time at rest at each end of a loop")
+        .param_string("urdf", std::string(), {},
+                      "robot description (relative to the graph file); given: the task is checked against the arm "
+                      "before the first reference (reach, start, feasibility: docs/PREFLIGHT.md); empty: no checks")
+        .param_string("tip", std::string(), {}, "with urdf: the tool frame (empty: the end of the chain)")
+        .param_double("start_tolerance", 0.01, 0.0, 10.0, "m",
+                      "with urdf: the measured tool position may be this far from the first waypoint, else refused")
+        .param_double("start_orientation_tolerance_deg", 5.0, 0.0, 180.0, "deg",
+                      "with urdf: the measured tool orientation may be this far from the first waypoint's")
+        .param_double("feasibility_margin", 0.9, 0.01, 1.0, "",
+                      "with urdf: every segment's peak joint velocity and acceleration within this x the limits")
+        .param_double("joint_acceleration_limit", 10.0, 1e-3, 1e4, "rad/s^2",
+                      "with urdf: the joints' acceleration limit (URDF has none; velocity limits come from it)")
         .build();
   }
 
@@ -96,6 +117,26 @@ class Trajectory final : public Component {
     c.loop_hold_s = p.get_double("loop_hold_s");
     hold_on_fallback_ = p.get_bool("hold_on_fallback_request");
     if (std::string e = generator_.configure(c); !e.empty()) return Status::Error(e);
+    segments_ = c.durations.size();
+    check_.reset();
+    if (const std::string& urdf = p.get_string("urdf"); !urdf.empty()) {
+      const std::string path = ctx.resolve_path(urdf);
+      try {
+        arm::LoadOptions o;
+        o.tip_frame = p.get_string("tip");
+        check_ = std::make_unique<tj::TaskCheck>(std::make_shared<const arm::ArmModel>(arm::ArmModel::from_urdf_file(path, o)));
+      } catch (const std::exception& e) {
+        return Status::Invalid("parameter 'urdf' (" + path + "): " + e.what());
+      }
+      // Pre-flight at configure: every waypoint with its orientation, and the segments between
+      // them, within the arm's reach.
+      if (std::string e = check_->check_reach(generator_.path(), segments_); !e.empty()) return Status::Invalid(e);
+      start_tolerance_ = p.get_double("start_tolerance");
+      start_tolerance_rad_ = p.get_double("start_orientation_tolerance_deg") * M_PI / 180.0;
+      margin_ = p.get_double("feasibility_margin");
+      a_max_ = arm::Vector7::Constant(p.get_double("joint_acceleration_limit"));
+    }
+    ctx_ = &ctx;
 
     reference_ = ctx.output<msg::CartesianReference>("reference");
     joint_reference_ = ctx.output<msg::JointState>("joint_reference");
@@ -103,6 +144,10 @@ class Trajectory final : public Component {
     status_ = ctx.input<msg::ControllerStatus>("status");
     joint_path_ = ctx.input<msg::JointPath>("joint_path");
     lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
+    if (check_ && !joint_state_->connected()) {
+      return Status::Invalid("parameter 'urdf': expected joint_state connected (the start and feasibility checks need "
+                             "the measured state), got it unconnected");
+    }
     if (lockstep_ && !joint_state_->connected()) {
       return Status::Error("clock: lockstep: expected joint_state connected (it gives the simulated time and "
                            "triggers the step), got it unconnected");
@@ -122,6 +167,8 @@ class Trajectory final : public Component {
 
   Status activate() override {
     started_ = false;
+    preflight_passed_ = !check_;
+    refused_ = false;
     done_logged_ = false;
     loops_logged_ = 0;
     return Status::Ok();
@@ -129,9 +176,12 @@ class Trajectory final : public Component {
 
   StepResult step(const StepInfo& info) override {
     if (lockstep_) {
-      joint_state_->take_each(state_sample_, [this](const msg::JointState& s) { tick(s.stamp); });
+      joint_state_->take_each(state_sample_, [this](const msg::JointState& s) {
+        if (preflight(s)) tick(s.stamp);
+      });
     } else {
-      tick(msg::Stamp{info.time_ns, info.cycle});
+      if (!preflight_passed_ && joint_state_->take(state_sample_)) preflight(state_sample_);
+      if (preflight_passed_) tick(msg::Stamp{info.time_ns, info.cycle});
     }
     return StepResult::kOk;
   }
@@ -156,6 +206,28 @@ class Trajectory final : public Component {
   void free_path_buffer() noexcept {
     if (path_sample_.waypoints._buffer) dds_free(path_sample_.waypoints._buffer);
     path_sample_.waypoints = {};
+  }
+
+  // The first measured state, before any reference goes out: the task must start at the tool
+  // and every segment must be feasible from there. Until it has passed nothing is published, so
+  // the controller holds (it has no reference); a refusal ends the run (exit 2). Runs once: it
+  // allocates (the check's workspace), but only before the loop has started.
+  bool preflight(const msg::JointState& s) {
+    if (preflight_passed_) return true;
+    if (refused_) return false;
+    arm::Vector7 q;
+    for (int i = 0; i < arm::kDof; ++i) q[i] = s.q[i];
+    std::string e = q.allFinite() ? check_->check_start(generator_.path(), q, start_tolerance_, start_tolerance_rad_)
+                                  : "the first measured joint state is not finite";
+    if (e.empty()) e = check_->check_feasibility(generator_.path(), segments_, q, margin_, a_max_);
+    if (!e.empty()) {
+      refused_ = true;
+      ctx_->refuse(e);
+      return false;
+    }
+    preflight_passed_ = true;
+    logger_->info("pre-flight passed: the task starts at the tool, every waypoint in reach, every segment feasible");
+    return true;
   }
 
   void tick(const msg::Stamp& stamp) noexcept {
@@ -257,6 +329,12 @@ class Trajectory final : public Component {
   }
 
   tj::TrajectoryGenerator generator_;
+  std::unique_ptr<tj::TaskCheck> check_;  // with urdf: the pre-flight
+  Context* ctx_ = nullptr;
+  std::size_t segments_ = 0;  // the user's segments (a loop's path has more)
+  double start_tolerance_ = 0.01, start_tolerance_rad_ = 0.1, margin_ = 0.9;
+  arm::Vector7 a_max_ = arm::Vector7::Constant(10.0);
+  bool preflight_passed_ = true, refused_ = false;
   tj::CartesianSample cartesian_;
   tj::JointSample joint_;
   OutputPort<msg::CartesianReference>* reference_ = nullptr;
