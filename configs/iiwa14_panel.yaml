@@ -32,6 +32,8 @@ nodes:
     params:
       waypoints: [0.69947, 0.0, 0.24810, 0.49947, 0.0, 0.24810]
       orientation_wxyz: [0.70710678, 0.0, 0.70710678, 0.0]
+      urdf: ../../shared/robots/iiwa14_no_collision.urdf
+      tip: iiwa_link_ee
   controller:
     params:
       urdf: ../../shared/robots/iiwa14_no_collision.urdf

@@ -79,6 +79,9 @@ nodes:
       durations: [6.0]
       orientation_wxyz: [0.0, 1.0, 0.0, 0.0]
       start_hold_s: 2.0
+      # Pre-flight against the arm (docs/PREFLIGHT.md): waypoints in reach, the task starting at
+      # the measured tool, every segment within the joints' velocity and acceleration limits.
+      urdf: robots/hit_arm.urdf
   controller:
     plugin: controller
     trigger: [joint_state, reference, distance]
