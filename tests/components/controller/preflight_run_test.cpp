@@ -135,6 +135,19 @@ TEST(PreflightRun, ControllerStartWithinDLimOfAKnownObstacle) {
   expect_no_torque(r);
 }
 
+TEST(PreflightRun, ControllerStartInsideAKnownFixtureTheSimulatorDoesNotHave) {
+  // The 0.1 m ball on the elbow, declared to the monitor only (a known fixture): the
+  // simulated world is clear, the control side's is not.
+  const std::string scene = scene_with_ball(0.1, -0.03);
+  const CliRun r = run("--set monitor.scene=" + scene);
+  std::printf("exit %d: %s\n", r.exit_code, r.message.c_str());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.message.rfind("node 'controller': the first distance report (cycle ", 0), 0u) << r.message;
+  EXPECT_NE(r.message.find("the arm starts touching or inside an obstacle: the "), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find(" reaches known obstacle id 2 at ("), std::string::npos) << r.message;
+  expect_no_torque(r);
+}
+
 TEST(PreflightRun, ControllerMeasuredStateOutsideItsModelsLimits) {
   // The controller's model allows joint 1 only [-1.5, 1.5] rad; the arm starts at 1.759 rad.
   std::string urdf = read(kRoot + "/configs/robots/hit_arm.urdf");
