@@ -42,6 +42,7 @@
 // Real-time: the step allocates nothing, locks nothing of its own, throws nothing; logs only on
 // events (a completed loop among them), at most ten lines a second of each kind.
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -215,6 +216,7 @@ class Trajectory final : public Component {
   bool preflight(const msg::JointState& s) {
     if (preflight_passed_) return true;
     if (refused_) return false;
+    const auto t0 = std::chrono::steady_clock::now();
     arm::Vector7 q;
     for (int i = 0; i < arm::kDof; ++i) q[i] = s.q[i];
     std::string e = q.allFinite() ? check_->check_start(generator_.path(), q, start_tolerance_, start_tolerance_rad_)
@@ -226,7 +228,9 @@ class Trajectory final : public Component {
       return false;
     }
     preflight_passed_ = true;
-    logger_->info("pre-flight passed: the task starts at the tool, every waypoint in reach, every segment feasible");
+    logger_->info("pre-flight passed in {:.1f} ms: the task starts at the tool, every waypoint in reach, every segment "
+                  "feasible",
+                  std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     return true;
   }
 
