@@ -169,6 +169,7 @@ unsigned Controller::take_inputs(std::int64_t now) {
   msg::JointState js;
   if (joint_state_in_->take(js)) {
     if (finite(js)) {
+      if (!have_state_) first_state_at_ = now;
       state_ = js;
       have_state_ = true;
       new_state_ = true;
@@ -218,7 +219,14 @@ unsigned Controller::take_inputs(std::int64_t now) {
 
 bool Controller::inputs_ready() const {
   if (!have_state_ || !new_state_) return false;
-  if (!lockstep_) return true;
+  if (!lockstep_) {
+    // A connected input that has never arrived is waited for, commanding nothing (the driver
+    // keeps the joints holding), until it is stale counted from the first state: the first
+    // reference follows the trajectory's pre-flight on that state, and no torque may come first.
+    if (reference_in_->connected() && !have_reference_) return false;
+    if (distance_in_->connected() && !have_distance_) return false;
+    return true;
+  }
   // Lockstep: compute cycle k only with the reference and distance report of cycle k.
   const std::uint64_t k = state_.stamp.cycle;
   if (reference_in_->connected() && (!have_reference_ || reference_.stamp.cycle < k)) return false;
@@ -230,8 +238,12 @@ bool Controller::inputs_stale(std::int64_t now) const {
   if (lockstep_) return false;  // lockstep waits instead (lockstep_wait_ms)
   auto older = [&](std::int64_t at, double limit) { return static_cast<double>(now - at) * 1e-9 > limit; };
   if (older(state_at_, stale_state_s_)) return true;
-  if (reference_in_->connected() && (!have_reference_ || older(reference_at_, stale_reference_s_))) return true;
-  if (distance_in_->connected() && (!have_distance_ || older(distance_at_, stale_distance_s_))) return true;
+  if (reference_in_->connected() && older(have_reference_ ? reference_at_ : first_state_at_, stale_reference_s_)) {
+    return true;
+  }
+  if (distance_in_->connected() && older(have_distance_ ? distance_at_ : first_state_at_, stale_distance_s_)) {
+    return true;
+  }
   return input_writer_lost();
 }
 
@@ -346,7 +358,7 @@ StepResult Controller::step(const StepInfo& info) {
         waiting_since_ = 0;
         return StepResult::kHold;
       }
-    } else if (info.timed_out && inputs_stale(now)) {
+    } else if (!lockstep_ && (info.timed_out || new_state_) && inputs_stale(now)) {
       publish_hold(state_.stamp, errors | kErrorStale);
       return StepResult::kHold;
     }

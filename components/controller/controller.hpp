@@ -114,6 +114,7 @@ class Controller final : public Component {
   bool have_state_ = false, have_reference_ = false, have_joint_reference_ = false, have_distance_ = false;
   bool new_state_ = false;
   std::int64_t state_at_ = 0, reference_at_ = 0, distance_at_ = 0, waiting_since_ = 0;
+  std::int64_t first_state_at_ = 0;  // realtime: inputs never received are stale counted from here
   std::uint64_t rejected_ = 0;
   std::uint64_t rejected_state_ = 0, rejected_reference_ = 0, rejected_distance_ = 0;
 

@@ -71,7 +71,8 @@ void Controller::note_hold_entry() {
   double after_ms = -1e9;
   const char* input = "none";
   auto consider = [&](const char* name, bool connected, bool have, std::int64_t at, double limit) {
-    if (!connected || !have) return;
+    if (!connected || !have_state_) return;
+    if (!have) at = first_state_at_;  // never arrived: stale counted from the first state
     const double ms = (static_cast<double>(now - at) * 1e-9 - limit) * 1e3;
     if (ms > after_ms) {
       after_ms = ms;
