@@ -43,11 +43,11 @@ struct CliRun {
   json summary;         // null when none was written
 };
 
-CliRun run(const std::string& sets) {
+CliRun run(const std::string& sets, const std::string& graph = kGraph) {
   std::filesystem::create_directories(kDir);
   const std::string summary = kDir + "/summary.json";
   std::filesystem::remove(summary);
-  const auto r = run_process(kCli + " run " + kGraph + " --domain 167 --duration 30 --summary " + summary +
+  const auto r = run_process(kCli + " run " + graph + " --domain 167 --duration 30 --summary " + summary +
                                  " --set sim.local_port=47672 --set sim.peer_port=47671 --set driver.local_port=47671"
                                  " --set driver.peer_port=47672 --set recorder.output_dir=" + kDir + "/rec"
                                  " --set trajectory.urdf=robots/hit_arm.urdf " + sets,
@@ -175,6 +175,18 @@ TEST(PreflightRun, TrajectoryStartingAwayFromTheTool) {
   EXPECT_NE(r.message.find(" m from the measured tool position: waypoint 0 is (0.300, 0.000, -0.500) m"),
             std::string::npos);
   expect_no_torque(r);
+}
+
+TEST(PreflightRun, RealtimeTrajectoryStartingAwayFromTheTool) {
+  // The soak graph runs in real time: the controller waits for the first reference (which never
+  // comes) without a torque, then holds.
+  const CliRun r = run("--set 'trajectory.waypoints=[0.3, 0.0, -0.5, 0.0, 0.0, -0.5]'",
+                       kRoot + "/configs/solar_panel_soak.yaml");
+  std::printf("exit %d: %s\n", r.exit_code, r.message.c_str());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.message.rfind("node 'trajectory': the task starts 0.1", 0), 0u) << r.message;
+  ASSERT_FALSE(r.summary.is_null()) << r.out;
+  EXPECT_EQ(r.summary["sim.torque_frames"].get<std::int64_t>(), 0) << r.out;
 }
 
 TEST(PreflightRun, TrajectoryWaypointOutOfReach) {
