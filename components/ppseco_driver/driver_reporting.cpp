@@ -1,7 +1,11 @@
 // ppseco_driver: what it tells the world besides the joint state: the Health message, the
 // throttled log lines, the run summary (ports and parameters in ppseco_driver.hpp).
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <utility>
 
 #include "ppseco_driver.hpp"
 
@@ -12,7 +16,51 @@ namespace {
 using ppseco::DriverState;
 using ppseco::ServoState;
 
+std::int64_t monotonic_now_ns() noexcept {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+const char* servo_state_name(ServoState s) noexcept {
+  switch (s) {
+    case ServoState::disabled: return "disabled";
+    case ServoState::braked: return "braked";
+    case ServoState::torque: return "torque";
+    case ServoState::holding: return "holding";
+    case ServoState::fault: return "fault";
+  }
+  return "unknown";
+}
+
 }  // namespace
+
+std::string fault_bit_names(std::uint16_t bits) {
+  static constexpr std::pair<std::uint16_t, const char*> kNames[] = {
+      {ppseco::fault_bits::kOvercurrent, "overcurrent"},
+      {ppseco::fault_bits::kOvertemperature, "overtemperature"},
+      {ppseco::fault_bits::kPositionLimit, "position_limit"},
+      {ppseco::fault_bits::kVelocityLimit, "velocity_limit"},
+      {ppseco::fault_bits::kEncoder, "encoder"},
+      {ppseco::fault_bits::kSupplyVoltage, "supply_voltage"},
+      {ppseco::fault_bits::kWatchdogExpired, "watchdog_expired"},
+      {ppseco::fault_bits::kInternal, "internal"},
+  };
+  std::string names;
+  auto add = [&names](const char* name) {
+    if (!names.empty()) names += '|';
+    names += name;
+  };
+  for (const auto& [bit, name] : kNames) {
+    if (bits & bit) add(name);
+  }
+  if (bits & ~ppseco::fault_bits::kKnown) {  // the codec refuses them; named should one come
+    char unknown[32];
+    std::snprintf(unknown, sizeof unknown, "unknown 0x%04x", static_cast<unsigned>(bits & ~ppseco::fault_bits::kKnown));
+    add(unknown);
+  }
+  return names.empty() ? std::string("none") : names;
+}
 
 bool PpsecoDriver::Throttle::allow(std::int64_t now_ns, std::int64_t interval_ns) noexcept {
   if (now_ns - window_start_ns >= interval_ns) {
@@ -39,11 +87,54 @@ void PpsecoDriver::note_fault() {
         if (pass == 0 ? faulted : dropped_out) {
           fault_joint_ = static_cast<int>(i) + 1;
           fault_bits_ = j.faults;
+          fault_servo_state_ = j.state;
         }
       }
     }
+    // The first fault of the run ends it (Context::fault: the summary's `fault`, exit 1): the
+    // fault is latched, the joints brake until an operator reset, so the task cannot go on. A
+    // safe hold (stale commands, a lost report) is not a fault and recovers by itself. Once per
+    // run, on the transition: the reason is a string, built here and nowhere in the loop.
+    if (!fault_reported_) {
+      fault_reported_ = true;
+      first_fault_reason_ = link_->machine().fault();
+      first_fault_joint_ = fault_joint_;
+      first_fault_bits_ = fault_bits_;
+      fault_cycle_ = link_->machine().cycle();
+      fault_time_s_ = lockstep_ ? static_cast<double>(fault_cycle_) * static_cast<double>(period_ns_) * 1e-9
+                                : static_cast<double>(monotonic_now_ns() - activated_ns_) * 1e-9;
+      ctx_->fault(fault_description());
+    }
   }
   cycle_state_ = s;
+}
+
+std::string PpsecoDriver::fault_description() const {
+  const ppseco::DriverFault why = link_->machine().fault();
+  std::string what;
+  const std::string joint = fault_joint_ > 0 ? "joint " + std::to_string(fault_joint_) : std::string("a joint (none named)");
+  char bits[8];
+  std::snprintf(bits, sizeof bits, "0x%02x", static_cast<unsigned>(fault_bits_));
+  switch (why) {
+    case ppseco::DriverFault::joint_fault:
+      what = joint + " faulted: " + fault_bit_names(fault_bits_) + " (fault bits " + bits + ")";
+      break;
+    case ppseco::DriverFault::joint_dropped_out:
+      what = joint + " dropped out: servo state " + servo_state_name(fault_servo_state_) + " (fault bits " + bits + ")";
+      break;
+    case ppseco::DriverFault::enable_timeout:
+      what = "the joints did not all report holding after enabling; " + joint + " in servo state " +
+             servo_state_name(fault_servo_state_) + " (fault bits " + bits + ")";
+      break;
+    case ppseco::DriverFault::none:
+      what = joint + " faulted (fault bits " + std::string(bits) + ")";
+      break;
+  }
+  char when[96];
+  std::snprintf(when, sizeof when, " at cycle %llu, t = %.3f s%s; the joints are braked",
+                static_cast<unsigned long long>(fault_cycle_), fault_time_s_,
+                lockstep_ ? " (simulated)" : " after activation");
+  return what + when;
 }
 
 double PpsecoDriver::step_time_quantile_s(double q) const {
@@ -165,6 +256,14 @@ void PpsecoDriver::report_summary() {
   report("command_timeouts", command_timeouts_);
   report("step_overruns", overruns_);
   ctx_->report(node_name_ + ".final_state", std::string(ppseco::to_string(link_->machine().state())));
+  if (fault_reported_) {
+    // The first fault of the run, as in the summary's `fault` line, key by key.
+    ctx_->report(node_name_ + ".fault_reason", std::string(ppseco::to_string(first_fault_reason_)));
+    ctx_->report(node_name_ + ".fault_joint", static_cast<std::int64_t>(first_fault_joint_));
+    ctx_->report(node_name_ + ".fault_bits", fault_bit_names(first_fault_bits_));
+    ctx_->report(node_name_ + ".fault_cycle", static_cast<std::int64_t>(fault_cycle_));
+    ctx_->report(node_name_ + ".fault_time_s", fault_time_s_);
+  }
   ctx_->report(node_name_ + ".step_time_p50_s", step_time_quantile_s(0.50));
   ctx_->report(node_name_ + ".step_time_p99_s", step_time_quantile_s(0.99));
   ctx_->report(node_name_ + ".step_time_max_s", static_cast<double>(step_time_max_ns_) * 1e-9);

@@ -185,6 +185,14 @@ Status PpsecoDriver::activate() {
   cycle_state_ = DriverState::disconnected;
   fault_joint_ = 0;
   fault_bits_ = 0;
+  fault_servo_state_ = ServoState::disabled;
+  fault_reported_ = false;
+  first_fault_reason_ = ppseco::DriverFault::none;
+  first_fault_joint_ = 0;
+  first_fault_bits_ = 0;
+  fault_cycle_ = 0;
+  fault_time_s_ = 0.0;
+  activated_ns_ = monotonic_ns();
   return Status::Ok();
 }
 

@@ -46,6 +46,12 @@
 // refused commands per reason: rejected_non_finite, rejected_over_effort, ...) to
 // the run summary (`selfmotion run --summary`).
 //
+// Faults: the first time the machine enters `fault` (a joint's fault bits or fault state, a joint
+// dropping out, an enable timeout: latched, the joints braked until an operator reset) the driver
+// calls ctx.fault() once with the joint, its fault bits by name, the cycle and the time, so the
+// run ends faulted (exit 1) and the summary's `fault` says why; <node>.fault_reason, _joint,
+// _bits, _cycle and _time_s repeat it key by key. A safe hold is not a fault: it recovers.
+//
 // Threading: lifecycle hooks and step() on the runtime's node thread; on_request("reset")
 // (operator fault reset) on the service thread, handed over through an atomic.
 // Real time: step() allocates nothing, takes no lock of its own, throws nothing; logs are
@@ -56,12 +62,16 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "bus_link.hpp"
 #include "command_check.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
+
+// "velocity_limit|watchdog_expired": the names of ppseco::fault_bits set in `bits` ("none").
+std::string fault_bit_names(std::uint16_t bits);
 
 class PpsecoDriver final : public Component {
  public:
@@ -101,7 +111,9 @@ class PpsecoDriver final : public Component {
   bool take_commands(std::uint64_t answering_cycle);
   void accept_command(const msg::JointCommand& command);
   void run_cycle(std::int64_t deadline_ns);
+  // After each cycle: names the joint of a new fault; the first of the run goes to ctx.fault().
   void note_fault();
+  std::string fault_description() const;  // the first fault: joint, bits by name, cycle, time
   void publish_state();
   void finish_step(std::int64_t start_ns, std::int64_t now_ns, std::int64_t period_ns);
   double step_time_quantile_s(double q) const;  // from the histogram: the bin's upper edge
@@ -161,6 +173,15 @@ class PpsecoDriver final : public Component {
   ppseco::DriverState cycle_state_ = ppseco::DriverState::disconnected;  // after the last cycle
   int fault_joint_ = 0;  // 1..7: the joint that caused the newest fault, 0: none named
   std::uint16_t fault_bits_ = 0;
+  ppseco::ServoState fault_servo_state_ = ppseco::ServoState::disabled;
+  // The run's first fault, reported once (ctx.fault and the summary's <node>.fault_* keys).
+  bool fault_reported_ = false;
+  ppseco::DriverFault first_fault_reason_ = ppseco::DriverFault::none;
+  int first_fault_joint_ = 0;
+  std::uint16_t first_fault_bits_ = 0;
+  std::uint64_t fault_cycle_ = 0;
+  double fault_time_s_ = 0.0;  // lockstep: cycle x period (simulated); realtime: since activate()
+  std::int64_t activated_ns_ = 0;
   ppseco::DriverState logged_state_ = ppseco::DriverState::disconnected;
   std::uint64_t logged_crc_ = 0, logged_malformed_ = 0, logged_lost_ = 0, logged_stale_ = 0,
                 logged_timeouts_ = 0, logged_rejected_ = 0, logged_transport_ = 0, logged_mismatch_ = 0;

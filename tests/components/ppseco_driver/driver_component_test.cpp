@@ -338,11 +338,45 @@ TEST(PpsecoDriverPlugin, AJointFaultBrakesUntilAnOperatorReset) {
   const auto brakes = rig.peer->commands();
   EXPECT_EQ(brakes.back().frame.joints[0].mode, JointMode::brake);
   EXPECT_NE(rig.ctx->log().find("joint 5"), std::string::npos) << rig.ctx->log();
+  // The run is told, once: the joint, its fault bits by name, the cycle, the time.
+  ASSERT_EQ(rig.ctx->faults.size(), 1u);
+  const std::string& fault = rig.ctx->faults.front();
+  EXPECT_EQ(fault.rfind("joint 5 faulted: overtemperature (fault bits 0x02) at cycle ", 0), 0u) << fault;
+  EXPECT_NE(fault.find(" s after activation; the joints are braked"), std::string::npos) << fault;
   EXPECT_FALSE(rig.instance->on_request("switch", "x").ok());
   ASSERT_TRUE(rig.instance->on_request("reset", "").ok());
   rig.run_realtime(100);
   EXPECT_EQ(rig.seen.back().driver_state, kOperating);
   rig.expect_torques_within(kK);
+  // A second fault after the reset is logged and braked for, but the run heard of the first.
+  rig.peer->inject_fault(2, ppseco::fault_bits::kVelocityLimit | ppseco::fault_bits::kPositionLimit);
+  rig.run_realtime(50);
+  EXPECT_EQ(rig.seen.back().driver_state, kFault);
+  EXPECT_EQ(rig.ctx->faults.size(), 1u);
+  ASSERT_TRUE(rig.instance->deactivate().ok());
+  rig.configured = false;
+  rig.instance->cleanup();
+  EXPECT_EQ(std::get<std::string>(rig.ctx->reported.at("dut.fault_reason")), "joint_fault");
+  EXPECT_EQ(std::get<std::int64_t>(rig.ctx->reported.at("dut.fault_joint")), 5);
+  EXPECT_EQ(std::get<std::string>(rig.ctx->reported.at("dut.fault_bits")), "overtemperature");
+  const std::int64_t cycle = std::get<std::int64_t>(rig.ctx->reported.at("dut.fault_cycle"));
+  EXPECT_GE(cycle, 100);
+  EXPECT_LE(cycle, 150);
+  EXPECT_NE(fault.find("at cycle " + std::to_string(cycle) + ","), std::string::npos) << fault;
+}
+
+TEST(PpsecoDriverPlugin, AFaultOfSeveralBitsNamesThemAll) {
+  Rig rig({}, {});
+  rig.start();
+  rig.run_realtime(100);
+  ASSERT_EQ(rig.seen.back().driver_state, kOperating);
+  rig.peer->inject_fault(2, ppseco::fault_bits::kVelocityLimit | ppseco::fault_bits::kPositionLimit);
+  rig.run_realtime(50);
+  EXPECT_EQ(rig.seen.back().driver_state, kFault);
+  ASSERT_EQ(rig.ctx->faults.size(), 1u);
+  const std::string& fault = rig.ctx->faults.front();
+  EXPECT_EQ(fault.rfind("joint 2 faulted: position_limit|velocity_limit (fault bits 0x0c) at cycle ", 0), 0u)
+      << fault;
 }
 
 // Lockstep: the test plays the runtime of a `trigger: [command]` node.

@@ -107,7 +107,10 @@ class TestContext final : public Context {
   std::vector<HostedPlugin> hosted_laws() const override { return {}; }
   void report(const std::string& key, const ParamValue& value) override { reported[key] = value; }
   void request_stop() override {}
+  // What the driver reported with Context::fault, in order.
+  void fault(const std::string& reason) override { faults.push_back(reason); }
   std::map<std::string, ParamValue> reported;
+  std::vector<std::string> faults;
 
   std::string log() {
     logger_->flush();
