@@ -36,6 +36,10 @@ nodes:
     params:
       urdf: ../../shared/robots/iiwa14_no_collision.urdf
       tip: iiwa_link_ee
+  task:
+    params:
+      urdf: ../../shared/robots/iiwa14_no_collision.urdf
+      tip: iiwa_link_ee
   recorder:
     params:
       output_dir: recordings/iiwa14_panel

@@ -106,10 +106,13 @@ nodes:
         kp_orientation: 7500
         kd_orientation: 150
         ki_orientation: 125000
+  # Judges the task from the measured tool (docs/components/task_monitor.md): done once the tool
+  # is within 1 mm and 0.01 rad of the final pose and at rest (1 mm/s, 0.1 rad/s) for 4 s.
   task:
     plugin: task_monitor
     trigger: [status]
     params:
+      urdf: robots/hit_arm.urdf
       settle_s: 4.0
       max_duration_s: 20.0
   recorder:
@@ -131,7 +134,8 @@ connections:
   - trajectory.reference -> controller.reference
   - controller.status -> trajectory.status
   - {from: controller.status, to: task.status, qos: {depth: 2000}}
-  - trajectory.reference -> task.reference
+  - {from: trajectory.reference, to: task.reference, qos: {depth: 2000}}
+  - {from: driver.joint_state, to: task.joint_state, qos: {depth: 2000}}
   - {from: sim.truth, to: task.truth, qos: {depth: 2000}}
   - {from: controller.status, to: recorder.status, qos: {depth: 2000}}
   - {from: sim.truth, to: recorder.truth, qos: {depth: 2000}}

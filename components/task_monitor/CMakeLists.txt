@@ -1,1 +1,1 @@
-selfmotion_add_plugin(task_monitor SOURCES task_monitor.cpp)
+selfmotion_add_plugin(task_monitor SOURCES task_monitor.cpp LIBRARIES selfmotion::arm)

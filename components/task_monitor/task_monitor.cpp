@@ -1,28 +1,59 @@
-// task_monitor: watches a task run and writes its figures into the run's summary; stops the run
-// once the task is done and has settled. Prints a progress line while the task runs. A looping
-// task (trajectory loop: true) is never done: the run lasts max_duration_s or --duration, and
-// each loop (the reference's progress falling back to its start) logs and keeps its figures.
+// task_monitor: watches a task run and judges it; writes its figures into the run's summary;
+// stops the run once the task is done, once it has stalled at its end, or after max_duration_s.
+// Prints a progress line while the task runs. A looping task (trajectory loop: true) is never
+// done: the run lasts max_duration_s or --duration, and each loop (the reference's progress
+// falling back to its start) logs and keeps its figures.
 //
-// Ports (in)  status     ControllerStatus    required; triggers the step (dispatch: thread)
-//             truth      SimTruth            optional; the simulator's true distances and contacts
-//             reference  CartesianReference  optional; the task's phase (moving, holding, done)
-// Params      settle_s (stop this long after the task is done), max_duration_s, progress_period_s,
-//             compare_below_m, overstatement_tolerance_m
-// Summary     min_distance_m, final_distance_m, collided (from truth), controller_min_distance_m, max_ee_error_m
-//             (while moving), final_ee_error_m, final_ee_orientation_error_rad,
+// The judge measures the tool itself: from the measured joint state (q, q_dot) and the robot's
+// URDF it computes the tool pose and its velocity (forward kinematics and the tip Jacobian), and
+// compares the pose with the reference of the same cycle (lockstep: paired by stamp cycle, either
+// order; realtime: the newest reference). So it needs no word of the controller's to say where the
+// tool is, and it knows it whatever the controller does (a safe hold, a braked joint).
+//
+//   at the goal   the reference is in phase done (its final pose) and the tool is within
+//                 done_tolerance_m and done_orientation_tolerance_rad of it
+//   at rest       tool-point speed <= rest_speed_m_s and angular speed <= rest_angular_speed_rad_s
+//   done          at the goal and at rest without a break for settle_s (task_done; stops the run)
+//   progressing   the reference's progress changes, or the tool is not at rest, or it is at the goal
+//   stalled       not done, the task started moving, and no progress for the last stall_s of the
+//                 run; in phase done, no progress for stall_s and settle_s stops the run (nothing
+//                 will move the tool any more)
+//   timed_out     max_duration_s of the run's time passed before the task was done (stops the run)
+//
+// Ports (in)  status       ControllerStatus    required; triggers the step (dispatch: thread)
+//             joint_state  JointState          required; the measured arm: where the tool is
+//             truth        SimTruth            optional; the simulator's true distances and contacts
+//             reference    CartesianReference  optional; the task (pose, phase, progress); without
+//                                              it nothing is judged: never done
+// Params      urdf, tip (the tool as the controller's), settle_s, done_tolerance_m,
+//             done_orientation_tolerance_rad, rest_speed_m_s, rest_angular_speed_rad_s, stall_s,
+//             max_duration_s, progress_period_s, compare_below_m, overstatement_tolerance_m
+// Summary     task_done, stalled, timed_out, reference_done, no_progress_s;
+//             measured: max_ee_error_m (whole task: every cycle from the first one with a
+//             reference to the end, every phase), max_ee_error_moving_m (while the reference
+//             moves), ee_error_cycles (cycles those cover), final_ee_error_m,
+//             final_ee_orientation_error_rad, final_tool_speed_m_s;
+//             the controller's: controller_max_ee_error_m (the error its statuses report, safe
+//             holds excepted: a hold status carries none), controller_min_distance_m,
 //             arm_angle_change_deg, arm_angle_max_deg, final_repulsion_N, max_repulsion_N,
-//             task_done, stalled, emergency_cycles, safe_hold_cycles, fallback_requested_cycles;
-//             with truth: perception_overstatement_max_m, perception_understatement_max_m,
-//             perception_overstated_cycles (the controller's d_min against the true distance of
-//             the same cycle, wherever the truth is below compare_below_m, from the first cycle
-//             the controller sees something below it: before the first map nothing is seen);
+//             emergency_cycles, safe_hold_cycles, fallback_requested_cycles;
+//             truth: min_distance_m, final_distance_m, collided; perception_overstatement_max_m,
+//             perception_understatement_max_m, perception_overstated_cycles (the controller's
+//             d_min against the true distance of the same cycle, wherever the truth is below
+//             compare_below_m, from the first cycle the controller sees something below it:
+//             before the first map nothing is seen);
 //             once a loop completed: loops_completed, loop_min_distance_{first,last}_m,
-//             loop_max_ee_error_{first,last}_m (the first and the last completed loop)
+//             loop_max_ee_error_{first,last}_m (the first and the last completed loop, measured)
 // Not real-time: it only reads. Time comes from the samples' stamps (simulated in lockstep).
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
+#include <vector>
 
+#include "selfmotion/arm/data.hpp"
+#include "selfmotion/arm/kinematics.hpp"
+#include "selfmotion/arm/model.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
@@ -31,11 +62,21 @@ class TaskMonitor final : public Component {
  public:
   static PluginManifest manifest() {
     return ManifestBuilder("task_monitor", PluginKind::kComponent,
-                           "task figures into the run summary; stops the run when the task has settled")
+                           "judges the task (done, stalled, timed out) from the measured tool; figures into the "
+                           "run summary; stops the run")
         .input<msg::ControllerStatus>("status", "controller status; triggers the step")
+        .input<msg::JointState>("joint_state", "the measured joint state: the tool's pose and velocity")
         .input<msg::SimTruth>("truth", "the simulator's ground truth", false)
-        .input<msg::CartesianReference>("reference", "the task reference (for its phase)", false)
-        .param_double("settle_s", 4.0, 0.0, 1e4, "s", "stop the run this long after the task is done")
+        .input<msg::CartesianReference>("reference", "the task reference (pose, phase, progress)", false)
+        .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file), as the controller's")
+        .param_string("tip", std::string(), {}, "tool frame (empty: the end of the chain), as the controller's")
+        .param_double("settle_s", 4.0, 0.0, 1e4, "s", "done: at the goal and at rest this long; then the run stops")
+        .param_double("done_tolerance_m", 0.001, 1e-6, 10.0, "m", "at the goal: tool point this close to the final pose")
+        .param_double("done_orientation_tolerance_rad", 0.01, 1e-6, 3.2, "rad",
+                      "at the goal: tool orientation this close to the final pose")
+        .param_double("rest_speed_m_s", 0.001, 0.0, 100.0, "m/s", "at rest: tool-point speed at most this")
+        .param_double("rest_angular_speed_rad_s", 0.1, 0.0, 100.0, "rad/s", "at rest: tool angular speed at most this")
+        .param_double("stall_s", 2.0, 0.01, 1e6, "s", "stalled: no progress this long (and the task not done)")
         .param_double("max_duration_s", 60.0, 0.1, 1e6, "s", "stop the run after this long whatever happens")
         .param_double("progress_period_s", 1.0, 0.0, 1e4, "s", "a progress line this often (0: none)")
         .param_double("compare_below_m", 0.1, 0.0, 100.0, "m",
@@ -48,15 +89,34 @@ class TaskMonitor final : public Component {
   Status configure(Context& ctx) override {
     ctx_ = &ctx;
     status_in_ = ctx.input<msg::ControllerStatus>("status");
+    joint_state_in_ = ctx.input<msg::JointState>("joint_state");
     truth_in_ = ctx.input<msg::SimTruth>("truth");
     reference_in_ = ctx.input<msg::CartesianReference>("reference");
-    settle_s_ = ctx.params().get_double("settle_s");
-    max_duration_s_ = ctx.params().get_double("max_duration_s");
-    progress_s_ = ctx.params().get_double("progress_period_s");
-    compare_below_ = ctx.params().get_double("compare_below_m");
-    overstatement_tolerance_ = ctx.params().get_double("overstatement_tolerance_m");
+    const Parameters& p = ctx.params();
+    settle_s_ = p.get_double("settle_s");
+    done_tolerance_ = p.get_double("done_tolerance_m");
+    done_orientation_tolerance_ = p.get_double("done_orientation_tolerance_rad");
+    rest_speed_ = p.get_double("rest_speed_m_s");
+    rest_angular_speed_ = p.get_double("rest_angular_speed_rad_s");
+    stall_s_ = p.get_double("stall_s");
+    max_duration_s_ = p.get_double("max_duration_s");
+    progress_s_ = p.get_double("progress_period_s");
+    compare_below_ = p.get_double("compare_below_m");
+    overstatement_tolerance_ = p.get_double("overstatement_tolerance_m");
+    lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
+    const std::string urdf = ctx.resolve_path(p.get_string("urdf"));
+    try {
+      arm::LoadOptions options;
+      options.tip_frame = p.get_string("tip");
+      model_ = std::make_unique<arm::ArmModel>(arm::ArmModel::from_urdf_file(urdf, options));
+      data_ = std::make_unique<arm::ArmData>(*model_);
+    } catch (const std::exception& e) {
+      return Status::Invalid("parameter 'urdf' (" + urdf + "): " + e.what());
+    }
     truth_ring_.fill({});
     seen_ring_.fill({});
+    tool_ring_.assign(kRing, {});
+    reference_ring_.assign(kRing, {});
     log_ = ctx.logger();
     return Status::Ok();
   }
@@ -74,12 +134,9 @@ class TaskMonitor final : public Component {
       compare(t.stamp.cycle);
     });
     msg::CartesianReference ref;
-    if (reference_in_->take(ref)) {
-      if (moving_seen_ && progress_ > 0.5 && ref.progress < 0.5) end_loop();
-      phase_ = ref.phase;
-      progress_ = ref.progress;
-      if (phase_ == selfmotion_msgs_kPhaseMoving && progress_ > 0) moving_seen_ = true;
-    }
+    reference_in_->take_each(ref, [this](const msg::CartesianReference& r) { absorb_reference(r); });
+    msg::JointState js;
+    joint_state_in_->take_each(js, [this](const msg::JointState& j) { absorb_joint_state(j); });
     msg::ControllerStatus s;
     status_in_->take_each(s, [this](const msg::ControllerStatus& st) { absorb(st); });
     return StepResult::kOk;
@@ -92,16 +149,30 @@ class TaskMonitor final : public Component {
       c.report("final_distance_m", last_true_distance_);
       c.report("collided", collided_);
     }
+    const bool stalled = !done_ && moving_seen_ && judged_ && last_judged_t_ - last_progress_t_ >= stall_s_;
+    c.report("task_done", done_);
+    c.report("stalled", stalled);
+    c.report("timed_out", timed_out_ && !done_);
+    c.report("reference_done", reference_done_);
+    c.report("no_progress_s", moving_seen_ && judged_ ? last_judged_t_ - last_progress_t_ : 0.0);
+    c.report("ee_error_cycles", static_cast<std::int64_t>(judged_cycles_));
+    if (judged_) {
+      // Nothing measured (no cycle had both a joint state and a reference): no figure, rather
+      // than a 0 that would read as a perfect run.
+      c.report("max_ee_error_m", max_ee_error_);
+      c.report("max_ee_error_moving_m", max_ee_error_moving_);
+      c.report("final_ee_error_m", final_error_);
+      c.report("final_ee_orientation_error_rad", final_orientation_error_);
+      c.report("final_tool_speed_m_s", final_speed_);
+    }
     c.report("controller_min_distance_m", min_controller_distance_);
-    c.report("max_ee_error_m", max_ee_error_);
-    c.report("final_ee_error_m", last_.ee_position_error);
-    c.report("final_ee_orientation_error_rad", last_.ee_orientation_error);
-    c.report("arm_angle_change_deg", (last_.psi - psi_start_) * 180.0 / M_PI);
-    c.report("arm_angle_max_deg", max_abs_psi_ * 180.0 / M_PI);
-    c.report("final_repulsion_N", last_.repulsion);
+    if (have_figures_) {
+      c.report("controller_max_ee_error_m", controller_max_ee_error_);
+      c.report("arm_angle_change_deg", (last_.psi - psi_start_) * 180.0 / M_PI);
+      c.report("arm_angle_max_deg", max_abs_psi_ * 180.0 / M_PI);
+      c.report("final_repulsion_N", last_.repulsion);
+    }
     c.report("max_repulsion_N", max_repulsion_);
-    c.report("task_done", done_seen_);
-    c.report("stalled", !done_seen_ && loops_ == 0);
     if (loops_ > 0) {
       c.report("loops_completed", static_cast<std::int64_t>(loops_));
       if (have_truth_) {
@@ -122,50 +193,183 @@ class TaskMonitor final : public Component {
       c.report("perception_compared_cycles", static_cast<std::int64_t>(compared_cycles_));
       c.report("perception_first_seen_s", first_seen_s_);
     }
-    log_->info("summary: d_true_min {:.1f} mm{}, e_max {:.3f} mm, e_final {:.4f} mm, psi {:+.1f} deg, f {:.1f} N",
-               min_true_distance_ * 1e3, collided_ ? " COLLIDED" : "", max_ee_error_ * 1e3,
-               last_.ee_position_error * 1e3, (last_.psi - psi_start_) * 180.0 / M_PI, last_.repulsion);
+    const char* verdict = done_ ? "done" : stalled ? "stalled" : timed_out_ ? "timed out" : "not done";
+    log_->info("summary: task {}; d_true_min {:.1f} mm{}, e_max {:.3f} mm, e_final {:.4f} mm ({} cycles), psi {:+.1f} deg, "
+               "f {:.1f} N",
+               verdict, min_true_distance_ * 1e3, collided_ ? " COLLIDED" : "", max_ee_error_ * 1e3, final_error_ * 1e3,
+               judged_cycles_, (last_.psi - psi_start_) * 180.0 / M_PI, last_.repulsion);
     return Status::Ok();
   }
 
  private:
-  void absorb(const msg::ControllerStatus& st) {
-    const double stamp = static_cast<double>(st.stamp.time_ns) * 1e-9;
-    if (!started_) {
-      started_ = true;
-      t0_ = stamp;
-      psi_start_ = st.psi;
+  // The tool as measured at one joint state, and the reference of one cycle.
+  struct ToolSample {
+    std::uint64_t cycle = 0;
+    double t = 0.0;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    double speed = 0.0, angular_speed = 0.0;
+    bool valid = false;
+  };
+  struct ReferenceSample {
+    std::uint64_t cycle = 0;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    double progress = 0.0;
+    std::uint8_t phase = selfmotion_msgs_kPhaseMoving;
+    bool started = false;  // the task had started moving by this reference
+    bool valid = false;
+  };
+
+  // Time since the run's first sample of any kind, s.
+  double time_of(const msg::Stamp& stamp) {
+    const double t = static_cast<double>(stamp.time_ns) * 1e-9;
+    if (!clock_started_) {
+      clock_started_ = true;
+      t0_ = t;
     }
-    t_ = stamp - t0_;
-    last_ = st;
-    max_abs_psi_ = std::max(max_abs_psi_, std::abs(st.psi - psi_start_));
-    max_repulsion_ = std::max(max_repulsion_, st.repulsion);
+    return t - t0_;
+  }
+
+  void absorb_reference(const msg::CartesianReference& r) {
+    if (moving_seen_ && progress_ > 0.5 && r.progress < 0.5) end_loop();
+    phase_ = r.phase;
+    progress_ = r.progress;
+    if (phase_ == selfmotion_msgs_kPhaseMoving && progress_ > 0) moving_seen_ = true;
+    if (phase_ == selfmotion_msgs_kPhaseDone && moving_seen_) reference_done_ = true;
+    ReferenceSample s;
+    s.cycle = r.stamp.cycle;
+    s.p = Eigen::Vector3d(r.p_B[0], r.p_B[1], r.p_B[2]);
+    s.q = Eigen::Quaterniond(r.quat_B[0], r.quat_B[1], r.quat_B[2], r.quat_B[3]);
+    if (s.q.norm() > 0) s.q.normalize();
+    s.progress = r.progress;
+    s.phase = r.phase;
+    s.started = moving_seen_;
+    s.valid = true;
+    newest_reference_ = s;
+    if (!lockstep_) return;  // realtime: each joint state meets the newest reference
+    ReferenceSample& slot = reference_ring_[s.cycle % kRing];
+    slot = s;
+    pair(s.cycle);
+  }
+
+  void absorb_joint_state(const msg::JointState& j) {
+    arm::Vector7 q, q_dot;
+    for (int i = 0; i < arm::kDof; ++i) {
+      q[i] = j.q[i];
+      q_dot[i] = j.q_dot[i];
+    }
+    arm::forward_kinematics(*model_, *data_, q);
+    arm::tip_jacobian(*model_, *data_);
+    const arm::Vector6 twist = data_->J_BT * q_dot;
+    ToolSample s;
+    s.cycle = j.stamp.cycle;
+    s.t = time_of(j.stamp);
+    s.p = data_->X_BT.translation();
+    s.q = Eigen::Quaterniond(data_->X_BT.rotation());
+    s.speed = twist.head<3>().norm();
+    s.angular_speed = twist.tail<3>().norm();
+    s.valid = true;
+    if (!lockstep_) {
+      if (newest_reference_.valid) judge(s, newest_reference_);
+      return;
+    }
+    tool_ring_[s.cycle % kRing] = s;
+    pair(s.cycle);
+  }
+
+  // Lockstep: the tool and the reference of one cycle, once both have arrived (either order).
+  void pair(std::uint64_t cycle) {
+    ToolSample& tool = tool_ring_[cycle % kRing];
+    ReferenceSample& ref = reference_ring_[cycle % kRing];
+    if (!tool.valid || !ref.valid || tool.cycle != cycle || ref.cycle != cycle) return;
+    tool.valid = ref.valid = false;  // each cycle once
+    judge(tool, ref);
+  }
+
+  // One cycle of the task: the measured tool against its reference.
+  void judge(const ToolSample& tool, const ReferenceSample& ref) {
+    const double error = (ref.p - tool.p).norm();
+    const double orientation_error = ref.q.angularDistance(tool.q);
+    const double t = tool.t;
+    judged_ = true;
+    ++judged_cycles_;
+    last_judged_t_ = t;
+    max_ee_error_ = std::max(max_ee_error_, error);
+    if (ref.phase == selfmotion_msgs_kPhaseMoving && ref.started) {
+      max_ee_error_moving_ = std::max(max_ee_error_moving_, error);
+      loop_.max_ee_error = std::max(loop_.max_ee_error, error);
+    }
+    final_error_ = error;
+    final_orientation_error_ = orientation_error;
+    final_speed_ = tool.speed;
+
+    const bool at_rest = tool.speed <= rest_speed_ && tool.angular_speed <= rest_angular_speed_;
+    const bool final_phase = ref.phase == selfmotion_msgs_kPhaseDone && ref.started;
+    const bool at_goal = final_phase && error <= done_tolerance_ && orientation_error <= done_orientation_tolerance_;
+    if (at_goal && at_rest) {
+      if (!settling_) settle_from_ = t;
+      settling_ = true;
+    } else {
+      settling_ = false;
+    }
+    if (!ref.started || ref.progress != judged_progress_ || !at_rest || at_goal) last_progress_t_ = t;
+    judged_progress_ = ref.progress;
+
+    if (!done_ && settling_ && t - settle_from_ >= settle_s_) {
+      done_ = true;
+      log_->info("task done at t = {:.2f} s: the tool {:.3f} mm and {:.4f} rad from the goal, at rest ({:.2f} mm/s) "
+                 "for {:.1f} s",
+                 t, error * 1e3, orientation_error, tool.speed * 1e3, settle_s_);
+      stop();
+    }
+    // A tool resting away from the goal gets the time a done one settles for, then the run ends.
+    if (!done_ && final_phase && t - last_progress_t_ >= std::max(stall_s_, settle_s_) && !stall_logged_) {
+      stall_logged_ = true;
+      log_->warn("task stalled at t = {:.2f} s: the reference is done, the tool rests {:.1f} mm and {:.3f} rad from "
+                 "the goal (tolerance {:.1f} mm, {:.3f} rad)",
+                 t, error * 1e3, orientation_error, done_tolerance_ * 1e3, done_orientation_tolerance_);
+      stop();
+    }
+  }
+
+  void absorb(const msg::ControllerStatus& st) {
+    t_ = time_of(st.stamp);
+    // A safe-hold status carries no figures (the controller holds, its law does not run): its
+    // zeros are not an error of 0 nor an arm angle of 0.
+    const bool figures = st.mode != selfmotion_msgs_kModeSafeHold;
+    if (figures) {
+      if (!have_figures_) psi_start_ = st.psi;
+      have_figures_ = true;
+      last_ = st;
+      max_abs_psi_ = std::max(max_abs_psi_, std::abs(st.psi - psi_start_));
+      max_repulsion_ = std::max(max_repulsion_, st.repulsion);
+      controller_max_ee_error_ = std::max(controller_max_ee_error_, st.ee_position_error);
+    }
     if (st.d_min >= 0) {
       min_controller_distance_ = std::min(min_controller_distance_, st.d_min);
       seen_ring_[st.stamp.cycle % kRing] = {st.stamp.cycle, st.d_min, true};
       compare(st.stamp.cycle);
     }
-    if (phase_ == selfmotion_msgs_kPhaseMoving && moving_seen_) {
-      max_ee_error_ = std::max(max_ee_error_, st.ee_position_error);
-      loop_.max_ee_error = std::max(loop_.max_ee_error, st.ee_position_error);
-    }
     if (st.mode == selfmotion_msgs_kModeEmergency) ++emergency_cycles_;
     if (st.mode == selfmotion_msgs_kModeSafeHold) ++hold_cycles_;
     if (st.mode == selfmotion_msgs_kModeFallbackRequested) ++fallback_cycles_;
-    if (phase_ == selfmotion_msgs_kPhaseDone && moving_seen_) {
-      if (!done_seen_) done_at_ = t_;
-      done_seen_ = true;
-    }
     if (progress_s_ > 0 && t_ >= next_progress_) {
       next_progress_ = t_ + progress_s_;
       log_->info("t={:6.2f} s  {:7s} {:3.0f}%  d_true={:6.1f} mm  d_seen={:6.1f} mm  psi={:+6.1f} deg  f={:6.1f} N  e={:.3f} mm",
                  t_, phase_name(), progress_ * 100, have_truth_ ? last_true_distance_ * 1e3 : -1.0, st.d_min * 1e3,
-                 (st.psi - psi_start_) * 180.0 / M_PI, st.repulsion, st.ee_position_error * 1e3);
+                 (last_.psi - psi_start_) * 180.0 / M_PI, st.repulsion, final_error_ * 1e3);
     }
-    if ((done_seen_ && t_ - done_at_ >= settle_s_) || t_ >= max_duration_s_) {
-      if (!stop_sent_) ctx_->request_stop();
-      stop_sent_ = true;
+    if (t_ >= max_duration_s_ && !done_ && !timed_out_) {
+      timed_out_ = true;
+      log_->warn("task not done after max_duration_s = {:.1f} s: the run stops", max_duration_s_);
+      stop();
     }
+  }
+
+  void stop() {
+    if (!stop_sent_) ctx_->request_stop();
+    stop_sent_ = true;
   }
 
   void end_loop() {
@@ -206,18 +410,39 @@ class TaskMonitor final : public Component {
 
   Context* ctx_ = nullptr;
   InputPort<msg::ControllerStatus>* status_in_ = nullptr;
+  InputPort<msg::JointState>* joint_state_in_ = nullptr;
   InputPort<msg::SimTruth>* truth_in_ = nullptr;
   InputPort<msg::CartesianReference>* reference_in_ = nullptr;
   std::shared_ptr<spdlog::logger> log_;
-  double settle_s_ = 4.0, max_duration_s_ = 60.0, progress_s_ = 1.0;
+  std::unique_ptr<arm::ArmModel> model_;
+  std::unique_ptr<arm::ArmData> data_;
+  bool lockstep_ = true;
+  double settle_s_ = 4.0, max_duration_s_ = 60.0, progress_s_ = 1.0, stall_s_ = 2.0;
+  double done_tolerance_ = 0.001, done_orientation_tolerance_ = 0.01, rest_speed_ = 0.001, rest_angular_speed_ = 0.1;
 
-  bool started_ = false, have_truth_ = false, collided_ = false, moving_seen_ = false, done_seen_ = false;
-  bool stop_sent_ = false;
+  // The task (from the reference).
+  bool moving_seen_ = false, reference_done_ = false;
   std::uint8_t phase_ = selfmotion_msgs_kPhaseMoving;
   double progress_ = 0.0;
-  double t0_ = 0.0, t_ = 0.0, done_at_ = 0.0, next_progress_ = 0.0, psi_start_ = 0.0;
+  // The judge (from tool and reference of one cycle).
+  static constexpr std::size_t kRing = 4096;  // cycles a sample may wait for its partner, or back
+  std::vector<ToolSample> tool_ring_;
+  std::vector<ReferenceSample> reference_ring_;
+  ReferenceSample newest_reference_;
+  bool judged_ = false, settling_ = false, done_ = false, timed_out_ = false, stall_logged_ = false;
+  bool stop_sent_ = false;
+  std::uint64_t judged_cycles_ = 0;
+  double settle_from_ = 0.0, last_progress_t_ = 0.0, last_judged_t_ = 0.0, judged_progress_ = -1.0;
+  double max_ee_error_ = 0.0, max_ee_error_moving_ = 0.0, final_error_ = 0.0, final_orientation_error_ = 0.0;
+  double final_speed_ = 0.0;
+  // Time.
+  bool clock_started_ = false;
+  double t0_ = 0.0, t_ = 0.0, next_progress_ = 0.0;
+  // The controller's figures (statuses that carry them: every mode but safe hold).
+  bool have_truth_ = false, collided_ = false, have_figures_ = false;
+  double psi_start_ = 0.0;
   double min_true_distance_ = 1e9, last_true_distance_ = 1e9, min_controller_distance_ = 1e9;
-  double max_ee_error_ = 0.0, max_abs_psi_ = 0.0, max_repulsion_ = 0.0;
+  double controller_max_ee_error_ = 0.0, max_abs_psi_ = 0.0, max_repulsion_ = 0.0;
   std::uint64_t emergency_cycles_ = 0, hold_cycles_ = 0, fallback_cycles_ = 0;
   msg::ControllerStatus last_{};
   struct LoopFigures {
@@ -231,7 +456,6 @@ class TaskMonitor final : public Component {
     double distance = 0.0;
     bool valid = false;
   };
-  static constexpr std::size_t kRing = 4096;  // cycles a truth may wait for its status, or back
   std::array<Slot, kRing> truth_ring_{}, seen_ring_{};
   double compare_below_ = 0.1, overstatement_tolerance_ = 0.001;
   double max_overstatement_ = -1e9, max_understatement_ = -1e9;
