@@ -10,6 +10,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "outcome.hpp"
 #include "selfmotion/runtime/graph.hpp"
 #include "selfmotion/runtime/runtime.hpp"
 
@@ -139,8 +140,12 @@ int run_command(int argc, char** argv) {
     std::fprintf(stderr, "selfmotion run: %s\n", s.reason().c_str());
     return s.invalid() ? 2 : 1;
   }
+  bool duration_reached = false;
   while (!g_signalled && !runtime->stop_requested()) {
-    if (duration && std::chrono::steady_clock::now() - t0 >= std::chrono::duration<double>(*duration)) break;
+    if (duration && std::chrono::steady_clock::now() - t0 >= std::chrono::duration<double>(*duration)) {
+      duration_reached = true;
+      break;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   const auto stats = runtime->stats();
@@ -153,10 +158,13 @@ int run_command(int argc, char** argv) {
 
   std::uint64_t misses = 0;
   for (const auto& s : stats) misses += s.deadline_misses;
-  spdlog::info("stopped after {:.2f} s{}; deadline misses: {}", elapsed, g_signalled ? " (signal)" : "", misses);
+  const Outcome outcome = decide_outcome({fault, refused, g_signalled, duration_reached}, reported);
+  spdlog::info("stopped after {:.2f} s{}; outcome: {}; deadline misses: {}", elapsed, g_signalled ? " (signal)" : "",
+               outcome_name(outcome), misses);
   if (auto file = args.value("--summary")) {
-    nlohmann::json j = {{"graph", g.spec.name}, {"host", opts.host}, {"duration_s", elapsed},
-                        {"fault", fault},       {"deadline_misses", misses}, {"nodes", stats_json(stats)}};
+    nlohmann::json j = {{"graph", g.spec.name}, {"host", opts.host},          {"duration_s", elapsed},
+                        {"outcome", outcome_name(outcome)}, {"fault", fault}, {"deadline_misses", misses},
+                        {"nodes", stats_json(stats)}};
     for (const auto& [key, value] : reported) {
       std::visit([&](const auto& v) { j[key] = v; }, value);
     }

@@ -6,3 +6,10 @@ add_dependencies(experiment_test selfmotion_cli)
 selfmotion_add_test(law_switch_test SOURCES law_switch_test.cpp TIMEOUT 300 LABELS e2e)
 target_include_directories(law_switch_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(law_switch_test selfmotion_cli)
+
+# The outcome of a run: the decision itself, and runs of the CLI that end each way.
+selfmotion_add_test(outcome_test SOURCES outcome_test.cpp ${PROJECT_SOURCE_DIR}/apps/selfmotion/outcome.cpp
+                    LIBRARIES selfmotion::runtime TIMEOUT 30)
+target_include_directories(outcome_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/selfmotion)
+selfmotion_add_test(run_outcome_test SOURCES run_outcome_test.cpp TIMEOUT 600 LABELS e2e)
+add_dependencies(run_outcome_test selfmotion_cli)
