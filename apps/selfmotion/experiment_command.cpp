@@ -74,6 +74,10 @@ bool check(const json& summary, const std::string& key, const YAML::Node& want, 
   }
   const json& got = summary[key];
   const std::string text = want.Scalar();
+  if (got.is_string()) {  // a word, e.g. outcome: done
+    why = key + " = " + got.dump() + ", expected " + text;
+    return got.get<std::string>() == text;
+  }
   if (text == "true" || text == "false") {
     const bool ok = got.is_boolean() && got.get<bool>() == (text == "true");
     why = key + " = " + got.dump() + ", expected " + text;

@@ -7,12 +7,14 @@ runs:
   - name: baseline
     label: "baseline, eq. 12 (arm angle held)"
     graph: ../iiwa14_panel_baseline.yaml
-    expect: {collided: true}
+    # The upper arm runs 0.3 mm into the panel, yet the tool reaches its goal pose and rests.
+    expect: {collided: true, outcome: done}
   - name: set1
     label: "M_N=0.02 kg, D_N=1 Ns/m"
     graph: ../iiwa14_panel.yaml
     set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
-    expect: &avoid {collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001", final_ee_error_m: "<= 0.0001"}
+    expect: &avoid {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
+                    final_ee_error_m: "<= 0.0001"}
   - name: set2
     label: "M_N=0.02 kg, D_N=2 Ns/m"
     graph: ../iiwa14_panel.yaml

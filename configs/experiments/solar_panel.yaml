@@ -9,12 +9,15 @@ runs:
   - name: baseline
     label: "baseline, eq. 12 (arm angle held)"
     graph: ../solar_panel_baseline.yaml
-    expect: {collided: true}
+    # The elbow runs into the panel; the contact leaves the tool at its goal position but turned
+    # 0.23 rad (13 deg) from its orientation, where it rests: the honest outcome is stalled.
+    expect: {collided: true, outcome: stalled}
   - name: set1
     label: "M_N=0.02 kg, D_N=1 Ns/m"
     graph: ../solar_panel.yaml
     set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
-    expect: &avoid {collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001", final_ee_error_m: "<= 0.0001"}
+    expect: &avoid {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
+                    final_ee_error_m: "<= 0.0001"}
   - name: set2
     label: "M_N=0.02 kg, D_N=2 Ns/m"
     graph: ../solar_panel.yaml
@@ -44,14 +47,15 @@ runs:
     label: "K_N=90 N/m (the paper's hardware steady state)"
     graph: ../solar_panel.yaml
     set: [controller.nullspace_avoidance.K_N=90, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
-    expect: {collided: false, final_distance_m: "0.040 .. 0.044", final_repulsion_N: "20 .. 26"}
+    expect: {outcome: done, collided: false, final_distance_m: "0.040 .. 0.044", final_repulsion_N: "20 .. 26"}
   - name: map_only
     label: "set 1, the panel from the map of two cameras only"
     graph: ../solar_panel_map_only.yaml
     set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
     # Perception never overstates (1 mm) nor understates by more than a 5 mm voxel's diagonal.
-    expect: {collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001", final_ee_error_m: "<= 0.0001",
-             perception_overstated_cycles: "<= 0", perception_understatement_max_m: "<= 0.00866"}
+    expect: {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
+             final_ee_error_m: "<= 0.0001", perception_overstated_cycles: "<= 0",
+             perception_understatement_max_m: "<= 0.00866"}
 plots:
   - file: fig5a_distance.png
     title: "Fig. 5(a): closest distance, arm to panel (simulator ground truth)"
