@@ -14,7 +14,8 @@
 //                 done_tolerance_m and done_orientation_tolerance_rad of it
 //   at rest       tool-point speed <= rest_speed_m_s and angular speed <= rest_angular_speed_rad_s
 //   done          at the goal and at rest without a break for settle_s (task_done; stops the run)
-//   progressing   the reference's progress changes, or the tool is not at rest, or it is at the goal
+//   progressing   the reference's progress changes, or the tool comes closer to the reference than
+//                 ever since (by a tenth of a tolerance), or it is at the goal
 //   stalled       not done, the task started moving, and no progress for the last stall_s of the
 //                 run; in phase done, no progress for stall_s and settle_s stops the run (nothing
 //                 will move the tool any more)
@@ -313,7 +314,20 @@ class TaskMonitor final : public Component {
     } else {
       settling_ = false;
     }
-    if (!ref.started || ref.progress != judged_progress_ || !at_rest || at_goal) last_progress_t_ = t;
+    // Progress: the reference moved on, or the tool came closer to it than ever since (by a tenth
+    // of a tolerance: a tool that vibrates in place makes none), or it is at the goal.
+    bool progressed = at_goal;
+    if (!ref.started || ref.progress != judged_progress_) {
+      progressed = true;
+      best_error_ = error;
+      best_orientation_error_ = orientation_error;
+    } else if (error < best_error_ - 0.1 * done_tolerance_ ||
+               orientation_error < best_orientation_error_ - 0.1 * done_orientation_tolerance_) {
+      progressed = true;
+      best_error_ = std::min(best_error_, error);
+      best_orientation_error_ = std::min(best_orientation_error_, orientation_error);
+    }
+    if (progressed) last_progress_t_ = t;
     judged_progress_ = ref.progress;
 
     if (!done_ && settling_ && t - settle_from_ >= settle_s_) {
@@ -433,6 +447,7 @@ class TaskMonitor final : public Component {
   bool stop_sent_ = false;
   std::uint64_t judged_cycles_ = 0;
   double settle_from_ = 0.0, last_progress_t_ = 0.0, last_judged_t_ = 0.0, judged_progress_ = -1.0;
+  double best_error_ = 0.0, best_orientation_error_ = 0.0;  // since the reference last moved on
   double max_ee_error_ = 0.0, max_ee_error_moving_ = 0.0, final_error_ = 0.0, final_orientation_error_ = 0.0;
   double final_speed_ = 0.0;
   // Time.

@@ -68,6 +68,7 @@ TEST(InPlaneObstacle, FallbackPlanReachesTheGoalWithoutCollision) {
   EXPECT_LE(s["final_ee_error_m"].get<double>(), 0.001);
   EXPECT_TRUE(s["task_done"].get<bool>());
   EXPECT_FALSE(s["stalled"].get<bool>());
+  EXPECT_EQ(s["outcome"], "done");
   EXPECT_GE(s["planner.solved"].get<std::int64_t>(), 1);
   EXPECT_EQ(s["planner.last_status"].get<std::string>(), "solved");
 
@@ -108,6 +109,7 @@ TEST(InPlaneObstacle, WithoutTheFallbackTheTaskStallsAndNothingCollides) {
               static_cast<long long>(s["fallback_requested_cycles"].get<std::int64_t>()));
   EXPECT_TRUE(s["stalled"].get<bool>());
   EXPECT_FALSE(s["task_done"].get<bool>());
+  EXPECT_EQ(s["outcome"], "stalled");
   EXPECT_FALSE(s["collided"].get<bool>());
   EXPECT_GT(s["fallback_requested_cycles"].get<std::int64_t>(), 0);
   EXPECT_EQ(s["planner.plans"].get<std::int64_t>(), 0);

@@ -247,7 +247,7 @@ TEST(TaskMonitorPlugin, TurnedAboutTheToolAxisIsNotAtTheGoal) {
 TEST(TaskMonitorPlugin, MovingThroughTheGoalIsNotAtRest) {
   // At the goal pose but with joint 1 turning at 0.02 rad/s: the tool point moves at the radius
   // times that (millimetres per second), above rest_speed_m_s. Not done, and not stalled either:
-  // a moving tool is progress.
+  // a tool at the goal is progress.
   Dut d({{"settle_s", 0.2}, {"stall_s", 0.2}});
   d.start();
   const arm::Vector7 q = q0();
@@ -262,6 +262,42 @@ TEST(TaskMonitorPlugin, MovingThroughTheGoalIsNotAtRest) {
   EXPECT_FALSE(get_bool(r, "task_done"));
   EXPECT_FALSE(get_bool(r, "stalled"));
   EXPECT_NEAR(get_double(r, "final_tool_speed_m_s"), radius * 0.02, 1e-9);
+}
+
+TEST(TaskMonitorPlugin, VibratingAwayFromTheGoalIsAStallAndConvergingIsNot) {
+  // The reference is done 5 mm beside the tool. First the tool vibrates there (fast, but no
+  // closer): stalled after stall_s. Then, in a second run, it closes in by 0.01 mm a cycle:
+  // progress all along, never stalled.
+  const arm::Vector7 q = q0();
+  arm::Vector7 q_dot = arm::Vector7::Zero();
+  q_dot[0] = 0.05;  // speed only: the pose written stays the same
+  Pose goal = tool_at(q);
+  goal.p.x() += 0.005;
+  {
+    Dut d({{"settle_s", 0.2}, {"stall_s", 0.2}});
+    d.start();
+    d.task(q, q_dot, goal, 400);
+    EXPECT_TRUE(d.ctx.stop_requested);
+    const auto r = d.finish();
+    EXPECT_TRUE(get_bool(r, "stalled"));
+    EXPECT_GT(get_double(r, "final_tool_speed_m_s"), 0.001);
+  }
+  {
+    Dut d({{"settle_s", 0.2}, {"stall_s", 0.2}});
+    d.start();
+    for (int k = 0; k < 100; ++k) d.cycle(k, q, arm::Vector7::Zero(), goal, selfmotion_msgs_kPhaseMoving, 0.0);
+    for (int k = 100; k < 300; ++k) d.cycle(k, q, arm::Vector7::Zero(), goal, selfmotion_msgs_kPhaseMoving, (k - 99) / 200.0);
+    for (int k = 300; k < 700; ++k) {
+      Pose closer = goal;
+      closer.p.x() -= 0.00001 * (k - 300);  // 4 mm in 400 cycles, still 1 mm off at the end
+      d.cycle(k, q, arm::Vector7::Zero(), closer, selfmotion_msgs_kPhaseDone, 1.0);
+    }
+    EXPECT_FALSE(d.ctx.stop_requested);
+    const auto r = d.finish();
+    EXPECT_FALSE(get_bool(r, "stalled"));
+    EXPECT_FALSE(get_bool(r, "task_done"));
+    EXPECT_NEAR(get_double(r, "final_ee_error_m"), 0.005 - 0.00001 * 399, 1e-9);
+  }
 }
 
 TEST(TaskMonitorPlugin, MaxDurationMidMotionTimesOut) {
