@@ -33,14 +33,14 @@ out = sys.argv[1]
 a = json.load(open(out + "/arm.json"))
 p = json.load(open(out + "/perception.json"))
 print("distributed experiment (lockstep, 3 namespaces):")
-for k in ["min_distance_m", "collided", "max_ee_error_m", "final_ee_error_m", "task_done", "safe_hold_cycles",
+for k in ["outcome", "min_distance_m", "collided", "max_ee_error_m", "final_ee_error_m", "task_done", "safe_hold_cycles",
           "simulated_time_s", "controller.deadline_missed_distance", "controller.deadline_missed_reference",
           "controller.deadline_missed_joint_state", "controller.rejected_samples", "driver.rejected_commands"]:
     print(f"  {k}: {a.get(k)}")
 print(f"  deadline_misses (periodic nodes): arm {a['deadline_misses']}, perception {p['deadline_misses']}")
 ok = (a["min_distance_m"] >= 0.045 and a["collided"] is False and a["max_ee_error_m"] <= 0.002
-      and a["final_ee_error_m"] <= 0.0002 and a["task_done"] is True)
+      and a["final_ee_error_m"] <= 0.0002 and a["task_done"] is True and a["outcome"] == "done")
 print("PASS" if ok else "FAIL: thresholds min_distance_m >= 0.045, not collided, max_ee_error_m <= 0.002, "
-      "final_ee_error_m <= 0.0002, task done")
+      "final_ee_error_m <= 0.0002, task done, outcome done")
 sys.exit(0 if ok else 1)
 PY

@@ -107,16 +107,16 @@ print(f"  controller's report: hold_detection_max_ms {a.get('controller.hold_det
       f"hold_detection_last_ms {a.get('controller.hold_detection_last_ms')}, safe_holds {a.get('controller.safe_holds')}, "
       f"deadline_missed_distance {a.get('controller.deadline_missed_distance')}")
 print(f"  motion resumed {((resumed - t_back) * 1e-6) if resumed else float('nan'):.0f} ms after the host came back")
-for k in ["min_distance_m", "collided", "max_ee_error_m", "final_ee_error_m", "task_done", "safe_hold_cycles",
-          "deadline_misses", "driver.final_state"]:
+for k in ["outcome", "fault", "min_distance_m", "collided", "max_ee_error_m", "final_ee_error_m", "task_done",
+          "safe_hold_cycles", "deadline_misses", "driver.final_state"]:
     print(f"  {k}: {a.get(k)}")
 # The wire times are the echo's receipt times: the echo can take the joint state a few ms after
 # the controller did (seen: 2.9 ms on a loaded machine), so a hold may look early by that much;
 # more than 5 ms early would mean the measurement is off, not the controller.
 ok = (MOTION[0] <= cycle < MOTION[1] and -5.0 <= detect_ms and detect_ms <= 20.0 and a["collided"] is False and a["task_done"] is True
       and resumed is not None and a["final_ee_error_m"] <= 0.002 and a["min_distance_m"] >= 0.04
-      and a.get("driver.final_state") != "fault")
+      and a.get("driver.final_state") != "fault" and a["outcome"] == "done" and a["fault"] == "")
 print("PASS" if ok else "FAIL: expected a hold during the motion within 20 ms of the deadline, no collision (>= 40 mm), the task "
-      "resumed and done (final error <= 2 mm), the joints not faulted")
+      "resumed and done (final error <= 2 mm, outcome done), the joints not faulted")
 sys.exit(0 if ok else 1)
 PY
