@@ -2,7 +2,7 @@
 # The 10-minute real-time soak (docs/SOAK.md): the single-host experiment with its task looping
 # (configs/solar_panel_soak.yaml) runs for SOAK_DURATION_S on loopback while the process's
 # resident memory (VmRSS) is sampled every 5 s. At the end it prints and checks:
-#   - the run ended cleanly: exit status 0, no fault in the summary;
+#   - the run ended cleanly: exit status 0, no fault in the summary, outcome stopped (--duration);
 #   - memory is flat: mean RSS over the last minute minus mean RSS over the second minute
 #     (after the first minute's warm-up: map filled, first loops, pools grown) below
 #     SOAK_RSS_GROWTH_MAX_KB (2048: a leak of one allocation per 1 kHz cycle would add about
@@ -99,6 +99,8 @@ except (OSError, ValueError) as e:
     check(False, f"summary.json readable ({e})")
 if s:
     check(not s.get("fault"), f"no fault in the summary ('{s.get('fault', '')}')")
+    # A looping task is never done: --duration ends it.
+    check(s.get("outcome") == "stopped", f"outcome stopped by --duration (got '{s.get('outcome')}')")
 
 table = list(csv.DictReader(open(f"{out}/rss.csv")))
 rows = [(float(r["t_s"]), int(r["rss_kb"])) for r in table]
