@@ -105,12 +105,19 @@ TEST(PpsecoDriverWithSimulator, GravityCompensationHoldsTheArmStillInLockstep) {
 TEST(PpsecoDriverWithSimulator, AMassMismatchInThePlantMakesTheArmSag) {
   const std::string dir = "/tmp/ppseco_driver_sim_mismatch";
   const GraphRun r = run_lockstep(dir, {"sim.mass_scale=1.05"});
-  ASSERT_EQ(r.process.exit_code, 0) << r.process.out;
+  // The falling arm drives a joint over its velocity limit: the joint latches the fault, the
+  // driver brakes and the run ends faulted (exit 1), the fault named in the summary.
+  EXPECT_EQ(r.process.exit_code, 1) << r.process.out;
+  EXPECT_EQ(r.summary.value("outcome", std::string()), "faulted") << r.process.out;
+  const std::string fault = r.summary.value("fault", std::string());
+  EXPECT_NE(fault.find("faulted: velocity_limit (fault bits 0x08) at cycle "), std::string::npos) << fault;
+  EXPECT_EQ(r.summary.value("driver.fault_bits", std::string()), "velocity_limit");
+  EXPECT_GT(summary_int(r.summary, "driver.fault_cycle"), static_cast<std::int64_t>(kFirstTorqueCycle + 500));
   const TipTrack t = tip_drift(read_csv(dir + "/truth/joint_state.csv"), [](std::uint64_t c, std::int64_t) {
     return c >= kFirstTorqueCycle && c <= kFirstTorqueCycle + 500;
   });
   EXPECT_GT(t.max_drift_m, 1e-2);  // 5 % too little gravity compensation: the arm falls
-  std::printf("with 5 %% more mass: tip moved %.3g m in 0.5 s\n", t.max_drift_m);
+  std::printf("with 5 %% more mass: tip moved %.3g m in 0.5 s; then %s\n", t.max_drift_m, fault.c_str());
 }
 
 TEST(PpsecoDriverWithSimulator, AJointOfTheSimulatorFallingSilentLeadsToSafeHoldAndIsNamed) {
