@@ -185,7 +185,12 @@ TEST_F(OutOfTree, ExperimentRunsWithTheLawSwappedInByTheGraph) {
   EXPECT_EQ(ours, status.rows.size()) << "every cycle ran the out-of-tree law";
   const double travel = tool_travel(out);
   EXPECT_GT(travel, 0.15) << "the tool was to move 0.2 m";
-  EXPECT_TRUE(s["task_done"].get<bool>());
+  // The damped law holds the arm angle, like the paper's baseline: its elbow runs into the panel,
+  // and the contact leaves the tool at its goal position but turned (0.23 rad) from the goal
+  // orientation. The reference finished; the task, honestly, stalled there.
+  EXPECT_TRUE(s["reference_done"].get<bool>());
+  EXPECT_EQ(s["outcome"], "stalled");
+  EXPECT_GT(s["final_ee_orientation_error_rad"].get<double>(), 0.1);
   EXPECT_LT(s["max_ee_error_m"].get<double>(), 0.01);
   EXPECT_LT(s["final_ee_error_m"].get<double>(), 0.001);
   EXPECT_EQ(s["safe_hold_cycles"].get<double>(), 0);
