@@ -223,7 +223,9 @@ int experiment_command(int argc, char** argv) {
     }
     summary["label"] = r.label;
     if (selected) {
-      const std::string why = run_failure(status, &summary);
+      const bool outcome_expected =
+          std::any_of(r.expect.begin(), r.expect.end(), [](const Expectation& e) { return e.key == "outcome"; });
+      const std::string why = run_failure(status, &summary, outcome_expected);
       summary["ok"] = why.empty();
       if (!why.empty()) {
         // A run that did not succeed is not judged on its figures: it failed.

@@ -158,7 +158,8 @@ class SpecReader {
       return false;
     }
     e.key = key.Scalar();
-    const std::string valid = "expected true, false, \">= X\", \"<= X\", \"== X\", a number, or \"LO .. HI\"";
+    const std::string valid =
+        "expected true, false, \">= X\", \"<= X\", \"== X\", a number, \"LO .. HI\", or a word (e.g. outcome: done)";
     if (!value.IsScalar()) {
       error(value, what + "." + e.key + ": " + valid);
       return false;
@@ -168,6 +169,10 @@ class SpecReader {
     if (t == "true" || t == "false") {
       e.kind = Expectation::Kind::kBool;
       e.flag = t == "true";
+      return true;
+    }
+    if (!t.empty() && std::all_of(t.begin(), t.end(), [](char c) { return (c >= 'a' && c <= 'z') || c == '_'; })) {
+      e.kind = Expectation::Kind::kWord;
       return true;
     }
     const auto dots = t.find("..");
@@ -265,14 +270,15 @@ std::string recorder_override(const std::string& dir) {
 }
 
 // Why a run did not succeed, from its exit status and its summary ("" when it did): a non-zero
-// exit, an `outcome` other than "done", or a `fault`.
-std::string run_failure(int status, const nlohmann::json* summary) {
+// exit, an `outcome` other than "done" (unless the run's expect: names the outcome it must have),
+// or a `fault`.
+std::string run_failure(int status, const nlohmann::json* summary, bool outcome_expected) {
   std::string why;
   if (status == -1) why = "could not be started";
   else if (WIFSIGNALED(status)) why = "killed by signal " + std::to_string(WTERMSIG(status));
   else if (WEXITSTATUS(status) != 0) why = "exit " + std::to_string(WEXITSTATUS(status));
   if (summary) {
-    if (summary->contains("outcome") && (*summary)["outcome"] != "done") {
+    if (!outcome_expected && summary->contains("outcome") && (*summary)["outcome"] != "done") {
       const nlohmann::json& o = (*summary)["outcome"];
       why += (why.empty() ? "" : ", ") + std::string("outcome ") + (o.is_string() ? o.get<std::string>() : o.dump());
     }
@@ -297,6 +303,10 @@ bool Expectation::check(const nlohmann::json& summary, std::string& why) const {
   if (kind == Kind::kBool) {
     why = key + " = " + got.dump() + ", expected " + (flag ? "true" : "false");
     return got.is_boolean() && got.get<bool>() == flag;
+  }
+  if (kind == Kind::kWord) {
+    why = key + " = " + got.dump() + ", expected " + text;
+    return got.is_string() && got.get<std::string>() == text;
   }
   if (!got.is_number()) {
     why = key + " = " + got.dump() + ", expected a number " + text;

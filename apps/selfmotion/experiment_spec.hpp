@@ -14,9 +14,9 @@
 namespace selfmotion::cli {
 
 // One `expect:` entry, parsed at load: true/false, ">= x", "<= x", "== x" (or a bare number),
-// "lo .. hi" (inclusive).
+// "lo .. hi" (inclusive), or a word a string key must equal (outcome: done).
 struct Expectation {
-  enum class Kind { kBool, kGe, kLe, kEq, kRange };
+  enum class Kind { kBool, kGe, kLe, kEq, kRange, kWord };
   std::string key;
   std::string text;  // as written
   Kind kind = Kind::kEq;
@@ -68,8 +68,9 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
 
 // Why a run did not succeed ("" when it did), from its wait status (std::system's; -1: not
 // started) and its summary (nullptr: none written): a non-zero exit or a signal, an `outcome`
-// present and other than "done", a non-empty `fault`.
-std::string run_failure(int status, const nlohmann::json* summary);
+// present and other than "done" (unless `outcome_expected`: the run's expect: names the outcome,
+// e.g. a baseline that must stall), a non-empty `fault`.
+std::string run_failure(int status, const nlohmann::json* summary, bool outcome_expected = false);
 
 // The recorder's output_dir override that `selfmotion experiment` gives a run recording into `dir`.
 std::string recorder_override(const std::string& dir);

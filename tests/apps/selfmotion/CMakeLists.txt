@@ -18,3 +18,10 @@ selfmotion_add_test(experiment_spec_test
   LIBRARIES selfmotion::runtime)
 # It validates a shipped graph, so it needs the plugins built.
 add_dependencies(experiment_spec_test selfmotion_plugins)
+
+# The outcome of a run: the decision itself, and runs of the CLI that end each way.
+selfmotion_add_test(outcome_test SOURCES outcome_test.cpp ${PROJECT_SOURCE_DIR}/apps/selfmotion/outcome.cpp
+                    LIBRARIES selfmotion::runtime TIMEOUT 30)
+target_include_directories(outcome_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/selfmotion)
+selfmotion_add_test(run_outcome_test SOURCES run_outcome_test.cpp TIMEOUT 600 LABELS e2e)
+add_dependencies(run_outcome_test selfmotion_cli)

@@ -257,14 +257,14 @@ TEST(CliErrors, ExperimentExpectations) {
   expect_cases({
       {"experiment " + spec("ge", head + "{min_distance_m: \">= abc\"}\n") + kNoOut, 2,
        f + "ge.yaml:4:30: error: run 'a': expect.min_distance_m: '>= abc': expected true, false, \">= X\", \"<= X\", "
-           "\"== X\", a number, or \"LO .. HI\""},
+           "\"== X\", a number, \"LO .. HI\", or a word (e.g. outcome: done)"},
       {"experiment " + spec("range", head + "{final_distance_m: \"0.044 .. 0.040\"}\n") + kNoOut, 2,
        f + "range.yaml:4:32: error: run 'a': expect.final_distance_m: '0.044 .. 0.040': the range is empty (LO > HI)"},
       {"experiment " + spec("list", head + "[collided]\n") + kNoOut, 2,
        f + "list.yaml:4:13: error: run 'a': expect: expected a map of summary keys to expected values"},
       {"experiment " + spec("trail", head + "{final_repulsion_N: \"<= 5x\"}\n") + kNoOut, 2,
        f + "trail.yaml:4:33: error: run 'a': expect.final_repulsion_N: '<= 5x': expected true, false, \">= X\", \"<= X\", "
-           "\"== X\", a number, or \"LO .. HI\""},
+           "\"== X\", a number, \"LO .. HI\", or a word (e.g. outcome: done)"},
   });
 }
 

@@ -35,6 +35,15 @@ TEST(RunFailure, AnOutcomeOtherThanDoneFailsEvenWithExitZero) {
   EXPECT_EQ(run_failure(exited(0), &timed_out), "outcome timed_out");
 }
 
+TEST(RunFailure, AnOutcomeTheRunExpectsIsLeftToItsExpectation) {
+  // A baseline that must stall names its outcome in expect:; the expectation judges it.
+  const json stalled = {{"outcome", "stalled"}, {"fault", ""}};
+  EXPECT_EQ(run_failure(exited(0), &stalled, true), "");
+  // A fault or a non-zero exit still fails it.
+  const json faulted = {{"outcome", "faulted"}, {"fault", "joint 2 faulted"}};
+  EXPECT_EQ(run_failure(exited(1), &faulted, true), "exit 1, fault: joint 2 faulted");
+}
+
 TEST(RunFailure, AFaultIsNamed) {
   const json faulted = {{"outcome", "faulted"}, {"fault", "joint 2: velocity limit at cycle 812"}};
   EXPECT_EQ(run_failure(exited(1), &faulted), "exit 1, outcome faulted, fault: joint 2: velocity limit at cycle 812");
@@ -56,13 +65,13 @@ TEST(Expectation, EachFormJudgesBothSides) {
   selfmotion::testing::write_file(
       file, "runs:\n  - name: a\n    graph: " + graph +
                 "\n    expect: {collided: false, d: \">= 0.045\", e: \"<= 0.001\", n: \"== 3\", m: 3, "
-                "r: \"0.040 .. 0.044\"}\n");
+                "r: \"0.040 .. 0.044\", outcome: stalled}\n");
   std::vector<std::string> errors;
   const ExperimentSpec spec = load_experiment_spec(file, {}, errors);
   ASSERT_TRUE(errors.empty()) << errors.front();
   ASSERT_EQ(spec.runs.size(), 1u);
   const auto& expect = spec.runs[0].expect;
-  ASSERT_EQ(expect.size(), 6u);
+  ASSERT_EQ(expect.size(), 7u);
   auto judge = [&](const std::string& key, const json& value, std::string* why = nullptr) {
     for (const auto& e : expect) {
       if (e.key != key) continue;
@@ -93,6 +102,10 @@ TEST(Expectation, EachFormJudgesBothSides) {
   EXPECT_EQ(why, "r = 0.0441, expected in [0.04, 0.044]");
   EXPECT_FALSE(judge("r", "0.042", &why));  // text is not a number
   EXPECT_EQ(why, "r = \"0.042\", expected a number 0.040 .. 0.044");
+  EXPECT_TRUE(judge("outcome", "stalled"));
+  EXPECT_FALSE(judge("outcome", "done", &why));
+  EXPECT_EQ(why, "outcome = \"done\", expected stalled");
+  EXPECT_FALSE(judge("outcome", 1));  // a number is not the word
   std::string missing;
   EXPECT_FALSE(expect[1].check(json::object(), missing));
   EXPECT_EQ(missing, "d: missing from the summary");
