@@ -34,6 +34,12 @@ const char* type_name(int type) {
   }
 }
 
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 bool is_moving(const urdf::Joint& joint) { return joint.type != urdf::Joint::FIXED; }
 
 // Mass, first moment and inertia about the body origin, so links can be summed in any order.
@@ -151,9 +157,12 @@ class ChainBuilder {
       info.velocity = j.limits->velocity;
       info.effort = j.limits->effort;
     }
-    if (!(info.lower <= info.upper))
-      fail(where + ": expected lower <= upper limit, got " + std::to_string(info.lower) + " > " +
-           std::to_string(info.upper));
+    // urdfdom reads a <limit> without lower= and upper= as [0, 0]: a revolute joint that cannot
+    // move, which no arm means. The limits are what the pre-flight and the simulator enforce.
+    if (j.type == urdf::Joint::REVOLUTE && !(info.lower < info.upper))
+      fail(where + ": expected a revolute joint's <limit> with lower < upper, got [" + number(info.lower) + ", " +
+           number(info.upper) + "]" +
+           (info.lower == 0.0 && info.upper == 0.0 ? " (a <limit> without lower= and upper= reads as [0, 0])" : ""));
     d_.joints.push_back(info);
 
     sums_.emplace_back();

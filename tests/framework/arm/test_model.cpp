@@ -1,4 +1,5 @@
 // Loading: what a URDF turns into, what is refused and how the refusal reads, and the S-R-S check.
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -13,6 +14,7 @@ namespace {
 
 using testing::kHitArmUrdf;
 using testing::kIiwaUrdf;
+namespace fs = std::filesystem;
 
 std::string read(const std::string& path) {
   std::ifstream in(path);
@@ -128,6 +130,33 @@ TEST(ArmModelErrors, RefuseABranchingTree) {
 TEST(ArmModelErrors, RefuseAPrismaticJoint) {
   const std::string e = load_error(hit_arm_with("<joint name=\"joint_3\"", "type=\"revolute\"", "type=\"prismatic\""));
   EXPECT_NE(e.find("joint 'joint_3': expected revolute, continuous or fixed, got prismatic"), std::string::npos) << e;
+}
+
+// urdfdom reads <limit effort= velocity=/> as lower = upper = 0: a revolute joint of the chain
+// that could not move. Refused with the joint's name and the file, not taken as [0, 0].
+TEST(ArmModelErrors, RefuseARevoluteJointWithoutLowerAndUpper) {
+  const std::string xml = hit_arm_with("<joint name=\"joint_3\"", "lower=\"-2.9671\" upper=\"2.9671\" ", "");
+  const std::string e = load_error(xml);
+  EXPECT_NE(e.find("joint 'joint_3': expected a revolute joint's <limit> with lower < upper, got [0, 0]"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("without lower= and upper="), std::string::npos) << e;
+
+  const fs::path file = fs::temp_directory_path() / "selfmotion_hit_arm_no_limits.urdf";
+  std::ofstream(file) << xml;
+  const std::string from_file = error_of([&] { ArmModel::from_urdf_file(file.string()); });
+  EXPECT_EQ(from_file.rfind(file.string() + ": joint 'joint_3': expected", 0), 0u) << from_file;
+}
+
+TEST(ArmModelErrors, RefuseARevoluteJointWithEqualOrSwappedLimits) {
+  std::string e = load_error(hit_arm_with("<joint name=\"joint_5\"", "lower=\"-2.9671\"", "lower=\"2.9671\""));
+  EXPECT_NE(e.find("joint 'joint_5': expected a revolute joint's <limit> with lower < upper, got [2.9671, 2.9671]"),
+            std::string::npos)
+      << e;
+  e = load_error(hit_arm_with("<joint name=\"joint_2\"", "lower=\"-2.9671\"", "lower=\"2.99\""));
+  EXPECT_NE(e.find("joint 'joint_2': expected a revolute joint's <limit> with lower < upper, got [2.99, 2.9671]"),
+            std::string::npos)
+      << e;
 }
 
 TEST(ArmModelErrors, RefuseAMovingLinkWithoutInertial) {

@@ -2,6 +2,9 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <kdl/chaindynparam.hpp>
@@ -134,6 +137,25 @@ TEST(RobotCliErrors, BadInputExitsWithTwoAndSaysWhy) {
   r = run_cli("--help");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("usage: selfmotion robot URDF"), std::string::npos);
+}
+
+// The hit arm with joint_4's <limit> stripped of lower= and upper= (urdfdom: [0, 0]).
+TEST(RobotCliErrors, ARevoluteJointWithoutLimitsExitsWithTwo) {
+  std::ifstream in(kHitArmUrdf);
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string xml = text.str();
+  const std::string limits = "lower=\"-2.9671\" upper=\"2.9671\" ";
+  const std::size_t at = xml.find(limits, xml.find("<joint name=\"joint_4\""));
+  ASSERT_NE(at, std::string::npos);
+  xml.erase(at, limits.size());
+  const std::string file = (std::filesystem::temp_directory_path() / "selfmotion_cli_no_limits.urdf").string();
+  std::ofstream(file) << xml;
+  const CliRun r = run_cli(file);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find(file + ": joint 'joint_4': expected a revolute joint's <limit> with lower < upper, got [0, 0]"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST(RobotCliErrors, TextOutputNamesTheStructure) {
