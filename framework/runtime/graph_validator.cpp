@@ -1,6 +1,8 @@
 // Checks a GraphSpec against the plugins' manifests before anything starts.
+#include <filesystem>
 #include <map>
 #include <set>
+#include <unordered_map>
 #include <sstream>
 
 #include "selfmotion/runtime/graph.hpp"
@@ -8,6 +10,11 @@
 namespace selfmotion {
 
 const ResolvedNode* ResolvedGraph::find(const std::string& name) const {
+  if (index.size() == nodes.size()) {
+    const auto it = index.find(name);
+    if (it == index.end()) return nullptr;
+    if (it->second < nodes.size() && nodes[it->second].spec->name == name) return &nodes[it->second];
+  }
   for (const auto& n : nodes) {
     if (n.spec->name == name) return &n;
   }
@@ -98,7 +105,41 @@ Parameters resolve_params(const std::string& owner, const std::map<std::string, 
   return Parameters(std::move(values));
 }
 
+void report_violations(const std::string& owner, const std::vector<RuleViolation>& violations,
+                       const std::map<std::string, ParamEntry>& given, const SourceLocation& owner_where,
+                       Diagnostics& diag) {
+  for (const auto& v : violations) {
+    const auto it = given.find(v.param);
+    diag.error(it != given.end() ? it->second.where : owner_where,
+               owner + " parameter '" + v.param + "'" + (it != given.end() ? "" : " (default)") + ": " + v.message);
+  }
+}
+
 }  // namespace
+
+std::string resolve_graph_path(const GraphSpec& graph, const std::string& path) {
+  if (path.empty() || path.front() == '/') return path;
+  return (std::filesystem::path(graph.file).parent_path() / path).lexically_normal().string();
+}
+
+void check_node_rules(const GraphSpec& graph, const ResolvedNode& node, Diagnostics& diag) {
+  const PathResolver resolve = [&graph](const std::string& p) { return resolve_graph_path(graph, p); };
+  const std::string owner = "node '" + node.spec->name + "'";
+  if (node.library) {
+    report_violations(owner, check_rules(node.library->manifest().rules, node.params, resolve), node.spec->params,
+                      node.spec->where, diag);
+  }
+  for (const auto& law : node.laws) {
+    if (!law.library) continue;
+    const HostedSpec* hosted = nullptr;
+    for (const auto& h : node.spec->laws) {
+      if (h.plugin == law.name) hosted = &h;
+    }
+    static const std::map<std::string, ParamEntry> kNone;
+    report_violations(owner + " law '" + law.name + "'", check_rules(law.library->manifest().rules, law.params, resolve),
+                      hosted ? hosted->params : kNone, hosted ? hosted->where : node.spec->where, diag);
+  }
+}
 
 ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugins, Diagnostics& diag) {
   ResolvedGraph resolved;
@@ -149,10 +190,13 @@ ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugi
       const std::string owner = "node '" + node.name + "' law '" + law.plugin + "'";
       r.laws.push_back({law.plugin, law_lib, resolve_params(owner, law.params, law.where, law_lib->manifest(), diag)});
     }
+    check_node_rules(graph, r, diag);
+    resolved.index.emplace(node.name, resolved.nodes.size());
     resolved.nodes.push_back(std::move(r));
   }
 
-  std::map<std::string, SourceLocation> wired;  // "node.port" of inputs -> first connection
+  std::unordered_map<std::string, SourceLocation> wired;  // "node.port" of inputs -> first connection
+  wired.reserve(graph.connections.size());
   for (const auto& c : graph.connections) {
     const ResolvedNode* from = resolved.find(c.from.node);
     const ResolvedNode* to = resolved.find(c.to.node);

@@ -1,5 +1,7 @@
 #include "selfmotion/runtime/manifest.hpp"
 
+#include <stdexcept>
+
 namespace selfmotion {
 
 const char* to_string(PluginKind kind) {
@@ -89,6 +91,48 @@ ManifestBuilder& ManifestBuilder::param_doubles(std::string name, std::optional<
   s.unit = std::move(unit);
   s.description = std::move(description);
   return param(std::move(s));
+}
+
+ManifestBuilder& ManifestBuilder::rule(ParamRule r) {
+  if (!r.file_kind.empty()) {
+    for (auto& p : m_.params) {
+      if (p.name == r.param) p.file_kind = r.file_kind;
+    }
+  }
+  m_.rules.push_back(std::move(r));
+  return *this;
+}
+
+ManifestBuilder& ManifestBuilder::rule_less(std::string a, std::string b, std::string message) {
+  return rule(selfmotion::rule_less(std::move(a), std::move(b), std::move(message)));
+}
+
+ManifestBuilder& ManifestBuilder::rule_multiple_of(std::string list, std::size_t k, std::size_t min_groups,
+                                                   std::string message) {
+  return rule(selfmotion::rule_multiple_of(std::move(list), k, min_groups, std::move(message)));
+}
+
+ManifestBuilder& ManifestBuilder::rule_count_matches(std::string list, std::string other, std::size_t per,
+                                                     std::ptrdiff_t offset, std::string message) {
+  return rule(selfmotion::rule_count_matches(std::move(list), std::move(other), per, offset, std::move(message)));
+}
+
+PluginManifest ManifestBuilder::build() const {
+  for (const auto& r : m_.rules) {
+    if (!m_.find_param(r.param)) throw std::logic_error(m_.name + ": a rule names unknown parameter '" + r.param + "'");
+    for (const auto& other : r.reads) {
+      if (!m_.find_param(other)) throw std::logic_error(m_.name + ": a rule names unknown parameter '" + other + "'");
+    }
+  }
+  return m_;
+}
+
+Status check_param_rules(const PluginManifest& manifest, const Parameters& params, const PathResolver& resolve) {
+  const auto violations = check_rules(manifest.rules, params, resolve);
+  if (violations.empty()) return Status::Ok();
+  std::string reason;
+  for (const auto& v : violations) reason += (reason.empty() ? "" : "; ") + v.str();
+  return Status::Invalid(reason);
 }
 
 }  // namespace selfmotion

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -102,6 +103,11 @@ std::string check_param(const ParamSpec& spec, const ParamValue& value) {
   return "unknown parameter type";
 }
 
+const ParamValue* Parameters::find(const std::string& name) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? nullptr : &it->second;
+}
+
 const ParamValue& Parameters::at(const std::string& name) const {
   auto it = values_.find(name);
   if (it == values_.end()) throw std::out_of_range("no parameter '" + name + "'");
@@ -119,6 +125,102 @@ const std::vector<double>& Parameters::get_doubles(const std::string& name) cons
 }
 const std::vector<std::string>& Parameters::get_strings(const std::string& name) const {
   return std::get<std::vector<std::string>>(at(name));
+}
+
+std::vector<RuleViolation> check_rules(const std::vector<ParamRule>& rules, const Parameters& params,
+                                       const PathResolver& resolve) {
+  std::vector<RuleViolation> out;
+  // A parameter without a value, or one an earlier rule refused, silences the rules that read it:
+  // one mistake, one diagnostic.
+  auto refused = [&](const std::string& name) {
+    return !params.find(name) ||
+           std::any_of(out.begin(), out.end(), [&](const RuleViolation& v) { return v.param == name; });
+  };
+  for (const auto& rule : rules) {
+    if (refused(rule.param) || std::any_of(rule.reads.begin(), rule.reads.end(), refused)) continue;
+    std::string found;
+    try {
+      found = rule.check(params, resolve);
+    } catch (const std::exception& e) {
+      found = e.what();
+    }
+    if (found.empty()) continue;
+    out.push_back({rule.param, (rule.message.empty() ? std::string() : "expected " + rule.message + ", ") + found});
+  }
+  return out;
+}
+
+namespace {
+
+// A number parameter as double, nullopt for any other type.
+std::optional<double> number_of(const ParamValue& v) {
+  if (const auto* d = std::get_if<double>(&v)) return *d;
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+  return std::nullopt;
+}
+
+// The length of a list parameter, nullopt for any other type.
+std::optional<std::size_t> size_of(const ParamValue& v) {
+  if (const auto* d = std::get_if<std::vector<double>>(&v)) return d->size();
+  if (const auto* s = std::get_if<std::vector<std::string>>(&v)) return s->size();
+  return std::nullopt;
+}
+
+std::string values_text(std::size_t n) { return std::to_string(n) + (n == 1 ? " value" : " values"); }
+
+}  // namespace
+
+ParamRule rule_less(std::string a, std::string b, std::string message) {
+  ParamRule r;
+  r.param = a;
+  r.reads = {b};
+  r.message = message.empty() ? a + " < " + b : std::move(message);
+  r.check = [a, b](const Parameters& p, const PathResolver&) -> std::string {
+    const auto x = number_of(*p.find(a));
+    const auto y = number_of(*p.find(b));
+    if (!x || !y) return "got a value that is not a number";
+    if (*x < *y) return {};
+    return "got " + a + " = " + number_text(*x) + " >= " + b + " = " + number_text(*y);
+  };
+  return r;
+}
+
+ParamRule rule_multiple_of(std::string a, std::size_t k, std::size_t min_groups, std::string message) {
+  ParamRule r;
+  r.param = a;
+  r.message = message.empty() ? "a multiple of " + std::to_string(k) + " values" +
+                                    (min_groups ? " (at least " + std::to_string(min_groups * k) + ")" : "")
+                              : std::move(message);
+  r.check = [a, k, min_groups](const Parameters& p, const PathResolver&) -> std::string {
+    const auto n = size_of(*p.find(a));
+    if (!n) return "got a value that is not a list";
+    if (k > 0 && *n % k == 0 && *n / k >= min_groups) return {};
+    return "got " + values_text(*n);
+  };
+  return r;
+}
+
+ParamRule rule_count_matches(std::string a, std::string b, std::size_t per, std::ptrdiff_t offset,
+                             std::string message) {
+  ParamRule r;
+  r.param = a;
+  r.reads = {b};
+  r.message = std::move(message);
+  r.check = [a, b, per, offset](const Parameters& p, const PathResolver&) -> std::string {
+    const auto n = size_of(*p.find(a));
+    const auto m = size_of(*p.find(b));
+    if (!n || !m) return "got a value that is not a list";
+    if (per == 0 || *m % per != 0) return {};  // a rule on b reports that
+    const auto want = static_cast<std::ptrdiff_t>(*m / per) + offset;
+    if (static_cast<std::ptrdiff_t>(*n) == want) return {};
+    return "got " + values_text(*n) + " for " + values_text(*m) + " of " + b + " (expected " +
+           std::to_string(std::max<std::ptrdiff_t>(want, 0)) + ")";
+  };
+  if (r.message.empty()) {
+    r.message = "size(" + r.param + ") == size(" + b + ") / " + std::to_string(per) +
+                (offset ? (offset > 0 ? " + " : " - ") + std::to_string(offset > 0 ? offset : -offset) : "");
+  }
+  return r;
 }
 
 }  // namespace selfmotion

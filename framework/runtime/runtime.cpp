@@ -189,9 +189,7 @@ ClockMode NodeContext::clock_mode() const { return runner_.runtime->graph.spec->
 std::string NodeContext::apply_realtime_to_calling_thread() const { return apply_realtime(runner_.spec().realtime); }
 
 std::string NodeContext::resolve_path(const std::string& path) const {
-  if (path.empty() || path.front() == '/') return path;
-  const std::filesystem::path graph_dir = std::filesystem::path(runner_.runtime->graph.spec->file).parent_path();
-  return (graph_dir / path).lexically_normal().string();
+  return resolve_graph_path(*runner_.runtime->graph.spec, path);
 }
 
 void NodeContext::report(const std::string& key, const ParamValue& value) {
@@ -442,6 +440,19 @@ Runtime::~Runtime() {
 Status Runtime::start() {
   auto& I = *impl_;
   I.stopped = false;
+  // The manifests' rules, as `selfmotion validate` checks them (graph_validator.cpp), for every
+  // node before any is configured: a graph built without validation, or a file that changed
+  // since, is refused here as bad input with the parameter's place.
+  Diagnostics rules;
+  for (auto& n : I.nodes) check_node_rules(*I.graph.spec, *n->resolved, rules);
+  if (!rules.empty()) {
+    std::string reason;
+    for (const auto& d : rules.list()) {
+      if (!reason.empty()) reason += '\n';
+      reason += d.str();
+    }
+    return Status::Invalid(reason);
+  }
   for (auto& n : I.nodes) {
     Status s = Status::Error("unknown");
     try {

@@ -29,6 +29,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "selfmotion/runtime/component.hpp"
@@ -136,10 +137,14 @@ struct GraphSpec {
   std::vector<NodeSpec> nodes;
   std::vector<ConnectionSpec> connections;
 
+  // Hash lookup (an index kept beside `nodes`, rebuilt when nodes were added or removed).
   const NodeSpec* find_node(const std::string& name) const;
   NodeSpec* find_node(const std::string& name);
   const HostSpec* find_host(const std::string& name) const;
   const std::string& host_of(const NodeSpec& node) const;
+
+ private:
+  mutable std::unordered_map<std::string, std::size_t> node_index_;
 };
 
 // Reads `file` and its includes. Syntax and structure errors go to `diag`; the returned spec
@@ -172,10 +177,23 @@ struct ResolvedNode {
 struct ResolvedGraph {
   const GraphSpec* spec = nullptr;
   std::vector<ResolvedNode> nodes;  // in file order
+  // Hash lookup; validate_graph fills the index, a graph built by hand gets a linear search.
   const ResolvedNode* find(const std::string& name) const;
+  std::unordered_map<std::string, std::size_t> index;  // node name -> position in nodes
 };
 
-// Checks plugins, ports, types, wiring, parameters, hosts and QoS; every problem goes to `diag`.
+// A path parameter made usable, as Context::resolve_path gives it to a node: absolute paths
+// stay, relative ones are taken from the folder of the graph's file.
+std::string resolve_graph_path(const GraphSpec& graph, const std::string& path);
+
+// The rules of the node's manifest and of its hosted laws' manifests (ManifestBuilder::rule_*,
+// files they name opened and parsed), each violation at the place of its parameter in the graph
+// (the node's place for a default). validate_graph calls it for every node; the runtime calls it
+// again before configure(), so `validate` and `run` refuse the same parameters.
+void check_node_rules(const GraphSpec& graph, const ResolvedNode& node, Diagnostics& diag);
+
+// Checks plugins, ports, types, wiring, parameters and their rules, hosts and QoS; every
+// problem goes to `diag`.
 ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugins, Diagnostics& diag);
 
 // Graphviz DOT of the graph (nodes clustered by host, edges labelled with message types).

@@ -17,9 +17,10 @@
 
 #include "selfmotion/runtime/messages.hpp"
 #include "selfmotion/runtime/parameters.hpp"
+#include "selfmotion/runtime/status.hpp"
 
 #ifndef SELFMOTION_PLUGIN_ABI_VERSION
-#define SELFMOTION_PLUGIN_ABI_VERSION 1
+#define SELFMOTION_PLUGIN_ABI_VERSION 2
 #endif
 
 namespace selfmotion {
@@ -44,6 +45,7 @@ struct PluginManifest {
   std::vector<PortSpec> inputs;
   std::vector<PortSpec> outputs;
   std::vector<ParamSpec> params;
+  std::vector<ParamRule> rules;  // cross-parameter and file checks (parameters.hpp)
 
   const PortSpec* find_input(const std::string& port) const;
   const PortSpec* find_output(const std::string& port) const;
@@ -78,11 +80,27 @@ class ManifestBuilder {
                                  std::optional<std::size_t> size, double min, double max,
                                  std::string unit, std::string description);
 
-  PluginManifest build() const { return m_; }
+  // Rules over the parameters (parameters.hpp): checked by `selfmotion validate` at the
+  // parameter's place and by the runtime before configure. A rule naming a parameter the
+  // manifest does not declare is a programming error: build() throws std::logic_error.
+  ManifestBuilder& rule(ParamRule rule);
+  ManifestBuilder& rule_less(std::string a, std::string b, std::string message = {});
+  ManifestBuilder& rule_multiple_of(std::string list, std::size_t k, std::size_t min_groups = 0,
+                                    std::string message = {});
+  ManifestBuilder& rule_count_matches(std::string list, std::string other, std::size_t per, std::ptrdiff_t offset,
+                                      std::string message = {});
+
+  PluginManifest build() const;
 
  private:
   PluginManifest m_;
 };
+
+// The manifest's rules over `params` as one Status: Ok, or Invalid listing every violation
+// ("parameter 'd_lim': expected d_lim < d_safe, got ..."). What a component's configure()
+// calls when it is configured without the runtime's own check (a test's Context).
+Status check_param_rules(const PluginManifest& manifest, const Parameters& params,
+                         const PathResolver& resolve = [](const std::string& p) { return p; });
 
 }  // namespace selfmotion
 

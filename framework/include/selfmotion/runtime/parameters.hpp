@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -32,6 +33,9 @@ struct ParamSpec {
   std::optional<std::size_t> list_size;  // for lists: required length
   std::string unit;
   std::string description;
+  // For strings naming a file: what the file is ("URDF", "arm geometry", "scene"); a rule of
+  // the manifest opens and parses it (see ParamRule). Empty: not a file.
+  std::string file_kind;
 
   bool required() const { return !default_value.has_value(); }
 };
@@ -55,11 +59,52 @@ class Parameters {
   const std::vector<std::string>& get_strings(const std::string& name) const;
 
   bool has(const std::string& name) const { return values_.count(name) != 0; }
+  // nullptr when the parameter has no value (e.g. the validator refused it).
+  const ParamValue* find(const std::string& name) const;
   const std::map<std::string, ParamValue>& values() const { return values_; }
 
  private:
   const ParamValue& at(const std::string& name) const;
   std::map<std::string, ParamValue> values_;
 };
+
+// Turns a path parameter into a usable path (relative paths: from the graph file's folder, as
+// Context::resolve_path does).
+using PathResolver = std::function<std::string(const std::string&)>;
+
+// A rule over several parameters of one node, or over a file a parameter names, declared in
+// the manifest (ManifestBuilder::rule_*). The graph validator checks the rules after each
+// parameter's own checks and reports a violation at the place of `param` in the graph; the
+// runtime checks the same rules before configure() (Status::Invalid, exit code 2).
+struct ParamRule {
+  std::string param;               // reported at; the rule is skipped when it has no value
+  std::vector<std::string> reads;  // the other parameters it reads; skipped when one has none
+  std::string message;             // what it asks, in words: "d_lim < d_safe"
+  std::string file_kind;           // a file check: what `param` names ("URDF"); empty otherwise
+  // Empty when the rule holds, else what was found ("got 0.06 >= 0.05"; a file's own error).
+  std::function<std::string(const Parameters&, const PathResolver&)> check;
+};
+
+struct RuleViolation {
+  std::string param;
+  std::string message;  // "expected d_lim < d_safe, got 0.06 >= 0.05"
+  std::string str() const { return "parameter '" + param + "': " + message; }
+};
+
+// Checks every rule whose parameters all have values, in the rules' order, and returns the
+// violations. A rule is skipped when a parameter it reports at or reads was refused by an earlier
+// rule (declare a parameter's own rules before the rules that read it), so one mistake gives one
+// diagnostic. A check that throws is a violation with the exception's text.
+std::vector<RuleViolation> check_rules(const std::vector<ParamRule>& rules, const Parameters& params,
+                                       const PathResolver& resolve);
+
+// Rule shapes shared by the manifest builder (every one reported at `a`):
+//   a < b                                       numbers
+//   size(a) % k == 0 and size(a) / k >= min_groups   lists (groups of k values)
+//   size(a) == size(b) / per + offset           lists (e.g. one duration per segment)
+ParamRule rule_less(std::string a, std::string b, std::string message = {});
+ParamRule rule_multiple_of(std::string a, std::size_t k, std::size_t min_groups = 0, std::string message = {});
+ParamRule rule_count_matches(std::string a, std::string b, std::size_t per, std::ptrdiff_t offset,
+                             std::string message = {});
 
 }  // namespace selfmotion
