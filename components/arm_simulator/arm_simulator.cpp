@@ -31,6 +31,7 @@
 #include "bus_simulator.hpp"
 #include "robot_description.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
@@ -107,6 +108,8 @@ class ArmSimulator final : public Component, private sim::StepObserver {
         .param_string("silent_mode", "frozen", {"frozen", "internal_fault"},
                       "frozen: its status entry stops changing; internal_fault: marked faulted")
         .param_int("truth_every", 1, 1, 100000, "publish truth every N physics steps")
+        .rule(file_rules::urdf_file_rule("urdf"))
+        .rule(file_rules::scene_file_rule("scene"))
         .build();
   }
 

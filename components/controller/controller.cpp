@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "selfmotion/geometry/file_rules.hpp"
+
 namespace selfmotion::components {
 
 namespace {
@@ -76,6 +78,7 @@ PluginManifest Controller::manifest() {
                     "lockstep: how long to wait for the inputs matching a joint-state cycle")
       .param_double("switch_blend_ms", 20.0, 0.0, 1000.0, "ms", "torque cross-fade of a law switch")
       .param_double("torque_limit_ratio", 1.0, 0.0, 10.0, "", "commanded torques clamped to this x the effort limits")
+      .rule(file_rules::urdf_file_rule("urdf", {.tip_param = "tip", .srs = true, .required = true}))
       .build();
 }
 

@@ -23,6 +23,7 @@
 
 #include "depth_camera.hpp"
 #include "robot_description.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
@@ -89,6 +90,8 @@ class DepthSensor final : public Component {
         .param_bool("see_arm", true, "the arm blocks rays")
         .param_double("rate_hz", 10.0, 0.01, 1000.0, "Hz", "triggered: scans per second of simulated time")
         .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg", "arm pose before a joint state")
+        .rule(file_rules::urdf_file_rule("urdf"))
+        .rule(file_rules::scene_file_rule("scene"))
         .build();
   }
 

@@ -29,6 +29,7 @@
 #include "selfmotion/geometry/distance_query.hpp"
 #include "selfmotion/geometry/known_obstacles.hpp"
 #include "selfmotion/geometry/occupied_map.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/scene/scene.hpp"
 
@@ -68,6 +69,9 @@ class DistanceMonitor final : public Component {
         .param_int("cluster_reach", 2, 1, 4, "voxels this close (Chebyshev, in voxels) are one obstacle")
         .param_bool("wait_for_map", false, "publish nothing until the first map has arrived")
         .param_double("map_poll_ms", 2.0, 0.1, 1000.0, "ms", "how often the map thread looks for updates")
+        .rule(file_rules::urdf_file_rule("urdf"))
+        .rule(file_rules::geometry_file_rule("geometry", "urdf", true))
+        .rule(file_rules::scene_file_rule("scene"))
         .build();
   }
 

@@ -26,6 +26,7 @@
 #include "arm_planner.hpp"
 #include "selfmotion/geometry/known_obstacles.hpp"
 #include "selfmotion/geometry/occupied_map.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/scene/scene.hpp"
 
@@ -66,6 +67,9 @@ class FallbackPlanner final : public Component {
         .param_double("max_acceleration", 2.0, 1e-3, 1e3, "rad/s^2", "path acceleration limit")
         .param_double("sample_period_s", 0.05, 1e-3, 10.0, "s", "time between published waypoints")
         .param_string("path_law", std::string("joint_trajectory"), {}, "the law that follows paths (no trigger while it runs)")
+        .rule(file_rules::urdf_file_rule("urdf", {.tip_param = "tip", .required = true}))
+        .rule(file_rules::geometry_file_rule("geometry", "urdf", true))
+        .rule(file_rules::scene_file_rule("scene"))
         .build();
   }
 

@@ -40,6 +40,7 @@
 #include "scan_inserter.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/arm_geometry.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
@@ -72,6 +73,8 @@ class OctomapFusion final : public Component {
                       "how long a cloud waits for the joint state of its time stamp")
         .param_double("self_filter_max_offset_ms", 5.0, 0.0, 10000.0, "ms",
                       "a cloud with no joint state this close to its stamp is dropped (its arm pose is unknown)")
+        .rule(file_rules::urdf_file_rule("urdf"))
+        .rule(file_rules::geometry_file_rule("geometry", "urdf"))
         .build();
   }
 

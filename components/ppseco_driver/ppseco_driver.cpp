@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "selfmotion/arm/model.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/ppseco/device_transport.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
 
@@ -76,6 +77,7 @@ PluginManifest PpsecoDriver::manifest() {
       .param_double("lockstep_wait_ms", 1000.0, 1.0, 60000.0, "ms", "lockstep: how long each frame waits for its answer")
       .param_double("health_rate_hz", 10.0, 0.01, 1000.0, "Hz", "how often the health counters are published")
       .param_double("log_throttle_s", 1.0, 0.0, 3600.0, "s", "at most one log line per kind of trouble this often")
+      .rule(file_rules::urdf_file_rule("urdf"))
       .build();
 }
 

@@ -36,6 +36,7 @@
 // Real-time: the step allocates nothing, locks nothing of its own, throws nothing; logs only on
 // events (a completed loop among them), at most ten lines a second of each kind.
 #include <atomic>
+#include <cmath>
 #include <vector>
 
 #include "selfmotion/runtime/component.hpp"
@@ -80,11 +81,52 @@ class Trajectory final : public Component {
         .param_bool("loop", false,
                     "repeat the task forever: after the last waypoint and loop_hold_s, back to the first, hold, again")
         .param_double("loop_hold_s", 2.0, 0.0, 1e6, "s", "with loop: time at rest at each end of a loop")
+        .rule_multiple_of("waypoints", 3, 2, "x,y,z triples, at least 2 points (6 values)")
+        .rule_count_matches("durations", "waypoints", 3, -1, "one duration per segment (waypoints / 3 - 1 values)")
+        .rule(orientation_rule())
+        .rule(loop_rule())
         .build();
+  }
+
+  // orientation_wxyz: 4 values, or 4 per waypoint, each a unit quaternion (as CartesianPath::build).
+  static ParamRule orientation_rule() {
+    ParamRule r;
+    r.param = "orientation_wxyz";
+    r.reads = {"waypoints"};
+    r.message = "4 values (one orientation for every waypoint) or 4 per waypoint, unit quaternions w,x,y,z";
+    r.check = [](const Parameters& p, const PathResolver&) -> std::string {
+      const auto& q = p.get_doubles("orientation_wxyz");
+      const std::size_t n = p.get_doubles("waypoints").size() / 3;
+      if (q.size() != 4 && q.size() != 4 * n) {
+        return "got " + std::to_string(q.size()) + " values for " + std::to_string(n) + " waypoints";
+      }
+      for (std::size_t k = 0; k + 3 < q.size(); k += 4) {
+        const double norm = std::sqrt(q[k] * q[k] + q[k + 1] * q[k + 1] + q[k + 2] * q[k + 2] + q[k + 3] * q[k + 3]);
+        if (!(std::abs(norm - 1.0) <= 1e-3)) {
+          return "got norm " + std::to_string(norm) + " for quaternion " + std::to_string(k / 4);
+        }
+      }
+      return {};
+    };
+    return r;
+  }
+
+  // A looping task never finishes, so a joint path cannot finish it.
+  static ParamRule loop_rule() {
+    ParamRule r;
+    r.param = "loop";
+    r.reads = {"joint_path_end"};
+    r.message = "joint_path_end: resume with loop: true (a looping task never finishes)";
+    r.check = [](const Parameters& p, const PathResolver&) -> std::string {
+      if (p.get_bool("loop") && p.get_string("joint_path_end") == "finish") return "got joint_path_end: finish";
+      return {};
+    };
+    return r;
   }
 
   Status configure(Context& ctx) override {
     const Parameters& p = ctx.params();
+    if (Status s = check_param_rules(manifest(), p); !s) return s;
     tj::TrajectoryConfig c;
     c.waypoints = p.get_doubles("waypoints");
     c.durations = p.get_doubles("durations");
@@ -95,7 +137,7 @@ class Trajectory final : public Component {
     c.loop = p.get_bool("loop");
     c.loop_hold_s = p.get_double("loop_hold_s");
     hold_on_fallback_ = p.get_bool("hold_on_fallback_request");
-    if (std::string e = generator_.configure(c); !e.empty()) return Status::Error(e);
+    if (std::string e = generator_.configure(c); !e.empty()) return Status::Invalid(e);
 
     reference_ = ctx.output<msg::CartesianReference>("reference");
     joint_reference_ = ctx.output<msg::JointState>("joint_reference");

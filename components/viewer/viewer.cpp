@@ -27,6 +27,7 @@
 #include "frames.hpp"
 #include "recording.hpp"
 #include "selfmotion/geometry/occupied_map.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "voxel_set.hpp"
 #include "web_server.hpp"
@@ -82,6 +83,9 @@ class Viewer final : public Component {
         .param_int("history_points", 20000, 10, 10000000, "points kept for the plots and paths")
         .param_string("replay_dir", std::string(), {}, "recorder folder to replay (empty: live)")
         .param_double("replay_speed", 1.0, 0.01, 100.0, "", "replay time per wall-clock time")
+        .rule(file_rules::urdf_file_rule("urdf"))
+        .rule(file_rules::geometry_file_rule("geometry", "urdf"))
+        .rule(file_rules::scene_file_rule("scene"))
         .build();
   }
 

@@ -62,19 +62,17 @@ class NullspaceAvoidance final : public control::ControlLaw {
         .param_double("speed_limit_ms", 10.0, 1.0, 1000.0, "ms", "time constant of the self-motion speed bound")
         .param_double("observer_ms", 50.0, 0.0, 1e4, "ms",
                       "null-space disturbance observer time constant (0: off, the paper's law)");
+    m.rule_less("d_lim", "d_safe", "d_lim < d_safe (the emergency distance inside the repulsion's reach)");
     control::ExtendedInverseDynamics::declare_params(m);
     return m.build();
   }
 
   Status configure(const arm::ArmModel& model, const Parameters& p, spdlog::logger&) override {
+    if (Status s = check_param_rules(manifest(), p); !s) return s;
     if (Status s = core_.configure(model, p); !s) return s;
     rep_.K = p.get_double("K");
     rep_.d_safe = p.get_double("d_safe");
     rep_.d_lim = p.get_double("d_lim");
-    if (rep_.d_lim >= rep_.d_safe) {
-      return Status::Error("parameters 'd_lim' and 'd_safe': expected d_lim < d_safe, got " +
-                           std::to_string(rep_.d_lim) + " >= " + std::to_string(rep_.d_safe));
-    }
     M_N_ = p.get_double("M_N");
     D_N_ = p.get_double("D_N");
     K_N_ = p.get_double("K_N");

@@ -97,12 +97,15 @@ TEST(TrajectoryPlugin, ConfigureRefusesBadParametersByName) {
     Dut d({{"waypoints", std::vector<double>{0, 0, 0, 1, 1, 1, 2}}}, ClockMode::kRealtime);
     const Status s = d.configure();
     EXPECT_FALSE(s.ok());
-    EXPECT_NE(s.reason().find("waypoints: expected x,y,z triples"), std::string::npos) << s.reason();
+    EXPECT_TRUE(s.invalid());  // the manifest's rule, as `selfmotion validate` checks it
+    EXPECT_NE(s.reason().find("parameter 'waypoints': expected x,y,z triples"), std::string::npos) << s.reason();
   }
   {
     Dut d({{"waypoints", std::vector<double>{0, 0, 0, 1, 1, 1, 2, 2, 2}}}, ClockMode::kRealtime);
     const Status s = d.configure();
-    EXPECT_NE(s.reason().find("durations: expected one duration per segment (2 for 3 waypoints), got 1"),
+    EXPECT_TRUE(s.invalid());
+    EXPECT_NE(s.reason().find("parameter 'durations': expected one duration per segment (waypoints / 3 - 1 values), "
+                              "got 1 value for 9 values of waypoints (expected 2)"),
               std::string::npos)
         << s.reason();
   }

@@ -33,6 +33,12 @@ target_include_directories(runtime_integration_test PRIVATE ${PROJECT_SOURCE_DIR
 target_compile_definitions(runtime_integration_test PRIVATE FIXTURE_PLUGIN_DIR="${FIXTURES}")
 add_dependencies(runtime_integration_test ${FIXTURE_TARGETS} selfmotion_cli)
 
+# The manifests' rules through `selfmotion validate`, `run` and the Runtime, on the project's
+# plugins and configs/solar_panel.yaml.
+selfmotion_add_test(runtime_rules_test SOURCES rules_test.cpp LIBRARIES selfmotion::runtime TIMEOUT 240)
+add_dependencies(runtime_rules_test selfmotion_cli selfmotion_plugins)
+set_tests_properties(runtime_rules_test PROPERTIES LABELS runtime)
+
 # --- graph loader fuzzing (libFuzzer + ASan + UBSan) ---
 # The loader, hosts parser and validator are compiled with clang and the sanitizers into the
 # fuzzer; the rest of the runtime (manifests, messages, plugin loader) comes from the library,
