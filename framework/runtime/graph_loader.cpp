@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <ios>
 #include <set>
+#include <unordered_map>
 
 #include "graph_hosts.hpp"
 #include "selfmotion/runtime/graph.hpp"
@@ -28,10 +29,27 @@ std::string Diagnostics::str() const {
 }
 
 const NodeSpec* GraphSpec::find_node(const std::string& n) const {
-  for (const auto& node : nodes) {
-    if (node.name == n) return &node;
+  // The index follows `nodes` as it grows (rebuilt when the size changed); a hit is checked
+  // against the node itself, so a stale entry falls back to a rebuild, never a wrong node.
+  auto lookup = [&]() -> const NodeSpec* {
+    const auto it = node_index_.find(n);
+    if (it == node_index_.end()) return nullptr;
+    return it->second < nodes.size() && nodes[it->second].name == n ? &nodes[it->second] : nullptr;
+  };
+  if (node_index_.size() == nodes.size()) {
+    if (const NodeSpec* hit = lookup()) return hit;
+    if (!node_index_.count(n)) return nullptr;
   }
-  return nullptr;
+  node_index_.clear();
+  node_index_.reserve(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) node_index_.emplace(nodes[i].name, i);
+  if (node_index_.size() != nodes.size()) {  // duplicate names (not from the loader): first wins, linear
+    for (const auto& node : nodes) {
+      if (node.name == n) return &node;
+    }
+    return nullptr;
+  }
+  return lookup();
 }
 NodeSpec* GraphSpec::find_node(const std::string& n) {
   return const_cast<NodeSpec*>(static_cast<const GraphSpec*>(this)->find_node(n));
@@ -78,6 +96,10 @@ class FileReader {
   GraphSpec& g_;
   Diagnostics& diag_;
   std::string file_;
+  // Hash lookups, so that reading is linear in the graph's size: node name -> index in g_.nodes,
+  // "node.port" of an input -> indices in g_.connections of the connections wiring it.
+  std::unordered_map<std::string, std::size_t> node_at_;
+  std::unordered_map<std::string, std::vector<std::size_t>> input_wired_at_;
 };
 
 bool FileReader::scalar_string(const YAML::Node& n, const std::string& what, std::string& out) {
@@ -226,7 +248,10 @@ void FileReader::read_hosts(const YAML::Node& hosts) {
 
 void FileReader::read_nodes(const YAML::Node& nodes) {
   if (!nodes.IsMap()) return error(nodes, "nodes: expected a mapping of node names");
-  std::map<std::string, SourceLocation> in_this_file;
+  g_.nodes.reserve(g_.nodes.size() + nodes.size());  // no reallocation (a copy of every node) on the way
+  node_at_.reserve(g_.nodes.size() + nodes.size());
+  std::unordered_map<std::string, SourceLocation> in_this_file;
+  in_this_file.reserve(nodes.size());
   for (auto it = nodes.begin(); it != nodes.end(); ++it) {
     const std::string name = it->first.Scalar();
     const SourceLocation where = at(it->first);
@@ -243,8 +268,11 @@ void FileReader::read_nodes(const YAML::Node& nodes) {
       error(it->second, "node '" + name + "': expected a mapping with plugin:");
       continue;
     }
-    NodeSpec* node = g_.find_node(name);  // defined by an included file: this one overrides it
-    if (!node) {
+    NodeSpec* node = nullptr;  // defined by an included file: this one overrides it
+    if (auto at = node_at_.find(name); at != node_at_.end()) {
+      node = &g_.nodes[at->second];
+    } else {
+      node_at_.emplace(name, g_.nodes.size());
       g_.nodes.push_back({});
       node = &g_.nodes.back();
       node->name = name;
@@ -411,6 +439,8 @@ void FileReader::read_qos(const YAML::Node& n, QosSpec& out) {
 
 void FileReader::read_connections(const YAML::Node& list) {
   if (!list.IsSequence()) return error(list, "connections: expected a list");
+  g_.connections.reserve(g_.connections.size() + list.size());
+  input_wired_at_.reserve(g_.connections.size() + list.size());
   for (const auto& item : list) {
     ConnectionSpec c;
     c.where = at(item);
@@ -450,12 +480,13 @@ void FileReader::read_connections(const YAML::Node& list) {
       continue;
     }
     // A connection to an input an included file wired replaces it (e.g. to give it QoS).
-    auto same_input = [&](const ConnectionSpec& o) {
-      return o.to.node == c.to.node && o.to.port == c.to.port && o.where.file != file_;
-    };
-    if (auto it = std::find_if(g_.connections.begin(), g_.connections.end(), same_input); it != g_.connections.end()) {
-      *it = std::move(c);
+    auto& wiring = input_wired_at_[c.to.node + "." + c.to.port];
+    const auto other_file = std::find_if(wiring.begin(), wiring.end(),
+                                         [&](std::size_t i) { return g_.connections[i].where.file != file_; });
+    if (other_file != wiring.end()) {
+      g_.connections[*other_file] = std::move(c);
     } else {
+      wiring.push_back(g_.connections.size());
       g_.connections.push_back(std::move(c));
     }
   }
