@@ -105,13 +105,27 @@ Parameters resolve_params(const std::string& owner, const std::map<std::string, 
   return Parameters(std::move(values));
 }
 
-void report_violations(const std::string& owner, const std::vector<RuleViolation>& violations,
-                       const std::map<std::string, ParamEntry>& given, const SourceLocation& owner_where,
-                       Diagnostics& diag) {
+// Each violation at its parameter's place (the node's or law's place for a default), naming
+// where the other parameters the rule reads were given, e.g. "(d_safe at g.yaml:5:36)": a
+// conflict between an included file and an override shows both places.
+void report_violations(const std::string& owner, const std::vector<ParamRule>& rules,
+                       const std::vector<RuleViolation>& violations, const std::map<std::string, ParamEntry>& given,
+                       const SourceLocation& owner_where, Diagnostics& diag) {
   for (const auto& v : violations) {
     const auto it = given.find(v.param);
+    std::string others;
+    for (const auto& r : rules) {
+      if (r.param != v.param) continue;
+      for (const auto& other : r.reads) {
+        const auto o = given.find(other);
+        if (o == given.end() || others.find("'" + other + "'") != std::string::npos) continue;
+        others += (others.empty() ? " ('" : ", '") + other + "' at " + o->second.where.str();
+      }
+    }
+    if (!others.empty()) others += ")";
     diag.error(it != given.end() ? it->second.where : owner_where,
-               owner + " parameter '" + v.param + "'" + (it != given.end() ? "" : " (default)") + ": " + v.message);
+               owner + " parameter '" + v.param + "'" + (it != given.end() ? "" : " (default)") + ": " + v.message +
+                   others);
   }
 }
 
@@ -126,8 +140,9 @@ void check_node_rules(const GraphSpec& graph, const ResolvedNode& node, Diagnost
   const PathResolver resolve = [&graph](const std::string& p) { return resolve_graph_path(graph, p); };
   const std::string owner = "node '" + node.spec->name + "'";
   if (node.library) {
-    report_violations(owner, check_rules(node.library->manifest().rules, node.params, resolve), node.spec->params,
-                      node.spec->where, diag);
+    const auto& rules = node.library->manifest().rules;
+    report_violations(owner, rules, check_rules(rules, node.params, resolve), node.spec->params, node.spec->where,
+                      diag);
   }
   for (const auto& law : node.laws) {
     if (!law.library) continue;
@@ -136,7 +151,8 @@ void check_node_rules(const GraphSpec& graph, const ResolvedNode& node, Diagnost
       if (h.plugin == law.name) hosted = &h;
     }
     static const std::map<std::string, ParamEntry> kNone;
-    report_violations(owner + " law '" + law.name + "'", check_rules(law.library->manifest().rules, law.params, resolve),
+    const auto& rules = law.library->manifest().rules;
+    report_violations(owner + " law '" + law.name + "'", rules, check_rules(rules, law.params, resolve),
                       hosted ? hosted->params : kNone, hosted ? hosted->where : node.spec->where, diag);
   }
 }

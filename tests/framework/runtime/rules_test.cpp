@@ -9,6 +9,7 @@
 // column of its value), not asked of the loader.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -71,19 +72,22 @@ const RuleCase kCases[] = {
     {"missing_urdf", "controller", "params", "urdf", "robots/no_such_arm.urdf",
      "node 'controller' parameter 'urdf': URDF: no such file"},
     {"corrupt_urdf", "driver", "params", "urdf", "corrupt.urdf",
-     "node 'driver' parameter 'urdf': URDF: ", "corrupt.urdf", "<robot name=\"x\"><link name=\"a\">"},
+     "node 'driver' parameter 'urdf': URDF: ", "corrupt.urdf", "<robot name=\"x\"><link name=\"a\">",
+     "corrupt.urdf: expected a URDF robot description, got one urdfdom cannot parse"},
     {"urdf_without_limits", "controller", "params", "urdf", "no_limits.urdf",
      "node 'controller' parameter 'urdf': URDF: ", "no_limits.urdf", nullptr,
      "no_limits.urdf: joint 'joint_4': expected a revolute joint's <limit> with lower < upper, got [0, 0]"},
     {"missing_scene", "monitor", "params", "scene", "scenes/no_such_scene.yaml",
      "node 'monitor' parameter 'scene': scene: no such file"},
-    {"corrupt_scene", "sim", "params", "scene", "corrupt_scene.yaml", "node 'sim' parameter 'scene': scene: ",
-     "corrupt_scene.yaml", "scene: corrupt\nobstacles:\n  - {name: box, id: 1, type: boxx, size: [0.1, 0.1, 0.1], position: [0, 0, 0]}\n"},
+    {"corrupt_scene", "sim", "params", "scene", "corrupt.scene.yaml", "node 'sim' parameter 'scene': scene: ",
+     "corrupt.scene.yaml", "scene: corrupt\nobstacles:\n  - {name: box, id: 1, type: boxx, size: [0.1, 0.1, 0.1], position: [0, 0, 0]}\n",
+     "corrupt.scene.yaml:3:"},
     {"missing_geometry", "monitor", "params", "geometry", "robots/no_such.geometry.yaml",
      "node 'monitor' parameter 'geometry': arm geometry: no such file"},
     {"corrupt_geometry", "monitor", "params", "geometry", "corrupt.geometry.yaml",
      "node 'monitor' parameter 'geometry': arm geometry: ", "corrupt.geometry.yaml",
-     "robot: hit_arm\nurdf: robots/hit_arm.urdf\ncapsules:\n  - {name: a, from: nowhere, to: S, radius: 0.04, links: [link_1]}\n"},
+     "robot: hit_arm\nurdf: robots/hit_arm.urdf\ncapsules:\n  - {name: a, from: nowhere, to: S, radius: 0.04, links: [link_1]}\n",
+     "corrupt.geometry.yaml:4:21: expected a point S, E, W, base, tip or {frame: F, xyz: [x, y, z]}, got 'nowhere'"},
 };
 
 struct Written {
@@ -152,6 +156,30 @@ TEST_P(RuleTest, RuntimeRefusesBeforeConfigureWithTheSameDiagnostic) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, RuleTest, ::testing::ValuesIn(kCases),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
+
+// A conflict between an included value (d_lim: 0.01 in solar_panel.yaml) and an override of the
+// other parameter (d_safe: 0.008 here): reported at d_lim, naming where d_safe was given.
+TEST(RuleRun, AConflictNamesBothPlaces) {
+  const RuleCase c{"d_safe_below_d_lim", "controller", "laws", "d_safe", "0.008", ""};
+  const Written w = write_case(c);
+  const auto r = run_process(cli() + " validate " + w.file + " 2>&1");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  // d_lim's place in the included file, read off configs/solar_panel.yaml.
+  const std::string included = kSource + "/configs/solar_panel.yaml";
+  const std::string text = read(included);
+  const std::size_t at = text.find("d_lim: 0.01");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t line_start = text.rfind('\n', at) + 1;
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  const std::string d_lim_at = std::to_string(line) + ":" + std::to_string(at - line_start + 8);
+  EXPECT_NE(r.out.find(included + ":" + d_lim_at + ": error: node 'controller' law 'nullspace_avoidance' parameter "
+                                                   "'d_lim': expected d_lim < d_safe"),
+            std::string::npos)
+      << d_lim_at << "\n" << r.out;
+  EXPECT_NE(r.out.find("got d_lim = 0.01 >= d_safe = 0.008 ('d_safe' at " + w.file + ":" + w.where + ")"),
+            std::string::npos)
+      << r.out;
+}
 
 // `run` takes the same path as `validate`: exit 2 and the place, before any node starts.
 TEST(RuleRun, RunRefusesTheSameGraphWithExitCode2) {
