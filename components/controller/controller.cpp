@@ -120,7 +120,8 @@ Status Controller::configure(Context& ctx) {
     Law law{h.name, PluginInstance<control::ControlLaw>(
                         h.library, static_cast<control::ControlLaw*>(h.library->create()))};
     if (Status s = law.instance->configure(*model_, *h.params, *log_); !s) {
-      return Status::Error("law '" + h.name + "': " + s.reason());
+      const std::string reason = "law '" + h.name + "': " + s.reason();
+      return s.invalid() ? Status::Invalid(reason) : Status::Error(reason);  // bad input stays exit 2
     }
     laws_.push_back(std::move(law));
   }
