@@ -32,6 +32,7 @@
 #include "robot_description.hpp"
 #include "selfmotion/arm/limits.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
@@ -108,6 +109,8 @@ class ArmSimulator final : public Component, private sim::StepObserver {
         .param_string("silent_mode", "frozen", {"frozen", "internal_fault"},
                       "frozen: its status entry stops changing; internal_fault: marked faulted")
         .param_int("truth_every", 1, 1, 100000, "publish truth every N physics steps")
+        .rule(file_rules::urdf_file_rule("urdf"))
+        .rule(file_rules::scene_file_rule("scene"))
         .build();
   }
 

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "selfmotion/geometry/file_rules.hpp"
+
 namespace selfmotion::components {
 
 namespace {
@@ -77,6 +79,7 @@ PluginManifest Controller::manifest() {
                     "lockstep: how long to wait for the inputs matching a joint-state cycle")
       .param_double("switch_blend_ms", 20.0, 0.0, 1000.0, "ms", "torque cross-fade of a law switch")
       .param_double("torque_limit_ratio", 1.0, 0.0, 10.0, "", "commanded torques clamped to this x the effort limits")
+      .rule(file_rules::urdf_file_rule("urdf", {.tip_param = "tip", .srs = true, .required = true}))
       .build();
 }
 
@@ -118,7 +121,8 @@ Status Controller::configure(Context& ctx) {
     Law law{h.name, PluginInstance<control::ControlLaw>(
                         h.library, static_cast<control::ControlLaw*>(h.library->create()))};
     if (Status s = law.instance->configure(*model_, *h.params, *log_); !s) {
-      return Status::Error("law '" + h.name + "': " + s.reason());
+      const std::string reason = "law '" + h.name + "': " + s.reason();
+      return s.invalid() ? Status::Invalid(reason) : Status::Error(reason);  // bad input stays exit 2
     }
     if (h.params->has("d_lim")) d_lim_ = std::max(d_lim_, h.params->get_double("d_lim"));
     laws_.push_back(std::move(law));

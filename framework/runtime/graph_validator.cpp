@@ -1,6 +1,8 @@
 // Checks a GraphSpec against the plugins' manifests before anything starts.
+#include <filesystem>
 #include <map>
 #include <set>
+#include <unordered_map>
 #include <sstream>
 
 #include "selfmotion/runtime/graph.hpp"
@@ -8,6 +10,11 @@
 namespace selfmotion {
 
 const ResolvedNode* ResolvedGraph::find(const std::string& name) const {
+  if (index.size() == nodes.size()) {
+    const auto it = index.find(name);
+    if (it == index.end()) return nullptr;
+    if (it->second < nodes.size() && nodes[it->second].spec->name == name) return &nodes[it->second];
+  }
   for (const auto& n : nodes) {
     if (n.spec->name == name) return &n;
   }
@@ -98,7 +105,57 @@ Parameters resolve_params(const std::string& owner, const std::map<std::string, 
   return Parameters(std::move(values));
 }
 
+// Each violation at its parameter's place (the node's or law's place for a default), naming
+// where the other parameters the rule reads were given, e.g. "(d_safe at g.yaml:5:36)": a
+// conflict between an included file and an override shows both places.
+void report_violations(const std::string& owner, const std::vector<ParamRule>& rules,
+                       const std::vector<RuleViolation>& violations, const std::map<std::string, ParamEntry>& given,
+                       const SourceLocation& owner_where, Diagnostics& diag) {
+  for (const auto& v : violations) {
+    const auto it = given.find(v.param);
+    std::string others;
+    for (const auto& r : rules) {
+      if (r.param != v.param) continue;
+      for (const auto& other : r.reads) {
+        const auto o = given.find(other);
+        if (o == given.end() || others.find("'" + other + "'") != std::string::npos) continue;
+        others += (others.empty() ? " ('" : ", '") + other + "' at " + o->second.where.str();
+      }
+    }
+    if (!others.empty()) others += ")";
+    diag.error(it != given.end() ? it->second.where : owner_where,
+               owner + " parameter '" + v.param + "'" + (it != given.end() ? "" : " (default)") + ": " + v.message +
+                   others);
+  }
+}
+
 }  // namespace
+
+std::string resolve_graph_path(const GraphSpec& graph, const std::string& path) {
+  if (path.empty() || path.front() == '/') return path;
+  return (std::filesystem::path(graph.file).parent_path() / path).lexically_normal().string();
+}
+
+void check_node_rules(const GraphSpec& graph, const ResolvedNode& node, Diagnostics& diag) {
+  const PathResolver resolve = [&graph](const std::string& p) { return resolve_graph_path(graph, p); };
+  const std::string owner = "node '" + node.spec->name + "'";
+  if (node.library) {
+    const auto& rules = node.library->manifest().rules;
+    report_violations(owner, rules, check_rules(rules, node.params, resolve), node.spec->params, node.spec->where,
+                      diag);
+  }
+  for (const auto& law : node.laws) {
+    if (!law.library) continue;
+    const HostedSpec* hosted = nullptr;
+    for (const auto& h : node.spec->laws) {
+      if (h.plugin == law.name) hosted = &h;
+    }
+    static const std::map<std::string, ParamEntry> kNone;
+    const auto& rules = law.library->manifest().rules;
+    report_violations(owner + " law '" + law.name + "'", rules, check_rules(rules, law.params, resolve),
+                      hosted ? hosted->params : kNone, hosted ? hosted->where : node.spec->where, diag);
+  }
+}
 
 ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugins, Diagnostics& diag) {
   ResolvedGraph resolved;
@@ -149,10 +206,13 @@ ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugi
       const std::string owner = "node '" + node.name + "' law '" + law.plugin + "'";
       r.laws.push_back({law.plugin, law_lib, resolve_params(owner, law.params, law.where, law_lib->manifest(), diag)});
     }
+    check_node_rules(graph, r, diag);
+    resolved.index.emplace(node.name, resolved.nodes.size());
     resolved.nodes.push_back(std::move(r));
   }
 
-  std::map<std::string, SourceLocation> wired;  // "node.port" of inputs -> first connection
+  std::unordered_map<std::string, SourceLocation> wired;  // "node.port" of inputs -> first connection
+  wired.reserve(graph.connections.size());
   for (const auto& c : graph.connections) {
     const ResolvedNode* from = resolved.find(c.from.node);
     const ResolvedNode* to = resolved.find(c.to.node);
