@@ -25,10 +25,14 @@
 // trajectory is asked to hold, the repulsion stays at f_max; once d_min > d_lim + hysteresis
 // the gains ramp back. "Fallback requested": d_min < d_safe while self-motion cannot help
 // (|Q| small against the repulsion it could have) and d_min not growing, for fallback_window_ms.
+//
+// update() is the sequence of these stages, each a function or small struct in
+// avoidance_stages.hpp with its own test (docs/CONTROL_LAWS.md, "One cycle, stage by stage").
 #include <algorithm>
 #include <cmath>
 
 #include "avoidance_math.hpp"
+#include "avoidance_stages.hpp"
 #include "selfmotion/control/extended_inverse_dynamics.hpp"
 
 namespace selfmotion::plugins {
@@ -75,21 +79,23 @@ class NullspaceAvoidance final : public control::ControlLaw {
       return Status::Error("parameters 'd_lim' and 'd_safe': expected d_lim < d_safe, got " +
                            std::to_string(rep_.d_lim) + " >= " + std::to_string(rep_.d_safe));
     }
-    M_N_ = p.get_double("M_N");
-    D_N_ = p.get_double("D_N");
-    K_N_ = p.get_double("K_N");
-    k_v_ = p.get_double("k_v");
-    if (M_N_ == 0.0 && k_v_ * 1e-3 > 1.5) {
+    null_space_.M_N = p.get_double("M_N");
+    null_space_.D_N = p.get_double("D_N");
+    null_space_.K_N = p.get_double("K_N");
+    null_space_.k_v = p.get_double("k_v");
+    if (null_space_.M_N == 0.0 && null_space_.k_v * 1e-3 > 1.5) {
       return Status::Error("parameter 'k_v': with M_N = 0 the loop is unstable at 1 kHz for k_v dt above about 1, got k_v = " +
-                           std::to_string(k_v_));
+                           std::to_string(null_space_.k_v));
     }
     parse_o_function(p.get_string("o_function"), o_);
     psi_limit_ = o_function_limit(o_);
-    ramp_s_ = p.get_double("emergency_ramp_ms") * 1e-3;
-    hysteresis_ = p.get_double("resume_hysteresis");
-    fallback_window_s_ = p.get_double("fallback_window_ms") * 1e-3;
-    fallback_q_ratio_ = p.get_double("fallback_q_ratio");
-    observer_s_ = p.get_double("observer_ms") * 1e-3;
+    modes_.d_lim = rep_.d_lim;
+    modes_.d_safe = rep_.d_safe;
+    modes_.ramp_s = p.get_double("emergency_ramp_ms") * 1e-3;
+    modes_.hysteresis = p.get_double("resume_hysteresis");
+    modes_.window_s = p.get_double("fallback_window_ms") * 1e-3;
+    modes_.q_ratio = p.get_double("fallback_q_ratio");
+    observer_.time_constant_s = p.get_double("observer_ms") * 1e-3;
     speed_ratio_ = p.get_double("max_joint_speed_ratio");
     speed_tau_s_ = p.get_double("speed_limit_ms") * 1e-3;
     for (int i = 0; i < arm::kDof; ++i) joint_speed_limit_[i] = model.joints()[static_cast<std::size_t>(i)].velocity;
@@ -98,96 +104,42 @@ class NullspaceAvoidance final : public control::ControlLaw {
 
   void start(const ControlInput& in, const Vector7&) noexcept override {
     core_.start(in);
-    emergency_ = false;
-    gain_scale_ = 1.0;
-    stuck_s_ = 0.0;
-    stuck_d_ = 1e9;
-    disturbance_ = 0.0;
-    last_command_ = 0.0;
-    have_last_ = false;
+    modes_.reset();
+    observer_.reset();
   }
 
+  // One cycle as the sequence of its stages (avoidance_stages.hpp), each tested on its own.
   void update(const ControlInput& in, ControlOutput& out) noexcept override {
     core_.prepare(in);
     const auto& aa = core_.data().arm_angle;
     const double rho0 = core_.rho0();
     const double psi = core_.psi();
     const double psi_dot = core_.psi_dot();
-
-    // Generalised repulsion on the arm angle, eq. 20 summed over the distinct obstacles.
-    double Q = 0.0, Q_possible = 0.0, repulsion = 0.0;
     const double d_min = in.has_distance ? in.d_min : 1e9;
-    for (int i = 0; i < in.witness_count; ++i) {
-      const auto& w = in.witnesses[static_cast<std::size_t>(i)];
-      if (w.part != ArmPart::kUpperArm && w.part != ArmPart::kForearm && w.part != ArmPart::kArmPlane) continue;
-      const double f = rep_(w.distance);
-      repulsion += f;
-      double lever = 0.0;
-      Q += witness_torque(f, w.p_B_arm, w.p_B_obstacle, aa.u_B, aa.p_BS, &lever);
-      Q_possible += f * lever;
-    }
 
-    const double psi_c = std::clamp(psi, -psi_limit_, psi_limit_);
-    const ODerivatives o = o_function(o_, psi_c);
-    const double f_N = rho0 > 0 ? Q / (rho0 * o.d1) : 0.0;
-    double psi_ddot_des = 0.0;
-    if (rho0 > 0) {
-      psi_ddot_des = M_N_ > 0 ? mass_damper_psi_ddot(f_N, M_N_, D_N_, K_N_, rho0, o, psi_dot)
-                              : damper_psi_ddot(f_N, D_N_, K_N_, k_v_, rho0, o, psi_dot);
-    }
-    if (observer_s_ > 0) {
-      if (have_last_) {
-        const double measured = (psi_dot - last_psi_dot_) / in.dt;
-        disturbance_ += std::min(1.0, in.dt / observer_s_) * ((measured - last_command_) - disturbance_);
-      }
-      psi_ddot_des -= disturbance_;
-    }
+    // (a) The generalised repulsion on the arm angle, eq. 20 summed over the distinct obstacles.
+    const RepulsionSum r = repel(rep_, in.witnesses.data(), in.witness_count, aa.u_B, aa.p_BS);
+    // (b) The null space as a mass-damper(-spring) in x_N = rho0 o(psi), eq. 21.
+    const ODerivatives o = o_function(o_, std::clamp(psi, -psi_limit_, psi_limit_));
+    const NullSpaceCommand n = null_space_command(null_space_, r.Q, rho0, o, psi_dot);
+    // (c) - (e) The deviations from the paper that shape the command, then the o-function's range.
+    double psi_ddot_des = observer_.correct(n.psi_ddot, psi_dot, in.dt);
     if (speed_ratio_ > 0) {
-      // The fastest arm-angle rate the joints allow along n_q; approach it, never pass it.
-      double psi_dot_max = 1e9;
-      for (int i = 0; i < arm::kDof; ++i) {
-        const double n = std::abs(aa.n_q[i]);
-        if (n > 1e-9 && joint_speed_limit_[i] > 0) psi_dot_max = std::min(psi_dot_max, speed_ratio_ * joint_speed_limit_[i] / n);
-      }
-      psi_ddot_des = std::clamp(psi_ddot_des, (-psi_dot_max - psi_dot) / speed_tau_s_, (psi_dot_max - psi_dot) / speed_tau_s_);
+      const double psi_dot_max = self_motion_speed_limit(aa.n_q, joint_speed_limit_, speed_ratio_);
+      psi_ddot_des = bound_self_motion_speed(psi_ddot_des, psi_dot, psi_dot_max, speed_tau_s_);
     }
-    if (std::abs(psi) > psi_limit_) {
-      // Past the o-function's range: stop and hold psi at the limit, stiffly.
-      psi_ddot_des = -400.0 * (psi - psi_c) - 40.0 * psi_dot;
-    }
+    psi_ddot_des = hold_psi_limit(psi_ddot_des, psi, psi_dot, psi_limit_);
+    // (f) Emergency (the task-gain ramp) and the fallback trigger.
+    modes_.step(d_min, r.Q, r.Q_possible, in.dt);
 
-    // Emergency with hysteresis; the task gains ramp instead of jumping.
-    if (!emergency_ && d_min < rep_.d_lim) emergency_ = true;
-    if (emergency_ && d_min > rep_.d_lim + hysteresis_) emergency_ = false;
-    const double ramp_step = in.dt / ramp_s_;
-    gain_scale_ = emergency_ ? std::max(0.0, gain_scale_ - ramp_step) : std::min(1.0, gain_scale_ + ramp_step);
+    core_.finish(in, psi_ddot_des, modes_.gain_scale, out);
+    observer_.record(psi_ddot_des, psi_dot);
 
-    core_.finish(in, psi_ddot_des, gain_scale_, out);
-    last_command_ = psi_ddot_des;
-    last_psi_dot_ = psi_dot;
-    have_last_ = true;
-
-    // Self-motion stuck: close, little leverage, and not getting farther away.
-    const bool close = d_min < rep_.d_safe;
-    const bool no_leverage = Q_possible > 0 && std::abs(Q) < fallback_q_ratio_ * Q_possible;
-    if (close && no_leverage && d_min <= stuck_d_ + 1e-5) {
-      stuck_s_ += in.dt;
-    } else {
-      stuck_s_ = 0.0;
-      stuck_d_ = d_min;
-    }
-    stuck_d_ = std::min(stuck_d_, d_min);
-
-    if (emergency_) {
-      out.mode = Mode::kEmergency;
-    } else if (out.mode != Mode::kDegenerate) {
-      if (stuck_s_ >= fallback_window_s_) out.mode = Mode::kFallbackRequested;
-      else if (close) out.mode = Mode::kAvoiding;
-    }
-    out.request_hold = emergency_;
-    out.Q = Q;
-    out.repulsion = repulsion;
-    out.f_N = f_N;
+    out.mode = modes_.mode(out.mode);
+    out.request_hold = modes_.emergency;
+    out.Q = r.Q;
+    out.repulsion = r.repulsion;
+    out.f_N = n.f_N;
     out.x_N = rho0 * o.o;
     out.d_min = d_min;
   }
@@ -196,15 +148,12 @@ class NullspaceAvoidance final : public control::ControlLaw {
   control::ExtendedInverseDynamics core_;
   Repulsion rep_;
   OFunction o_ = OFunction::kSimple;
-  double M_N_ = 0.02, D_N_ = 1.0, K_N_ = 0.0, k_v_ = 1000.0, psi_limit_ = 1e9;
-  double ramp_s_ = 0.03, hysteresis_ = 0.005, fallback_window_s_ = 0.2, fallback_q_ratio_ = 0.05;
-  double speed_ratio_ = 0.5, speed_tau_s_ = 0.01, observer_s_ = 0.05;
-  double disturbance_ = 0.0, last_command_ = 0.0, last_psi_dot_ = 0.0;
-  bool have_last_ = false;
+  double psi_limit_ = 1e9;
+  NullSpaceDynamics null_space_;
+  DisturbanceObserver observer_;
+  double speed_ratio_ = 0.5, speed_tau_s_ = 0.01;
   Vector7 joint_speed_limit_ = Vector7::Zero();
-  bool emergency_ = false;
-  double gain_scale_ = 1.0;
-  double stuck_s_ = 0.0, stuck_d_ = 1e9;
+  ModeMachine modes_;
 };
 
 }  // namespace selfmotion::plugins
