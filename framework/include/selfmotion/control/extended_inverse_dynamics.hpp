@@ -2,7 +2,7 @@
 // 24, 25): a Cartesian position-and-orientation inner loop, and the extended Jacobian [J; J_N]
 // that realises a task acceleration and an arm-angle acceleration at once.
 //
-//   a*     = x_ddot_d + K_D (x_dot_d - J q_dot) + K_P e_x + K_I integral(e_x)
+//   a*     = x_ddot_d + K_D (x_dot_d - J q_dot) + s (K_P e_x + K_I integral(e_x))   s: emergency ramp
 //   q_ddot = (I - n_q J_N) J# (a* - h) + n_q (psi_ddot_des - h_N)      decoupling: exact
 //   q_ddot = J# (a* - h) + n_q (psi_ddot_des - h_N)                    decoupling: paper (eq. 24)
 //   tau    = M(q) q_ddot + C(q, q_dot) q_dot + g(q)                    (eq. 25, no contact force)
@@ -40,9 +40,11 @@ class ExtendedInverseDynamics {
   void start(const ControlInput& in) noexcept;
   // Kinematics, dynamics, arm angle (psi, J_N, n_q, h_N) and the task error at `in`.
   void prepare(const ControlInput& in) noexcept;
-  // q_ddot and tau for `psi_ddot_des`; `task_gain_scale` in [0, 1] scales K_P, K_D, K_I (the
-  // emergency ramp). Fills out.tau, out.q_ddot, out.psi, the pose errors, and mode kDegenerate
-  // when the arm angle could not be used.
+  // q_ddot and tau for `psi_ddot_des`; `task_gain_scale` s in [0, 1] scales the stiffness K_P
+  // and K_I (the emergency ramp; the integral is frozen while s < 1) but not the damping K_D,
+  // which stays at full strength so the tool is braked while its stiffness fades
+  // (docs/CONTROL_LAWS.md). Fills out.tau, out.q_ddot, out.psi, the pose errors, and mode
+  // kDegenerate when the arm angle could not be used.
   void finish(const ControlInput& in, double psi_ddot_des, double task_gain_scale, ControlOutput& out) noexcept;
 
   const arm::ArmData& data() const { return *data_; }
