@@ -3,11 +3,10 @@
 #include <dlfcn.h>
 #include <pthread.h>
 
-#include <atomic>
-
 namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> locks{0};
+// Thread-local, constant-initialised: readable inside pthread_mutex_lock without a guard.
+thread_local bool counting = false;
+thread_local long locks = 0;
 
 template <class F>
 F next(const char* name) {
@@ -22,18 +21,18 @@ void lock_counter_start() {
 }
 long lock_counter_stop() {
   counting = false;
-  return locks.load();
+  return locks;
 }
 }  // namespace selfmotion::testing
 
 extern "C" int pthread_mutex_lock(pthread_mutex_t* m) {
   static auto real = next<int (*)(pthread_mutex_t*)>("pthread_mutex_lock");
-  if (counting.load(std::memory_order_relaxed)) locks.fetch_add(1, std::memory_order_relaxed);
+  if (counting) ++locks;
   return real(m);
 }
 
 extern "C" int pthread_mutex_trylock(pthread_mutex_t* m) {
   static auto real = next<int (*)(pthread_mutex_t*)>("pthread_mutex_trylock");
-  if (counting.load(std::memory_order_relaxed)) locks.fetch_add(1, std::memory_order_relaxed);
+  if (counting) ++locks;
   return real(m);
 }

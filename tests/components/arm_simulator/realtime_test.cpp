@@ -3,7 +3,6 @@
 // (this binary's global operator new) and MuJoCo's own (mju_user_malloc) while a guard is armed.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
 #include <new>
 
@@ -13,8 +12,9 @@
 #include "selfmotion/ppseco/udp_transport.hpp"
 
 namespace {
-std::atomic<bool> guard_armed{false};
-std::atomic<int> guarded_allocations{0};
+// Per thread: only the thread under test is counted (nothing else can fail the test).
+thread_local bool guard_armed = false;
+thread_local int guarded_allocations = 0;
 
 void* counting_mujoco_malloc(std::size_t size) {
   if (guard_armed) ++guarded_allocations;

@@ -1,5 +1,6 @@
 // The whole per-cycle computation allocates nothing: Eigen's malloc guard is armed, global
-// operator new is counted, and so is every other malloc of the process (malloc_counter.c).
+// operator new is counted, and so is every other malloc (malloc_counter.c), on the thread under
+// test: other threads cannot fail it.
 #define EIGEN_RUNTIME_NO_MALLOC
 // Eigen's guard only asserts when eigen_assert is live; keep it live in this Release test.
 #define eigen_assert(x) \
@@ -7,7 +8,6 @@
     if (!(x)) eigen_assert_failed(#x); \
   } while (false)
 
-#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
@@ -26,11 +26,11 @@ inline void eigen_assert_failed(const char* what) {
 #include "selfmotion/arm/kinematics.hpp"
 
 namespace {
-std::atomic<long> g_new_calls{0};
+thread_local long g_new_calls = 0;
 }
 
 void* operator new(std::size_t size) {
-  g_new_calls.fetch_add(1, std::memory_order_relaxed);
+  ++g_new_calls;
   if (void* p = uncounted_malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }
@@ -59,7 +59,7 @@ TEST_P(NoAllocation, PerCycleComputation) {
   }
   double checksum = 0.0;
 
-  const long new_before = g_new_calls.load();
+  const long new_before = g_new_calls;
   Eigen::internal::set_is_malloc_allowed(false);
   malloc_counter_start();
   for (std::size_t i = 0; i < qs.size(); ++i) {
@@ -76,19 +76,19 @@ TEST_P(NoAllocation, PerCycleComputation) {
   const long mallocs = malloc_counter_stop();
   Eigen::internal::set_is_malloc_allowed(true);
 
-  EXPECT_EQ(g_new_calls.load() - new_before, 0);
+  EXPECT_EQ(g_new_calls - new_before, 0);
   EXPECT_EQ(mallocs, 0);
   EXPECT_TRUE(std::isfinite(checksum));
 }
 
 // The counters work: a std::vector and a dynamic Eigen matrix are both seen.
 TEST(NoAllocationCounters, SeeAllocations) {
-  const long new_before = g_new_calls.load();
+  const long new_before = g_new_calls;
   malloc_counter_start();
   std::vector<double> v(100, 1.0);
   Eigen::MatrixXd m = Eigen::MatrixXd::Ones(10, 10);
   const long mallocs = malloc_counter_stop();
-  EXPECT_GE(g_new_calls.load() - new_before, 1);
+  EXPECT_GE(g_new_calls - new_before, 1);
   EXPECT_GE(mallocs, 1);
   EXPECT_DOUBLE_EQ(v[5] + m(3, 3), 2.0);
 }

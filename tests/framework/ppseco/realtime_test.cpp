@@ -5,7 +5,6 @@
 #include <sys/socket.h>
 
 #include <array>
-#include <atomic>
 #include <cstdlib>
 #include <new>
 
@@ -19,8 +18,9 @@
 
 namespace {
 
-std::atomic<bool> guard_armed{false};
-std::atomic<int> guarded_allocations{0};
+// Per thread: only the thread under test is counted (nothing else can fail the test).
+thread_local bool guard_armed = false;
+thread_local int guarded_allocations = 0;
 
 class AllocationGuard {
  public:
