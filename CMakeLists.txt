@@ -24,6 +24,31 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(SELFMOTION_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter
   $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor>)
 
+# Sanitized builds: -DSELFMOTION_SANITIZE=address,undefined or =thread adds the flags to every
+# target of the tree (libraries, plugins, tests, the CLI); UBSan does not recover, so a finding
+# fails its test. The tests get the runtime options (and TSan the suppressions for the
+# uninstrumented system libraries) from tests/CMakeLists.txt. See docs/SANITIZERS.md.
+set(SELFMOTION_SANITIZE "" CACHE STRING "sanitizers for every target: address,undefined | thread | empty")
+if(SELFMOTION_SANITIZE)
+  string(REPLACE "," ";" _sanitizers "${SELFMOTION_SANITIZE}")
+  foreach(s ${_sanitizers})
+    if(NOT s MATCHES "^(address|undefined|thread|leak)$")
+      message(FATAL_ERROR "SELFMOTION_SANITIZE: unknown sanitizer '${s}' (address, undefined, thread, leak)")
+    endif()
+  endforeach()
+  if("thread" IN_LIST _sanitizers AND ("address" IN_LIST _sanitizers OR "leak" IN_LIST _sanitizers))
+    message(FATAL_ERROR "SELFMOTION_SANITIZE: thread does not combine with address or leak")
+  endif()
+  set(SELFMOTION_SANITIZE_FLAGS -fsanitize=${SELFMOTION_SANITIZE} -fno-omit-frame-pointer)
+  if("undefined" IN_LIST _sanitizers)
+    list(APPEND SELFMOTION_SANITIZE_FLAGS -fno-sanitize-recover=all)
+  endif()
+  # -O1: the usual level for sanitizers, and about half the compile time of -O3 on a loaded
+  # 2-core machine; -g1: line tables for the reports' stacks.
+  add_compile_options(${SELFMOTION_SANITIZE_FLAGS} -O1 -g1)
+  add_link_options(${SELFMOTION_SANITIZE_FLAGS})
+endif()
+
 find_package(Threads REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(yaml-cpp REQUIRED)
