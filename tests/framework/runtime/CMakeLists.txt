@@ -34,6 +34,10 @@ target_compile_definitions(runtime_integration_test PRIVATE FIXTURE_PLUGIN_DIR="
 add_dependencies(runtime_integration_test ${FIXTURE_TARGETS} selfmotion_cli)
 
 # --- graph loader fuzzing (libFuzzer + ASan + UBSan) ---
+# Not in a SELFMOTION_SANITIZE build: the fuzzer links this build's runtime library, and clang's
+# ASan runtime refuses a library instrumented by GCC's ("incompatible ASan runtimes"). It is an
+# ASan+UBSan build of its own in every other build.
+if(NOT SELFMOTION_SANITIZE)
 # The loader, hosts parser and validator are compiled with clang and the sanitizers into the
 # fuzzer; the rest of the runtime (manifests, messages, plugin loader) comes from the library,
 # whose plugins the validator loads. clang is a declared dependency (.ci/setup): without it the
@@ -111,3 +115,4 @@ add_test(NAME runtime_fuzz_graph_loader
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(runtime_fuzz_graph_loader PROPERTIES
   FIXTURES_REQUIRED runtime_fuzz_graph_corpus LABELS "runtime;fuzz" TIMEOUT 60)
+endif()
