@@ -8,8 +8,9 @@ selfmotion_add_subdirectories()
 # process a test starts (they inherit the environment), gets the runtime options; a finding
 # fails the test. TSan reads the suppressions for the uninstrumented system libraries only
 # (tests/sanitizers/tsan.supp, docs/SANITIZERS.md): never for our code. CMake 3.25 sets test
-# properties in the test's own folder only, so each folder's CTestTestfile includes a file
-# that sets them (ENVIRONMENT_MODIFICATION: a test's own ENVIRONMENT stays as it is).
+# properties in the test's own folder only, and a folder's CTestTestfile includes its
+# TEST_INCLUDE_FILES before its tests: the included file wraps add_test, so each test gets the
+# options as it is added (ENVIRONMENT_MODIFICATION: a test's own ENVIRONMENT stays as it is).
 if(SELFMOTION_SANITIZE)
   set(_supp ${CMAKE_CURRENT_SOURCE_DIR}/sanitizers)
   set(_sanitizer_env
@@ -22,8 +23,12 @@ if(SELFMOTION_SANITIZE)
     get_property(_bin DIRECTORY ${dir} PROPERTY BINARY_DIR)
     if(_tests)
       set(_file ${_bin}/sanitizer_env.cmake)
-      string(REPLACE ";" " " _names "${_tests}")
-      file(WRITE ${_file} "set_tests_properties(${_names} PROPERTIES ENVIRONMENT_MODIFICATION \"${_sanitizer_env}\")\n")
+      # Once per ctest run (commands are global to it; a second wrap would call itself).
+      file(WRITE ${_file} "if(NOT COMMAND _selfmotion_sanitizer_wrapped)\n"
+                          "  function(_selfmotion_sanitizer_wrapped)\n  endfunction()\n"
+                          "  macro(add_test name)\n    _add_test(\${name} \${ARGN})\n"
+                          "    set_tests_properties(\${name} PROPERTIES ENVIRONMENT_MODIFICATION \"${_sanitizer_env}\")\n"
+                          "  endmacro()\nendif()\n")
       set_property(DIRECTORY ${dir} APPEND PROPERTY TEST_INCLUDE_FILES ${_file})
     endif()
     get_property(_subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
