@@ -12,34 +12,62 @@
 namespace {
 
 using nlohmann::json;
+using selfmotion::testing::ProcessResult;
 using selfmotion::testing::read_file;
-using selfmotion::testing::run_process;
+using selfmotion::testing::Spawned;
+using selfmotion::testing::spawn_process;
+using selfmotion::testing::stop_process;
 using selfmotion::testing::write_file;
 
 TEST(ControllerStaleInput, LostJointStateGivesASafeHold) {
+  // Staleness at 250 ms (timeout 300 ms), not the 5 ms default: a loaded machine can hold the
+  // source's 1 kHz ping back for tens of ms, and a hold in mid-run is not what is tested here.
   const std::string cli = std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion";
   const std::string graph = "/tmp/selfmotion_stale_input.yaml";
   write_file(graph, std::string("graph: stale_input\nhosts: {src: {}, ctl: {}}\nnodes:\n"
                                 "  ping: {plugin: ping, host: src, rate: 1000, params: {amplitude: 0.0}}\n"
                                 "  controller:\n    plugin: controller\n    host: ctl\n    trigger: [joint_state]\n"
-                                "    timeout_ms: 20\n    params: {urdf: ") +
-                        SELFMOTION_SOURCE_DIR + "/configs/robots/hit_arm.urdf, law: joint_trajectory}\n"
+                                "    timeout_ms: 300\n    params: {urdf: ") +
+                        SELFMOTION_SOURCE_DIR + "/configs/robots/hit_arm.urdf, law: joint_trajectory, stale_state_ms: 250}\n"
                         "    laws: {joint_trajectory: {}}\nconnections:\n  - ping.out -> controller.joint_state\n");
   const std::string env = "SELFMOTION_DOMAIN=72 ";
   const std::string statuses = "/tmp/selfmotion_stale_status.jsonl";
   const std::string commands = "/tmp/selfmotion_stale_command.jsonl";
-  std::thread controller([&] {
-    const auto r = run_process(env + cli + " run " + graph + " --host ctl --duration 5 --log-level warn 2>&1", 60);
-    EXPECT_EQ(r.exit_code, 0) << r.out;
-  });
-  std::thread watch_status([&] { run_process(env + cli + " echo sm/controller/status --timeout 5 > " + statuses, 60); });
-  std::thread watch_command([&] { run_process(env + cli + " echo sm/controller/command --timeout 5 > " + commands, 60); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const auto source = run_process(env + cli + " run " + graph + " --host src --duration 2 --log-level warn 2>&1", 60);
-  EXPECT_EQ(source.exit_code, 0) << source.out;
-  controller.join();
-  watch_status.join();
-  watch_command.join();
+  std::remove(statuses.c_str());
+  // Events, not wall-clock windows: the source runs until the controller has reported 600
+  // normal cycles, and everything is stopped once it has reported 20 holds after them.
+  auto count_modes = [&](int& normal, int& hold) {
+    std::istringstream s(read_file(statuses));
+    std::string line;
+    normal = hold = 0;
+    while (std::getline(s, line)) {
+      if (line.empty() || line.back() != '}') continue;  // the last line may be half written
+      (json::parse(line)["mode"].get<int>() == 5 ? hold : normal) += 1;
+    }
+  };
+  auto wait_for = [&](auto done) {
+    for (int i = 0; i < 4000 && !done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return done();
+  };
+  Spawned controller = spawn_process(env + cli + " run " + graph + " --host ctl --log-level warn");
+  Spawned watch_status = spawn_process(env + cli + " echo sm/controller/status > " + statuses);
+  Spawned watch_command = spawn_process(env + cli + " echo sm/controller/command > " + commands);
+  Spawned source = spawn_process(env + cli + " run " + graph + " --host src --log-level warn");
+  int normal_seen = 0, hold_seen = 0;
+  EXPECT_TRUE(wait_for([&] {
+    count_modes(normal_seen, hold_seen);
+    return normal_seen > 600;
+  })) << "the controller never ran on its joint state";
+  const ProcessResult src = stop_process(source);
+  EXPECT_EQ(src.exit_code, 0) << src.out;
+  EXPECT_TRUE(wait_for([&] {
+    count_modes(normal_seen, hold_seen);
+    return hold_seen > 20;
+  })) << "no safe hold reported once the joint state stopped";
+  const ProcessResult ctl = stop_process(controller);
+  EXPECT_EQ(ctl.exit_code, 0) << ctl.out;
+  stop_process(watch_status);
+  stop_process(watch_command);
 
   // Normal operation while the source runs, then holds only.
   std::istringstream s(read_file(statuses));
@@ -47,7 +75,7 @@ TEST(ControllerStaleInput, LostJointStateGivesASafeHold) {
   int normal = 0, hold_after = 0, normal_after_hold = 0;
   bool held = false;
   while (std::getline(s, line)) {
-    if (line.empty()) continue;
+    if (line.empty() || line.back() != '}') continue;
     const int mode = json::parse(line)["mode"].get<int>();
     if (mode == 5) {
       held = true;
@@ -58,8 +86,8 @@ TEST(ControllerStaleInput, LostJointStateGivesASafeHold) {
       ++normal_after_hold;
     }
   }
-  EXPECT_GT(normal, 500) << "the controller ran while its joint state came";
-  EXPECT_GT(hold_after, 10) << "safe hold reported once the joint state stopped";
+  EXPECT_GT(normal, 600) << "the controller ran while its joint state came";
+  EXPECT_GT(hold_after, 20) << "safe hold reported once the joint state stopped";
   EXPECT_EQ(normal_after_hold, 0);
   // The last commands are holds (mode 0), not torques.
   std::istringstream c(read_file(commands));

@@ -41,12 +41,11 @@ TEST(DepthSensorPlugin, PeriodicScansReachDds) {
   write_file(graph, "nodes:\n  cam:\n    plugin: depth_sensor\n    rate: 5\n    params:\n"
                     "      scene: " + wall_scene() + "\n      position: [0, 0, 0.5]\n      look_at: [1, 0, 0.5]\n"
                     "      width: 64\n      height: 48\n");
-  std::thread runner([&] {
-    const auto r = run_process("SELFMOTION_DOMAIN=42 " + kCli + " run " + graph + " --duration 3.5", 60);
-    EXPECT_EQ(r.exit_code, 0) << r.out;
-  });
-  const auto echo = run_process("SELFMOTION_DOMAIN=42 " + kCli + " echo sm/cam/points --count 2 --timeout 3", 60);
-  runner.join();
+  // Until two scans are seen (an event), however long a loaded machine takes to start the run.
+  selfmotion::testing::Spawned runner = selfmotion::testing::spawn_process("SELFMOTION_DOMAIN=42 " + kCli + " run " + graph);
+  const auto echo = run_process("SELFMOTION_DOMAIN=42 " + kCli + " echo sm/cam/points --count 2 --timeout 40", 60);
+  const auto r = selfmotion::testing::stop_process(runner);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
   ASSERT_EQ(echo.exit_code, 0) << echo.out;
   int lines = 0;
   std::size_t start = 0;
