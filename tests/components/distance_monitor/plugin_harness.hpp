@@ -88,6 +88,32 @@ class HarnessContext final : public Context {
   void report(const std::string&, const ParamValue&) override {}
   void request_stop() override {}
 
+  // Waits until the plugin's input `name` holds at least `count` samples, read (not taken: the
+  // plugin takes them); the event a test waits on before a step that needs them. The limit only
+  // ends a wait that will never succeed.
+  bool wait_for_input(const std::string& name, int count = 1, int timeout_ms = 30000) const {
+    for (const auto& p : inputs_) {
+      if (p->spec().name != name || !p->connected()) continue;
+      for (int i = 0; i < timeout_ms; ++i) {
+        void* samples[64] = {};
+        dds_sample_info_t info[64];
+        const dds_return_t n = dds_read(p->reader(), samples, info, 64, 64);
+        if (n > 0) dds_return_loan(p->reader(), samples, n);
+        if (n >= count) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      return false;
+    }
+    throw std::invalid_argument("no connected input " + name);
+  }
+
+  // The plugin's output port `name` (its sent and failed counts: events a test can wait on).
+  const OutputPortBase& output_port(const std::string& name) const {
+    for (const auto& p : outputs_)
+      if (p->spec().name == name) return *p;
+    throw std::invalid_argument("no output " + name);
+  }
+
  protected:
   InputPortBase* find_input(const std::string& name, const MessageType& type) override {
     for (auto& p : inputs_)
@@ -141,6 +167,8 @@ class Dut {
     return instance_->step(StepInfo{time_ns, cycle, 0, false});
   }
   Component& component() { return *instance_.get(); }
+  const HarnessContext& context() const { return ctx_; }
+  bool wait_for_input(const std::string& name, int count = 1) const { return ctx_.wait_for_input(name, count); }
 
  private:
   std::shared_ptr<PluginLibrary> library_;
@@ -182,8 +210,9 @@ class Endpoint {
   dds::Entity entity_;
 };
 
-// Waits until DDS has matched `count` readers to the writer (or the other way round).
-inline bool wait_matched(dds_entity_t entity, bool writer, int count = 1, int timeout_ms = 5000) {
+// Waits until DDS has matched `count` readers to the writer (or the other way round); the
+// limit only ends a wait that will never succeed, so it is generous (a loaded machine).
+inline bool wait_matched(dds_entity_t entity, bool writer, int count = 1, int timeout_ms = 30000) {
   for (int i = 0; i < timeout_ms; ++i) {
     if (writer) {
       dds_publication_matched_status_t s;

@@ -96,8 +96,9 @@ struct Monitor {
   }
 
   // Queries until the report's minimum changes from `before` (the map thread swapped a map in).
+  // An event wait: the limit (tens of seconds) only ends one that will never succeed.
   bool wait_for_change(const sa::Vector7& q, double before, msg::DistanceReport& out) {
-    for (int i = 0; i < 500; ++i) {
+    for (int i = 0; i < 10000; ++i) {
       if (query(q, out) && std::abs(out.min_distance - before) > 1e-9) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
@@ -296,7 +297,7 @@ TEST(DistanceMonitor, MapVoxelsOfAKnownObstacleGiveWayToIt) {
   ASSERT_TRUE(m.query(paper_q0(), before));
   ASSERT_EQ(before.count, 1u);
   m.send_map(tree, true, 1);
-  for (int i = 0; i < 200 && after.count != 2; ++i) {
+  for (int i = 0; i < 10000 && after.count != 2; ++i) {  // until the map is in (an event)
     ASSERT_TRUE(m.query(paper_q0(), after));
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
@@ -319,7 +320,7 @@ TEST(DistanceMonitor, WaitForMapPublishesNothingBeforeTheFirstMap) {
   EXPECT_FALSE(m.query(paper_q0(), r, 50));
   m.send_map(tree, true, 1);
   bool got = false;
-  for (int i = 0; i < 100 && !got; ++i) got = m.query(paper_q0(), r, 20);
+  for (int i = 0; i < 10000 && !got; ++i) got = m.query(paper_q0(), r, 20);  // until the map is in
   EXPECT_TRUE(got);
   EXPECT_GE(r.count, 1u);
 }
@@ -339,24 +340,43 @@ TEST(DistanceMonitor, ConfigurationErrorsSayWhat) {
 TEST(DistanceMonitor, StepAllocatesNothing) {
   // The report output unwired: Cyclone's dds_write allocates its serialised copy of every sample
   // (2-3 blocks, measured), which is the runtime's business; the monitor's own work is measured.
+  // Its write still counts as a failed one: the event that a step did the whole query. With
+  // wait_for_map the step writes nothing before it has adopted the map's snapshot, so the test
+  // waits on events, not on wall-clock time.
   std::vector<sg::VoxelKey> keys;
   const octomap::OcTree tree = panel_map(keys);
-  Monitor m({{"geometry", kGeometry}, {"d_max", 0.3}}, true, false);
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.3}, {"wait_for_map", true}}, true, false);
   ASSERT_TRUE(m.start.ok()) << m.start.reason();
-  m.send_map(tree, true, 1);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the map thread builds its snapshot
-  long calls = 0;
-  for (int i = 0; i < 100; ++i) {
+  const OutputPortBase& report = m.dut.context().output_port("distance");
+  auto send = [&](std::uint64_t cycle, int i) {
     msg::JointState js{};
-    js.stamp.cycle = 1000 + i;
+    js.stamp.cycle = cycle;
     sa::Vector7 q = paper_q0();
     q[1] += 0.002 * i;
     for (int j = 0; j < 7; ++j) js.q[j] = q[j];
     m.joints_out.write(js);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // delivered before the counted step
-    malloc_counter_start();
-    m.dut.step(1000 + i);
-    calls += malloc_counter_stop();
+  };
+  m.send_map(tree, true, 1);
+  std::uint64_t cycle = 999;
+  // The map thread builds its snapshot; the first step that reports has adopted it.
+  for (int i = 0; i < 30000 && report.failed() == 0; ++i) {
+    send(++cycle, 0);
+    m.dut.step(cycle);
+    if (report.failed() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_EQ(report.failed(), 1u) << "the monitor never reported with the map";
+  long calls = 0;
+  for (int i = 0; i < 100; ++i) {
+    send(++cycle, i);
+    const std::uint64_t before = report.failed();
+    // Every step is counted, also one that finds the joint state not yet delivered.
+    for (int tries = 0; tries < 50000 && report.failed() == before; ++tries) {
+      malloc_counter_start();
+      m.dut.step(cycle);
+      calls += malloc_counter_stop();
+      if (report.failed() == before) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    ASSERT_EQ(report.failed(), before + 1) << "step " << i << " never queried";
   }
   EXPECT_EQ(calls, 0);
 }

@@ -152,9 +152,10 @@ TEST(OctomapFusion, ACloudWithoutAJointStateNearItsStampIsDropped) {
   std::vector<float> xyz = render(s.scene, s.camera());
   Fusion f({{"resolution", kRes}, {"geometry", kGeometry}, {"self_filter_wait_ms", 0.0}});
   f.send_joints(s.q, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(f.dut.wait_for_input("joint_state"));
   msg::PointCloud c = cloud_message(xyz, s.camera(), 1, 1000000000);  // 1 s after the only state
   f.cloud_out.write(c);
+  ASSERT_TRUE(f.dut.wait_for_input("cloud"));  // in before the steps that must drop it
   int maps = 0;
   for (int i = 0; i < 200; ++i) {
     f.dut.step(1);
@@ -164,9 +165,8 @@ TEST(OctomapFusion, ACloudWithoutAJointStateNearItsStampIsDropped) {
   EXPECT_EQ(maps, 0) << "a cloud without its arm pose was fused";
   f.frame = 1;
   f.send_joints(s.q, 1100000000);
-  // self_filter_wait_ms is 0 here, so the state must be in before the cloud: a wide margin for
-  // its delivery on a loaded machine.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // self_filter_wait_ms is 0 here, so the state must be in before the cloud: wait for it.
+  ASSERT_TRUE(f.dut.wait_for_input("joint_state"));
   ASSERT_EQ(f.fuse(xyz, s.camera(), 1100000000), 1);
   EXPECT_FALSE(occupied_centres(*f.map.tree()).empty());
 }
@@ -182,7 +182,7 @@ TEST(OctomapFusion, SelfFilterRemovesTheArmAndKeepsAnObstacleTwoVoxelsAway) {
     Fusion f(set);
     for (int i = 0; i < 3; ++i) {
       f.send_joints(s.q, (f.frame + 1) * 100000000);  // the arm's state at the cloud's stamp
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      ASSERT_TRUE(f.dut.wait_for_input("joint_state"));
       f.fuse(xyz, s.camera());
     }
     ASSERT_TRUE(f.map.has_map());
@@ -217,7 +217,7 @@ TEST(OctomapFusion, SelfFilterUsesTheJointStateOfTheCloudsTime) {
   Fusion f({{"resolution", kRes}, {"geometry", kGeometry}});
   f.send_joints(then.q, 1000000000);
   f.send_joints(now.q, 1500000000);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(f.dut.wait_for_input("joint_state", 2));
   std::vector<float> xyz = render(then.scene, then.camera());
   f.fuse(xyz, then.camera(), 1000000000);
   EXPECT_EQ(voxels_inside(*f.map.tree(), then.pose), 0) << "filtered at the newest pose, not the cloud's";
