@@ -68,7 +68,8 @@ class Rig {
   void send_bytes(const std::uint8_t* bytes, std::size_t size) {
     const std::uint64_t before = bus_.counters().rx_handled;
     ASSERT_EQ(host_.send({bytes, size}).status, ppseco::TransportStatus::ok);
-    for (int i = 0; i < 20000 && bus_.counters().rx_handled == before; ++i) std::this_thread::sleep_for(50us);
+    // An event wait; the limit (tens of seconds) only ends one that will never succeed.
+    for (int i = 0; i < 400000 && bus_.counters().rx_handled == before; ++i) std::this_thread::sleep_for(50us);
     ASSERT_GT(bus_.counters().rx_handled, before) << "the simulator never handled the frame";
   }
   void send(const ppseco::EnumerationRequest& r) {
@@ -271,7 +272,11 @@ TEST(Bus, RealtimeWatchdogBrakesWhenTheHostGoesQuiet) {
   const auto before = rig.receive_status();
   ASSERT_TRUE(before);
   EXPECT_TRUE(all_in(*before, ServoState::holding));
-  std::this_thread::sleep_for(100ms);  // 100 ticks without a command, N = 5
+  // 100 ticks without a command, N = 5: counted ticks (an event), not 100 ms of wall clock,
+  // which a loaded machine may fill with fewer.
+  const std::uint64_t quiet_from = rig.counters().steps;
+  for (int i = 0; i < 600000 && rig.counters().steps < quiet_from + 100; ++i) std::this_thread::sleep_for(100us);
+  ASSERT_GE(rig.counters().steps, quiet_from + 100) << "the joints' clock stopped";
   rig.send(host.uniform(41, ppseco::JointMode::position_hold, 0, 5));
   const auto s = rig.receive_status();
   ASSERT_TRUE(s);
