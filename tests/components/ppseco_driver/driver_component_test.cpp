@@ -443,8 +443,10 @@ TEST(PpsecoDriverPlugin, WorksOverTheDeviceTransportOnAPty) {
   ASSERT_EQ(unlockpt(master), 0);
   const std::string slave = ptsname(master);
   // A loaded CI machine stalls the realtime loop now and then: this test is about the transport,
-  // so the link is not declared lost on a stall.
-  Rig rig({}, {{"transport", std::string("device")}, {"device", slave}, {"link_loss_cycles", std::int64_t{100000}}},
+  // so neither the link is declared lost nor the controller silent on a stall (under TSan the
+  // test's controller answered more than 3 cycles late and the driver went to safe hold).
+  Rig rig({}, {{"transport", std::string("device")}, {"device", slave}, {"link_loss_cycles", std::int64_t{100000}},
+               {"command_timeout_cycles", std::int64_t{1000}}},
           ClockMode::kRealtime, std::make_unique<ppseco::DeviceTransport>(master, "pty master"));
   rig.start();
   rig.run_realtime(300);
