@@ -83,7 +83,7 @@ TEST(DepthSensorPlugin, LockstepScansFollowSimulatedTime) {
   while (!enumerated && cycle < 500) {
     ++cycle;
     host.send({buf, ppseco::encode(ppseco::EnumerationRequest{sequence++, cycle}, buf)});
-    const auto r = host.receive(buf, 10ms);
+    const auto r = host.receive(buf, 100ms);
     enumerated = r.status == ppseco::TransportStatus::ok;
   }
   ASSERT_TRUE(enumerated);
@@ -107,9 +107,11 @@ TEST(DepthSensorPlugin, LockstepScansFollowSimulatedTime) {
   const json* cam = node(s, "cam");
   ASSERT_TRUE(cam) << s.dump(2);
   EXPECT_EQ((*cam)["sent"]["points"].get<int>(), 11) << s.dump(2);
-  // One joint state per step; a request answered after our 10 ms patience adds a step or two.
+  // One joint state per step, and at most one step per frame sent: an enumeration request
+  // answered after our patience (a loaded machine) still made its step; one sent before the
+  // simulator was up made none.
   EXPECT_GE((*cam)["received"]["joint_state"].get<int>(), 1001) << s.dump(2);
-  EXPECT_LE((*cam)["received"]["joint_state"].get<int>(), 1005) << s.dump(2);
+  EXPECT_LE((*cam)["received"]["joint_state"].get<std::uint64_t>(), 1000 + first) << s.dump(2);
 }
 
 }  // namespace
