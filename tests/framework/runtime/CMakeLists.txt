@@ -40,6 +40,10 @@ add_dependencies(runtime_rules_test selfmotion_cli selfmotion_plugins)
 set_tests_properties(runtime_rules_test PROPERTIES LABELS runtime)
 
 # --- graph loader fuzzing (libFuzzer + ASan + UBSan) ---
+# Not in a SELFMOTION_SANITIZE build: the fuzzer links this build's runtime library, and clang's
+# ASan runtime refuses a library instrumented by GCC's ("incompatible ASan runtimes"). It is an
+# ASan+UBSan build of its own in every other build.
+if(NOT SELFMOTION_SANITIZE)
 # The loader, hosts parser and validator are compiled with clang and the sanitizers into the
 # fuzzer; the rest of the runtime (manifests, messages, plugin loader) comes from the library,
 # whose plugins the validator loads. clang is a declared dependency (.ci/setup): without it the
@@ -117,3 +121,4 @@ add_test(NAME runtime_fuzz_graph_loader
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(runtime_fuzz_graph_loader PROPERTIES
   FIXTURES_REQUIRED runtime_fuzz_graph_corpus LABELS "runtime;fuzz" TIMEOUT 60)
+endif()
