@@ -149,7 +149,10 @@ class Trajectory final : public Component {
 
   Status configure(Context& ctx) override {
     const Parameters& p = ctx.params();
-    if (Status s = check_param_rules(manifest(), p); !s) return s;
+    // The runtime checked the rules before configure; a test's Context may not have.
+    if (Status s = check_param_rules(manifest(), p, [&ctx](const std::string& f) { return ctx.resolve_path(f); }); !s) {
+      return s;
+    }
     tj::TrajectoryConfig c;
     c.waypoints = p.get_doubles("waypoints");
     c.durations = p.get_doubles("durations");
