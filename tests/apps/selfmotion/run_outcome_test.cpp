@@ -132,8 +132,9 @@ TEST(RunOutcome, AJointFaultEndsTheRunFaultedWithItsJointBitsCycleAndTime) {
 }
 
 TEST(RunOutcome, ADurationShorterThanTheTaskStopsIt) {
-  // A ten-minute motion: no machine finishes it within the 3 s of wall time --duration gives.
-  const RunResult r = run("stopped", 178, 47625, " --duration 3 --set trajectory.durations=[600.0]");
+  // A ten-minute motion and no time limit of the monitor: in lockstep a fast machine simulates
+  // far more than 3 s within the 3 s of wall time --duration gives, but never the whole task.
+  const RunResult r = run("stopped", 178, 47625, " --duration 3 --set trajectory.durations=[600.0] --set task.max_duration_s=100000.0");
   ASSERT_EQ(r.exit_code, 0) << tail(r.out);
   const json& s = r.summary;
   EXPECT_EQ(s["outcome"], "stopped");

@@ -59,7 +59,8 @@ TEST(DepthSensorPlugin, PeriodicScansReachDds) {
 }
 
 TEST(DepthSensorPlugin, LockstepScansFollowSimulatedTime) {
-  constexpr std::uint16_t kJointPort = 47442, kHostPort = 47443;
+  // Ports of its own: arm_simulator_component_test (which ctest may run beside it) has 47440-47443.
+  constexpr std::uint16_t kJointPort = 47444, kHostPort = 47445;
   const std::string graph = "/tmp/selfmotion_depth_lockstep.yaml";
   write_file(graph, "clock: lockstep\nnodes:\n"
                     "  sim:\n    plugin: arm_simulator\n    rate: 10\n    params:\n"
