@@ -8,6 +8,7 @@
 // configs/. The expected place is found in the case's own text (the line of the override, the
 // column of its value), not asked of the loader.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -96,10 +97,13 @@ struct Written {
 };
 
 Written write_case(const RuleCase& c) {
-  const fs::path dir = fs::temp_directory_path() / "selfmotion_rules";
+  // A folder of this process's own, with links into this checkout's configs: a link left by a
+  // run from another (perhaps removed) checkout would point elsewhere, or nowhere.
+  const fs::path dir = fs::temp_directory_path() / ("selfmotion_rules_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   for (const char* link : {"robots", "scenes"}) {
-    if (!fs::exists(dir / link)) fs::create_directory_symlink(kSource + "/configs/" + link, dir / link);
+    if (fs::is_symlink(fs::symlink_status(dir / link))) fs::remove(dir / link);
+    fs::create_directory_symlink(kSource + "/configs/" + link, dir / link);
   }
   if (c.file) write_file((dir / c.file).string(), c.content ? c.content : urdf_without_limits());
   std::string text = "include: " + kSource + "/configs/solar_panel.yaml\nnodes:\n  " + c.node + ":\n";
