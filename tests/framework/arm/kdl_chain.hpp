@@ -13,4 +13,13 @@ namespace selfmotion::arm::testing {
 KDL::Chain kdl_chain_from_urdf_file(const std::string& path, const std::string& tip_link);
 KDL::Chain kdl_chain_from_urdf_string(const std::string& xml, const std::string& tip_link);
 
+// The number of the chain's segments up to and including the one of `link` (for a forward
+// kinematics solver's segment argument); 0 when no segment has that name.
+inline int kdl_segments_to(const KDL::Chain& chain, const std::string& link) {
+  for (unsigned i = 0; i < chain.getNrOfSegments(); ++i) {
+    if (chain.getSegment(i).getName() == link) return static_cast<int>(i) + 1;
+  }
+  return 0;
+}
+
 }  // namespace selfmotion::arm::testing

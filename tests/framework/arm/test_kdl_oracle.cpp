@@ -30,12 +30,10 @@ class KdlOracle : public ::testing::TestWithParam<ArmCase> {
     ASSERT_EQ(chain_.getNrOfJoints(), 7u);
   }
 
-  // The number of KDL segments up to and including the one of `link`.
   int segments_to(const std::string& link) const {
-    for (unsigned i = 0; i < chain_.getNrOfSegments(); ++i)
-      if (chain_.getSegment(i).getName() == link) return static_cast<int>(i) + 1;
-    ADD_FAILURE() << "no KDL segment " << link;
-    return 0;
+    const int n = kdl_segments_to(chain_, link);
+    if (n == 0) ADD_FAILURE() << "no KDL segment " << link;
+    return n;
   }
 
   std::unique_ptr<ArmModel> model_;

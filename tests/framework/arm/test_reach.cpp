@@ -69,10 +69,9 @@ class Reach : public ::testing::TestWithParam<Case> {
     return from_kdl(F);
   }
   int segments_to(const std::string& link) const {
-    for (unsigned i = 0; i < chain_.getNrOfSegments(); ++i)
-      if (chain_.getSegment(i).getName() == link) return static_cast<int>(i) + 1;
-    ADD_FAILURE() << "no KDL segment " << link;
-    return 0;
+    const int n = kdl_segments_to(chain_, link);
+    if (n == 0) ADD_FAILURE() << "no KDL segment " << link;
+    return n;
   }
   std::unique_ptr<ArmModel> model_;
   SrsReach reach_;

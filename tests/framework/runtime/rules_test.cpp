@@ -199,7 +199,7 @@ TEST(RuleRun, RunRefusesTheSameGraphWithExitCode2) {
 TEST(RuleRun, AFileBrokenAfterValidationIsRefusedBeforeConfigure) {
   using namespace selfmotion;
   const RuleCase c{"broken_later", "controller", "params", "urdf", "later.urdf", "", "later.urdf",
-                   "placeholder"};
+                   "(this case checks its own message)"};
   const Written w = write_case(c);
   const fs::path urdf = fs::path(w.file).parent_path() / "later.urdf";
   write_file(urdf.string(), read(kSource + "/configs/robots/hit_arm.urdf"));
