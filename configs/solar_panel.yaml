@@ -131,7 +131,9 @@ connections:
   - {from: driver.joint_state, to: camera.joint_state, qos: {depth: 2000}}
   - {from: driver.joint_state, to: fusion.joint_state, qos: {depth: 2000}}
   - controller.command -> driver.command
-  - {from: camera.points, to: fusion.cloud, qos: {depth: 2}}   # the map-only variant's two cameras
+  # Lockstep: the loop runs at most the monitor's map_latency_ms (100 ms, a frame) ahead of the
+  # cameras, so a few clouds wait at most; the depth keeps every one (fusion counts lost ones).
+  - {from: camera.points, to: fusion.cloud, qos: {depth: 16}}
   - fusion.map -> monitor.map
   - monitor.distance -> controller.distance
   - trajectory.reference -> controller.reference

@@ -14,6 +14,8 @@
 //          stamped with the wall clock. Triggered (`trigger: [joint_state]`, lockstep graphs):
 //          one scan whenever a joint state's stamp enters the next 1/rate_hz slot of simulated
 //          time, stamped with that state's time and cycle, so lockstep runs repeat exactly.
+//          Every cloud carries its serial number and a watermark (the earliest stamp of the
+//          next cloud), from which a lockstep monitor knows when its map is complete.
 // Threading: the executor's. Not real-time: a scan takes ~2 ms; it allocates only in
 //          configure().
 #include <cmath>
@@ -141,7 +143,7 @@ class DepthSensor final : public Component {
   StepResult step(const StepInfo& info) override {
     if (info.period_ns > 0) {
       if (joint_state_->take(state_)) pose_from(state_);
-      scan(info.time_ns, info.cycle);
+      scan(info.time_ns, info.cycle, info.time_ns + info.period_ns);
       return StepResult::kOk;
     }
     joint_state_->take_each(state_, [this](const msg::JointState& s) {
@@ -150,7 +152,7 @@ class DepthSensor final : public Component {
       if (scanned_ && slot <= last_slot_) return;
       scanned_ = true;
       last_slot_ = slot;
-      scan(s.stamp.time_ns, s.stamp.cycle);
+      scan(s.stamp.time_ns, s.stamp.cycle, (slot + 1) * period_ns_);
     });
     return StepResult::kOk;
   }
@@ -167,12 +169,18 @@ class DepthSensor final : public Component {
   }
 
   // One cloud per camera; the buffer is reused, as DDS has serialised each cloud in write().
-  void scan(std::int64_t time_ns, std::uint64_t cycle) {
-    for (const auto& camera : cameras_) {
-      const int hits = camera->render(q_, xyz_.data());
+  // Watermarks: the rig's other clouds of this scan share its stamp; after the last, the next
+  // scan is stamped at `next_ns` at the earliest. Fusion passes them on, and a lockstep monitor
+  // knows from them when its map holds every scan up to a time (docs/PERCEPTION.md, "Lockstep").
+  void scan(std::int64_t time_ns, std::uint64_t cycle, std::int64_t next_ns) {
+    for (std::size_t k = 0; k < cameras_.size(); ++k) {
+      const int hits = cameras_[k]->render(q_, xyz_.data());
       msg::PointCloud cloud{};
       cloud.stamp.time_ns = time_ns;
       cloud.stamp.cycle = cycle;
+      cloud.serial = serial_++;
+      cloud.watermark_ns = k + 1 == cameras_.size() ? next_ns : time_ns;
+      const auto& camera = cameras_[k];
       const Eigen::Isometry3d& X = camera->X_BS();
       const Eigen::Quaterniond quat(X.linear());
       for (int i = 0; i < 3; ++i) cloud.p_B_sensor[i] = X.translation()[i];
@@ -198,6 +206,7 @@ class DepthSensor final : public Component {
   std::int64_t period_ns_ = 100'000'000;
   bool scanned_ = false;
   std::int64_t last_slot_ = 0;
+  std::uint64_t serial_ = 0;
 };
 
 }  // namespace selfmotion::components

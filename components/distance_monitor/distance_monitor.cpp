@@ -7,19 +7,25 @@
 //                                       and up to max_witnesses witness pairs, nearest first
 // Params:  geometry (arm capsules), urdf (empty: the geometry file's urdf:), arm_plane,
 //          d_max, max_witnesses, known_obstacles + scene, block_size, cluster_reach,
-//          wait_for_map, map_poll_ms.
+//          wait_for_map, map_poll_ms, map_latency_ms and map_wait_ms (lockstep).
 // Trigger: `trigger: [joint_state]`, dispatch inline or thread.
 // Threading: the step is the real-time path (no allocation, no locks, no exceptions): forward
 //          kinematics, the capsules and the arm plane, one DistanceQuery over the newest obstacle
 //          snapshot. A map thread (started in activate) takes map updates (read into voxels by
 //          geometry::OccupiedMap, no OcTree built), rebuilds the
 //          VoxelObstacles (blocks, obstacles as connected components) and hands a new snapshot to
-//          the step through an atomic slot; the step hands the old one back through another.
+//          the step through a lock-free queue; the step hands old ones back through another.
+// Lockstep: the step of simulated time t uses the map of every cloud stamped at or before
+//          t - map_latency_ms and of none after (the maps' stamps and watermarks tell which),
+//          and waits for it as the loop waits for the bus: the same run gives the same numbers
+//          on an idle and on a loaded machine (docs/PERCEPTION.md, "Lockstep").
 //
 // Obstacle ids: a scene obstacle reports its scene id, a map obstacle kVoxelObstacleId + its
 // component number (renumbered with every map). With known obstacles, the map's voxels within a
 // voxel diagonal of one are dropped: they are that obstacle, seen.
+#include <array>
 #include <atomic>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -43,6 +49,10 @@ static_assert(static_cast<int>(geometry::ArmPart::kWrist) == selfmotion_msgs_kAr
 static_assert(static_cast<int>(geometry::ArmPart::kOther) == selfmotion_msgs_kArmPartOther);
 static_assert(geometry::kMaxWitnesses == sizeof(msg::DistanceReport{}.witnesses) / sizeof(msg::Witness));
 
+
+std::int64_t wall_ns() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 void copy3(double (&dst)[3], const Eigen::Vector3d& v) {
   for (int i = 0; i < 3; ++i) dst[i] = v[i];
@@ -69,6 +79,10 @@ class DistanceMonitor final : public Component {
         .param_int("cluster_reach", 2, 1, 4, "voxels this close (Chebyshev, in voxels) are one obstacle")
         .param_bool("wait_for_map", false, "publish nothing until the first map has arrived")
         .param_double("map_poll_ms", 2.0, 0.1, 1000.0, "ms", "how often the map thread looks for updates")
+        .param_double("map_latency_ms", 100.0, 1.0, 10000.0, "ms",
+                      "lockstep: the sensor chain's latency L; at time t the map holds the clouds taken up to t - L")
+        .param_double("map_wait_ms", 30000.0, 1.0, 600000.0, "ms",
+                      "lockstep: how long (wall clock) a step waits for its map before the run faults")
         .rule(file_rules::urdf_file_rule("urdf"))
         .rule(file_rules::geometry_file_rule("geometry", "urdf", true))
         .rule(file_rules::scene_file_rule("scene"))
@@ -89,6 +103,10 @@ class DistanceMonitor final : public Component {
     voxel_options_ = {block, static_cast<int>(p.get_int("cluster_reach"))};
     wait_for_map_ = p.get_bool("wait_for_map");
     poll_ = std::chrono::microseconds(static_cast<std::int64_t>(p.get_double("map_poll_ms") * 1e3));
+    latency_ns_ = static_cast<std::int64_t>(std::llround(p.get_double("map_latency_ms") * 1e6));
+    map_wait_ns_ = static_cast<std::int64_t>(std::llround(p.get_double("map_wait_ms") * 1e6));
+    ctx_ = &ctx;
+    in_lockstep_ = lockstep_ && map_in_->connected();
 
     const std::string geometry_path = ctx.resolve_path(p.get_string("geometry"));
     std::string urdf = p.get_string("urdf").empty() ? std::string() : ctx.resolve_path(p.get_string("urdf"));
@@ -113,7 +131,7 @@ class DistanceMonitor final : public Component {
       }
       log_->info("{} known obstacles from the scene", known_.size());
     }
-    current_ = new Snapshot{nullptr, geometry::DistanceQuery(nullptr, known_)};
+    current_ = new Snapshot{nullptr, geometry::DistanceQuery(nullptr, known_), 0, 0};
     return Status::Ok();
   }
 
@@ -126,7 +144,11 @@ class DistanceMonitor final : public Component {
   StepResult step(const StepInfo& info) override {
     msg::JointState js;
     if (!joint_in_->take(js)) return StepResult::kOk;
-    adopt_new_snapshot();
+    if (in_lockstep_) {
+      if (!adopt_map_of(js.stamp.time_ns - latency_ns_)) return StepResult::kOk;
+    } else {
+      adopt_map_of(std::numeric_limits<std::int64_t>::max());
+    }
     if (wait_for_map_ && !current_->voxels) return StepResult::kOk;
     arm::Vector7 q;
     for (int i = 0; i < arm::kDof; ++i) q[i] = js.q[i];
@@ -159,9 +181,11 @@ class DistanceMonitor final : public Component {
 
   Status deactivate() override {
     stop_.store(true);
-    if (map_thread_.joinable()) map_thread_.join();
-    delete pending_.exchange(nullptr);
-    delete retired_.exchange(nullptr);
+    if (!map_thread_.joinable()) return Status::Ok();  // not active (the destructor's call)
+    map_thread_.join();
+    while (Snapshot* s = ready_.pop()) delete s;
+    while (Snapshot* s = retired_.pop()) delete s;
+    if (in_lockstep_) ctx_->report(ctx_->node_name() + ".map_wait_max_ms", 1e-6 * static_cast<double>(wait_max_ns_));
     return Status::Ok();
   }
 
@@ -177,45 +201,124 @@ class DistanceMonitor final : public Component {
   }
 
  private:
+  // The obstacles of one map, with the map's newest cloud stamp and its watermark (every cloud
+  // stamped before it is in the map).
   struct Snapshot {
     std::shared_ptr<const geometry::VoxelObstacles> voxels;
     geometry::DistanceQuery query;
+    std::int64_t stamp_ns;
+    std::int64_t watermark_ns;
   };
 
-  // Real-time side of the hand-over: take the newest snapshot once the old one's slot is free.
-  void adopt_new_snapshot() {
-    if (retired_.load(std::memory_order_acquire) != nullptr) return;
-    Snapshot* next = pending_.exchange(nullptr, std::memory_order_acq_rel);
-    if (!next) return;
-    retired_.store(current_, std::memory_order_release);
-    current_ = next;
+  // A single-producer single-consumer queue of snapshots, lock-free: the map thread pushes
+  // ready ones and pops retired ones, the step the other way round.
+  class SnapshotQueue {
+   public:
+    static constexpr std::size_t kCapacity = 64;
+    bool push(Snapshot* s) {
+      const std::size_t tail = tail_.load(std::memory_order_relaxed);
+      if (tail - head_.load(std::memory_order_acquire) == kCapacity) return false;
+      slots_[tail % kCapacity] = s;
+      tail_.store(tail + 1, std::memory_order_release);
+      return true;
+    }
+    Snapshot* front() const {
+      const std::size_t head = head_.load(std::memory_order_relaxed);
+      return head == tail_.load(std::memory_order_acquire) ? nullptr : slots_[head % kCapacity];
+    }
+    Snapshot* pop() {
+      Snapshot* s = front();
+      if (s) head_.store(head_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+      return s;
+    }
+    bool full() const {
+      return tail_.load(std::memory_order_acquire) - head_.load(std::memory_order_acquire) == kCapacity;
+    }
+
+   private:
+    std::array<Snapshot*, kCapacity> slots_{};
+    std::atomic<std::size_t> head_{0}, tail_{0};
+  };
+
+  // Real-time side of the hand-over: adopts, in order, every ready snapshot whose newest cloud
+  // was taken at or before `until_ns`. In lockstep it then waits until the map is known to be
+  // complete up to `until_ns`: its watermark is past it, or a newer map is ready. Returns false
+  // when the graph stops (or the wait faults) first.
+  bool adopt_map_of(std::int64_t until_ns) {
+    const std::int64_t t0 = in_lockstep_ ? wall_ns() : 0;
+    for (;;) {
+      while (Snapshot* next = ready_.front()) {
+        if (next->stamp_ns > until_ns || retired_.full()) break;
+        ready_.pop();
+        retired_.push(current_);
+        current_ = next;
+      }
+      if (!in_lockstep_ || until_ns < 0) return true;
+      const Snapshot* next = ready_.front();
+      if (current_->watermark_ns > until_ns || (next && next->stamp_ns > until_ns)) break;
+      if (ctx_->stopping()) return false;
+      const std::int64_t waited = wall_ns() - t0;
+      if (waited > map_wait_ns_) {
+        if (!wait_faulted_) {
+          wait_faulted_ = true;
+          ctx_->fault("lockstep: no map with the clouds taken up to t = " + std::to_string(1e-9 * static_cast<double>(until_ns)) +
+                      " s after waiting " + std::to_string(1e-6 * static_cast<double>(map_wait_ns_)) +
+                      " ms (the camera or fusion stalled, or fusion drops its maps)");
+        }
+        return false;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    wait_max_ns_ = std::max(wait_max_ns_, wall_ns() - t0);
+    return true;
   }
 
+  // Realtime: every waiting update is applied, then one snapshot of the result. Lockstep: one
+  // snapshot per complete scan, so that the step can pick the map of each time exactly.
   void map_loop() {
     msg::MapUpdate update{};
     std::vector<geometry::VoxelKey> keys;
     while (!stop_.load()) {
-      delete retired_.exchange(nullptr, std::memory_order_acq_rel);
+      while (Snapshot* s = retired_.pop()) delete s;
       bool changed = false;
-      map_in_->take_each(update, [&](const msg::MapUpdate& u) {
+      std::int64_t stamp_ns = 0, watermark_ns = 0;
+      const auto apply = [&](const msg::MapUpdate& u) {
         const std::string e = map_.apply({u.octree._buffer, u.octree._length}, u.resolution, u.full);
         if (!e.empty()) log_->warn("map {}: {}", u.stamp.cycle, e);
-        else changed = true;
-      });
-      if (changed) publish_snapshot(keys);
-      else std::this_thread::sleep_for(poll_);
+        changed = true;  // a refused update still moves the watermark on: the map is what it was
+        stamp_ns = std::max(stamp_ns, u.stamp.time_ns);
+        watermark_ns = std::max(watermark_ns, u.watermark_ns);
+      };
+      if (in_lockstep_) {
+        // A map whose watermark is its own stamp has more clouds of that scan to come (a camera
+        // rig): no step can use it alone, so it only goes into the map.
+        while (!ready_.full() && map_in_->take_oldest(update)) {
+          apply(update);
+          if (update.watermark_ns != update.stamp.time_ns) break;
+        }
+      } else {
+        map_in_->take_each(update, apply);
+      }
+      if (changed) publish_snapshot(keys, stamp_ns, watermark_ns);
+      else std::this_thread::sleep_for(in_lockstep_ ? std::chrono::microseconds(100) : poll_);
     }
     dds_sample_free(&update, &selfmotion_msgs_MapUpdate_desc, DDS_FREE_CONTENTS);
   }
 
-  void publish_snapshot(std::vector<geometry::VoxelKey>& keys) {
+  void publish_snapshot(std::vector<geometry::VoxelKey>& keys, std::int64_t stamp_ns, std::int64_t watermark_ns) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       map_.keys(keys);
       geometry::drop_voxels_of_known(keys, map_.resolution(), known_);
       auto voxels = std::make_shared<const geometry::VoxelObstacles>(map_.resolution(), keys, voxel_options_);
-      auto* s = new Snapshot{voxels, geometry::DistanceQuery(voxels, known_)};
-      delete pending_.exchange(s, std::memory_order_acq_rel);  // one the step never took
+      auto* s = new Snapshot{voxels, geometry::DistanceQuery(voxels, known_), stamp_ns, watermark_ns};
+      while (!ready_.push(s)) {  // realtime: the step takes them all at its next cycle
+        if (stop_.load()) {
+          delete s;
+          return;
+        }
+        std::this_thread::sleep_for(poll_);
+      }
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       log_->debug("map {}: {} voxels, {} obstacles, {} blocks, built in {:.1f} ms", map_.updates(),
                   voxels->voxel_count(), voxels->cluster_count(), voxels->block_count(), ms);
@@ -241,11 +344,13 @@ class DistanceMonitor final : public Component {
   bool wait_for_map_ = false;
   std::uint64_t rejected_ = 0;
 
-  // Snapshot hand-over: the map thread fills pending_, the step moves it to current_ and the
-  // previous one to retired_, the map thread deletes retired_.
+  // Snapshot hand-over: the map thread pushes to ready_, the step moves them to current_ and the
+  // previous one to retired_, the map thread deletes the retired ones.
   Snapshot* current_ = nullptr;
-  std::atomic<Snapshot*> pending_{nullptr};
-  std::atomic<Snapshot*> retired_{nullptr};
+  SnapshotQueue ready_, retired_;
+  Context* ctx_ = nullptr;
+  bool in_lockstep_ = false, wait_faulted_ = false;
+  std::int64_t latency_ns_ = 100'000'000, map_wait_ns_ = 30'000'000'000, wait_max_ns_ = 0;
   std::atomic<bool> stop_{false};
   std::thread map_thread_;
   std::chrono::microseconds poll_{2000};

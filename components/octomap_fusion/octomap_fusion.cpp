@@ -15,6 +15,11 @@
 // Trigger: `trigger: [cloud]` (or a rate; each step fuses whatever clouds wait).
 // Threading: the step and on_request("save") share the tree under a mutex. Not real-time: OctoMap
 //          allocates, and one cloud costs milliseconds.
+// Lockstep: every map carries the watermark of the newest cloud in it (every cloud stamped
+//          before it is in the map), so a lockstep distance monitor can wait for the map of a
+//          simulated time (docs/PERCEPTION.md, "Lockstep"); every cloud is published
+//          (publish_rate must be 0), and a cloud waits for its joint state as long as the loop does.
+//          Clouds missing from the serial numbers (a queue too shallow) are counted: <node>.clouds_lost.
 //
 // Self-filter: a point within self_filter_padding of an arm capsule, posed at the joint state
 // whose stamp is nearest the cloud's (the camera saw the arm there, not where it is now), is no
@@ -81,6 +86,7 @@ class OctomapFusion final : public Component {
   Status configure(Context& ctx) override {
     ctx_ = &ctx;
     log_ = ctx.logger();
+    lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
     cloud_in_ = ctx.input<msg::PointCloud>("cloud");
     joint_in_ = ctx.input<msg::JointState>("joint_state");
     map_out_ = ctx.output<msg::MapUpdate>("map");
@@ -99,6 +105,9 @@ class OctomapFusion final : public Component {
     max_range_ = p.get_double("max_range");
     const double rate = p.get_double("publish_rate");
     publish_period_ns_ = rate > 0.0 ? static_cast<std::int64_t>(1e9 / rate) : 0;
+    if (lockstep_ && rate > 0.0)
+      return Status::Error("parameter 'publish_rate': clock lockstep: expected 0 (a map after every cloud, so the monitor "
+                           "knows when its map is complete), got " + std::to_string(rate));
     incremental_ = p.get_bool("incremental");
     full_every_ = p.get_int("full_every");
     inserter_.track_changes(incremental_);
@@ -106,6 +115,9 @@ class OctomapFusion final : public Component {
     save_path_ = save.empty() ? std::string() : ctx.resolve_path(save);
     padding_ = p.get_double("self_filter_padding");
     joint_wait_ = std::chrono::milliseconds(static_cast<std::int64_t>(p.get_double("self_filter_wait_ms")));
+    // Lockstep: the joint state of a cloud's stamp was published before the cloud was taken; it
+    // is late only on a stalled machine, and dropping the cloud then would change the run.
+    if (lockstep_) joint_wait_ = std::max(joint_wait_, std::chrono::milliseconds(10000));
     max_pose_offset_ns_ = static_cast<std::int64_t>(p.get_double("self_filter_max_offset_ms") * 1e6);
     return configure_self_filter(ctx, p);
   }
@@ -126,6 +138,8 @@ class OctomapFusion final : public Component {
   Status deactivate() override {
     ctx_->report(ctx_->node_name() + ".clouds_fused", static_cast<std::int64_t>(fused_));
     ctx_->report(ctx_->node_name() + ".clouds_dropped_no_pose", static_cast<std::int64_t>(dropped_no_pose_));
+    ctx_->report(ctx_->node_name() + ".clouds_lost", static_cast<std::int64_t>(lost_));
+    if (lost_ > 0) log_->warn("{} clouds lost before fusion (gaps in their serial numbers): deepen the cloud connection's queue", lost_);
     if (dropped_no_pose_ > 0) log_->warn("{} of {} clouds dropped: no joint state near their stamp", dropped_no_pose_, fused_ + dropped_no_pose_);
     return Status::Ok();
   }
@@ -188,11 +202,15 @@ class OctomapFusion final : public Component {
   }
 
   void fuse(const msg::PointCloud& c) {
+    if (c.serial > next_serial_) lost_ += c.serial - next_serial_;
+    next_serial_ = c.serial + 1;
+    watermark_ns_ = std::max(watermark_ns_, c.watermark_ns);
     const std::size_t n = c.xyz._length / 3;
     const Eigen::Quaterniond quat(c.quat_B_sensor[0], c.quat_B_sensor[1], c.quat_B_sensor[2], c.quat_B_sensor[3]);
     const Eigen::Vector3d origin(c.p_B_sensor[0], c.p_B_sensor[1], c.p_B_sensor[2]);
     if (!origin.allFinite() || !(quat.norm() > 0.5)) {
       log_->warn("cloud {}: expected a finite sensor pose with a unit quaternion, got none; dropped", c.stamp.cycle);
+      if (lockstep_) publish(c.stamp);  // the map is unchanged, its watermark moves on
       return;
     }
     const Eigen::Matrix3f R = quat.normalized().toRotationMatrix().cast<float>();
@@ -212,6 +230,7 @@ class OctomapFusion final : public Component {
                      c.stamp.cycle, 1e-6 * static_cast<double>(max_pose_offset_ns_),
                      js ? 1e-6 * static_cast<double>(std::llabs(js->stamp.time_ns - c.stamp.time_ns)) : -1.0,
                      dropped_no_pose_);
+        if (lockstep_) publish(c.stamp);
         return;
       }
       filtered = self_filter(*js);
@@ -292,6 +311,7 @@ class OctomapFusion final : public Component {
     m.stamp = stamp;
     m.resolution = tree_->getResolution();
     m.full = full;
+    m.watermark_ns = watermark_ns_;
     m.octree._buffer = bytes_.data();
     m.octree._length = static_cast<std::uint32_t>(bytes_.size());
     m.octree._maximum = m.octree._length;
@@ -340,7 +360,9 @@ class OctomapFusion final : public Component {
   std::int64_t newest_joint_ns_ = 0;
   std::chrono::milliseconds joint_wait_{200};
   std::int64_t max_pose_offset_ns_ = 5'000'000;
-  std::uint64_t dropped_no_pose_ = 0, fused_ = 0;
+  std::uint64_t dropped_no_pose_ = 0, fused_ = 0, lost_ = 0, next_serial_ = 0;
+  std::int64_t watermark_ns_ = 0;  // of the newest cloud taken (fused or dropped)
+  bool lockstep_ = false;
   Context* ctx_ = nullptr;
 };
 

@@ -49,6 +49,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -125,26 +126,24 @@ class TaskMonitor final : public Component {
   StepResult step(const StepInfo&) override {
     msg::SimTruth truth;
     truth_in_->take_each(truth, [this](const msg::SimTruth& t) {
-      have_truth_ = true;
-      last_true_distance_ = t.min_distance;
-      min_true_distance_ = std::min(min_true_distance_, t.min_distance);
-      loop_.min_distance = std::min(loop_.min_distance, t.min_distance);
-      collided_ = collided_ || t.in_contact || t.min_distance <= 0.0;
-      Slot& slot = truth_ring_[t.stamp.cycle % kRing];
-      slot = {t.stamp.cycle, t.min_distance, true};
-      compare(t.stamp.cycle);
+      if (!lockstep_) return absorb_truth(t);
+      hold(held_truth_, t);
     });
     msg::CartesianReference ref;
     reference_in_->take_each(ref, [this](const msg::CartesianReference& r) { absorb_reference(r); });
     msg::JointState js;
     joint_state_in_->take_each(js, [this](const msg::JointState& j) { absorb_joint_state(j); });
     msg::ControllerStatus s;
-    status_in_->take_each(s, [this](const msg::ControllerStatus& st) { absorb(st); });
+    status_in_->take_each(s, [this](const msg::ControllerStatus& st) {
+      if (!lockstep_) return absorb(st);
+      hold(held_status_, st);
+    });
     return StepResult::kOk;
   }
 
   Status deactivate() override {
     auto& c = *ctx_;
+    if (lockstep_) release(std::min(newest_held_, end_cycle_));  // what no judged cycle released
     if (have_truth_) {
       c.report("min_distance_m", min_true_distance_);
       c.report("final_distance_m", last_true_distance_);
@@ -186,7 +185,9 @@ class TaskMonitor final : public Component {
     c.report("emergency_cycles", static_cast<std::int64_t>(emergency_cycles_));
     c.report("safe_hold_cycles", static_cast<std::int64_t>(hold_cycles_));
     c.report("fallback_requested_cycles", static_cast<std::int64_t>(fallback_cycles_));
-    c.report("simulated_time_s", t_);
+    // The simulated time the run was judged at (done, stalled or timed out): what a lockstep run
+    // repeats; the cycles between the verdict and the graph's stop depend on the machine.
+    c.report("simulated_time_s", verdict_t_ >= 0.0 ? verdict_t_ : std::max(t_, last_judged_t_));
     if (have_truth_ && compared_cycles_ > 0) {
       c.report("perception_overstatement_max_m", max_overstatement_);
       c.report("perception_understatement_max_m", max_understatement_);
@@ -221,6 +222,68 @@ class TaskMonitor final : public Component {
     bool started = false;  // the task had started moving by this reference
     bool valid = false;
   };
+
+  // Lockstep: truth and controller status wait here until the judge has reached their cycle, so
+  // that the figures cover exactly the cycles up to the verdict, in cycle order, however the
+  // streams interleave on the machine (a lockstep run's summary repeats).
+  template <class T>
+  struct Held {
+    std::vector<T> samples = std::vector<T>(kRing);
+    std::vector<char> valid = std::vector<char>(kRing, 0);
+  };
+  template <class T>
+  void hold(Held<T>& held, const T& sample) {
+    const std::uint64_t cycle = sample.stamp.cycle;
+    if (cycle > end_cycle_) return;  // after the verdict
+    if (released_any_ && cycle <= released_) return absorb_held(sample);  // late: the judge is past it
+    // A judge far behind (no joint states): release the oldest rather than overwrite them.
+    if (cycle >= kRing / 2 && (!released_any_ || cycle - kRing / 2 > released_)) release(cycle - kRing / 2);
+    held.samples[cycle % kRing] = sample;
+    held.valid[cycle % kRing] = 1;
+    newest_held_ = std::max(newest_held_, cycle);
+  }
+  void absorb_held(const msg::SimTruth& t) { absorb_truth(t); }
+  void absorb_held(const msg::ControllerStatus& st) { absorb(st); }
+  template <class T>
+  void release_one(Held<T>& held, std::uint64_t cycle) {
+    const std::size_t i = cycle % kRing;
+    if (held.valid[i] && held.samples[i].stamp.cycle == cycle) absorb_held(held.samples[i]);
+    held.valid[i] = 0;
+  }
+  // Absorbs the held samples of every cycle up to `cycle`, in cycle order.
+  void release(std::uint64_t cycle) {
+    if (released_any_ && cycle <= released_) return;
+    std::uint64_t from = released_any_ ? released_ + 1 : first_held_cycle();
+    if (cycle >= from + kRing) from = cycle - kRing + 1;
+    for (std::uint64_t c = from; c <= cycle; ++c) {
+      release_one(held_truth_, c);
+      release_one(held_status_, c);
+    }
+    released_ = cycle;
+    released_any_ = true;
+  }
+  std::uint64_t first_held_cycle() const {
+    std::uint64_t first = std::numeric_limits<std::uint64_t>::max();
+    for (std::size_t i = 0; i < kRing; ++i) {
+      if (held_truth_.valid[i]) first = std::min<std::uint64_t>(first, held_truth_.samples[i].stamp.cycle);
+      if (held_status_.valid[i]) first = std::min<std::uint64_t>(first, held_status_.samples[i].stamp.cycle);
+    }
+    return first == std::numeric_limits<std::uint64_t>::max() ? 0 : first;
+  }
+
+  void absorb_truth(const msg::SimTruth& t) {
+    have_truth_ = true;
+    if (t.stamp.cycle >= last_truth_cycle_) {
+      last_truth_cycle_ = t.stamp.cycle;
+      last_true_distance_ = t.min_distance;
+    }
+    min_true_distance_ = std::min(min_true_distance_, t.min_distance);
+    loop_.min_distance = std::min(loop_.min_distance, t.min_distance);
+    collided_ = collided_ || t.in_contact || t.min_distance <= 0.0;
+    Slot& slot = truth_ring_[t.stamp.cycle % kRing];
+    slot = {t.stamp.cycle, t.min_distance, true};
+    compare(t.stamp.cycle);
+  }
 
   // Time since the run's first sample of any kind, s.
   double time_of(const msg::Stamp& stamp) {
@@ -279,13 +342,20 @@ class TaskMonitor final : public Component {
     pair(s.cycle);
   }
 
+  // The verdict's cycle: nothing after it counts (lockstep).
+  void end_at(std::uint64_t cycle) {
+    if (lockstep_ && cycle < end_cycle_) end_cycle_ = cycle;
+  }
+
   // Lockstep: the tool and the reference of one cycle, once both have arrived (either order).
   void pair(std::uint64_t cycle) {
     ToolSample& tool = tool_ring_[cycle % kRing];
     ReferenceSample& ref = reference_ring_[cycle % kRing];
     if (!tool.valid || !ref.valid || tool.cycle != cycle || ref.cycle != cycle) return;
     tool.valid = ref.valid = false;  // each cycle once
+    if (cycle > end_cycle_) return;
     judge(tool, ref);
+    release(std::min(cycle, end_cycle_));
   }
 
   // One cycle of the task: the measured tool against its reference.
@@ -332,6 +402,8 @@ class TaskMonitor final : public Component {
 
     if (!done_ && settling_ && t - settle_from_ >= settle_s_) {
       done_ = true;
+      verdict_t_ = t;
+      end_at(tool.cycle);
       log_->info("task done at t = {:.2f} s: the tool {:.3f} mm and {:.4f} rad from the goal, at rest ({:.2f} mm/s) "
                  "for {:.1f} s",
                  t, error * 1e3, orientation_error, tool.speed * 1e3, settle_s_);
@@ -340,6 +412,8 @@ class TaskMonitor final : public Component {
     // A tool resting away from the goal gets the time a done one settles for, then the run ends.
     if (!done_ && final_phase && t - last_progress_t_ >= std::max(stall_s_, settle_s_) && !stall_logged_) {
       stall_logged_ = true;
+      if (verdict_t_ < 0.0) verdict_t_ = t;
+      end_at(tool.cycle);
       log_->warn("task stalled at t = {:.2f} s: the reference is done, the tool rests {:.1f} mm and {:.3f} rad from "
                  "the goal (tolerance {:.1f} mm, {:.3f} rad)",
                  t, error * 1e3, orientation_error, done_tolerance_ * 1e3, done_orientation_tolerance_);
@@ -355,7 +429,7 @@ class TaskMonitor final : public Component {
     if (figures) {
       if (!have_figures_) psi_start_ = st.psi;
       have_figures_ = true;
-      last_ = st;
+      if (st.stamp.cycle >= last_.stamp.cycle) last_ = st;
       max_abs_psi_ = std::max(max_abs_psi_, std::abs(st.psi - psi_start_));
       max_repulsion_ = std::max(max_repulsion_, st.repulsion);
       controller_max_ee_error_ = std::max(controller_max_ee_error_, st.ee_position_error);
@@ -376,6 +450,8 @@ class TaskMonitor final : public Component {
     }
     if (t_ >= max_duration_s_ && !done_ && !timed_out_) {
       timed_out_ = true;
+      if (verdict_t_ < 0.0) verdict_t_ = t_;
+      end_at(st.stamp.cycle);
       log_->warn("task not done after max_duration_s = {:.1f} s: the run stops", max_duration_s_);
       stop();
     }
@@ -453,6 +529,13 @@ class TaskMonitor final : public Component {
   // Time.
   bool clock_started_ = false;
   double t0_ = 0.0, t_ = 0.0, next_progress_ = 0.0;
+  double verdict_t_ = -1.0;  // when the task was judged done, stalled or timed out
+  // Lockstep: the verdict's cycle, the truth and statuses waiting for the judge.
+  std::uint64_t end_cycle_ = std::numeric_limits<std::uint64_t>::max();
+  std::uint64_t released_ = 0, newest_held_ = 0, last_truth_cycle_ = 0;
+  bool released_any_ = false;
+  Held<msg::SimTruth> held_truth_;
+  Held<msg::ControllerStatus> held_status_;
   // The controller's figures (statuses that carry them: every mode but safe hold).
   bool have_truth_ = false, collided_ = false, have_figures_ = false;
   double psi_start_ = 0.0;

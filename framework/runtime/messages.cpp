@@ -41,11 +41,12 @@ json to_j(const msg::CartesianReference& m) {
 }
 json to_j(const msg::PointCloud& m) {
   return {{"stamp", stamp(m.stamp)}, {"p_B_sensor", arr(m.p_B_sensor)},
-          {"quat_B_sensor", arr(m.quat_B_sensor)}, {"points", m.xyz._length / 3}};
+          {"quat_B_sensor", arr(m.quat_B_sensor)}, {"points", m.xyz._length / 3},
+          {"serial", m.serial}, {"watermark_ns", m.watermark_ns}};
 }
 json to_j(const msg::MapUpdate& m) {
   return {{"stamp", stamp(m.stamp)}, {"resolution", m.resolution}, {"full", m.full},
-          {"octree_bytes", m.octree._length}};
+          {"octree_bytes", m.octree._length}, {"watermark_ns", m.watermark_ns}};
 }
 json to_j(const msg::DistanceReport& m) {
   json w = json::array();

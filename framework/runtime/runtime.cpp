@@ -98,6 +98,7 @@ class NodeContext final : public Context {
   std::vector<HostedPlugin> hosted_laws() const override;
   void report(const std::string& key, const ParamValue& value) override;
   void request_stop() override;
+  bool stopping() const override;
   void fault(const std::string& reason) override;
   void refuse(const std::string& reason) override;
   std::string apply_realtime_to_calling_thread() const override;
@@ -176,6 +177,10 @@ const std::string& NodeContext::graph_name() const { return runner_.runtime->gra
 const Parameters& NodeContext::params() const { return runner_.resolved->params; }
 std::shared_ptr<spdlog::logger> NodeContext::logger() const { return runner_.logger; }
 void NodeContext::request_stop() { runner_.runtime->stop_requested = true; }
+bool NodeContext::stopping() const {
+  return runner_.runtime->stop_requested.load(std::memory_order_acquire) ||
+         !runner_.runtime->running.load(std::memory_order_acquire);
+}
 void NodeContext::fault(const std::string& reason) {
   runner_.logger->error("fault: {}", reason);
   runner_.runtime->set_fault("node '" + runner_.spec().name + "': " + reason);

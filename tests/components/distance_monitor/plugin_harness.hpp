@@ -10,6 +10,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -87,6 +89,18 @@ class HarnessContext final : public Context {
   std::vector<HostedPlugin> hosted_laws() const override { return {}; }
   void report(const std::string&, const ParamValue&) override {}
   void request_stop() override {}
+  bool stopping() const override { return stopping_.load(); }
+  void fault(const std::string& reason) override {
+    std::lock_guard<std::mutex> lock(faults_mutex_);
+    faults_.push_back(reason);
+  }
+
+  // The graph's stop, as a lockstep step that waits sees it.
+  void set_stopping(bool s) { stopping_.store(s); }
+  std::vector<std::string> faults() const {
+    std::lock_guard<std::mutex> lock(faults_mutex_);
+    return faults_;
+  }
 
   // Waits until the plugin's input `name` holds at least `count` samples, read (not taken: the
   // plugin takes them); the event a test waits on before a step that needs them. The limit only
@@ -134,6 +148,9 @@ class HarnessContext final : public Context {
   std::vector<dds::Entity> entities_;
   std::vector<std::unique_ptr<InputPortBase>> inputs_;
   std::vector<std::unique_ptr<OutputPortBase>> outputs_;
+  std::atomic<bool> stopping_{false};
+  mutable std::mutex faults_mutex_;
+  std::vector<std::string> faults_;
 };
 
 inline const PluginRegistry& registry() {
@@ -168,6 +185,7 @@ class Dut {
   }
   Component& component() { return *instance_.get(); }
   const HarnessContext& context() const { return ctx_; }
+  HarnessContext& context() { return ctx_; }
   bool wait_for_input(const std::string& name, int count = 1) const { return ctx_.wait_for_input(name, count); }
 
  private:

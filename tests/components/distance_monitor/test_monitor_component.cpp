@@ -43,10 +43,11 @@ sa::Vector7 paper_q0() {
 
 // The monitor with the test's ends of its ports.
 struct Monitor {
-  explicit Monitor(std::map<std::string, ParamValue> set, bool with_map = true, bool wired = true)
+  explicit Monitor(std::map<std::string, ParamValue> set, bool with_map = true, bool wired = true,
+                   ClockMode clock = ClockMode::kRealtime)
       : dut("distance_monitor", set, participant(),
             with_map ? std::vector<std::string>{"joint_state", "map"} : std::vector<std::string>{"joint_state"},
-            ClockMode::kRealtime, wired ? std::vector<std::string>{} : std::vector<std::string>{"distance"}),
+            clock, wired ? std::vector<std::string>{} : std::vector<std::string>{"distance"}),
         joints_out(participant(), "sm/src/joint_state", true),
         map_out(participant(), "sm/src/map", true),
         report_in(participant(), "sm/dut/distance", false) {
@@ -60,12 +61,15 @@ struct Monitor {
     }
   }
 
-  void send_map(const octomap::OcTree& tree, bool full, std::uint64_t map_cycle) {
+  void send_map(const octomap::OcTree& tree, bool full, std::uint64_t map_cycle, std::int64_t stamp_ns = 0,
+                std::int64_t watermark_ns = 0) {
     std::ostringstream s(std::ios::binary);
     tree.writeBinaryConst(s);
     bytes = s.str();
     msg::MapUpdate m{};
     m.stamp.cycle = map_cycle;
+    m.stamp.time_ns = stamp_ns;
+    m.watermark_ns = watermark_ns;
     m.resolution = tree.getResolution();
     m.full = full;
     m.octree._buffer = reinterpret_cast<std::uint8_t*>(bytes.data());
@@ -76,10 +80,11 @@ struct Monitor {
   }
 
   // One joint state in, stepped until its report is out (false: none came).
-  bool query(const sa::Vector7& q, msg::DistanceReport& out, int tries = 2000) {
+  bool query(const sa::Vector7& q, msg::DistanceReport& out, int tries = 2000, std::int64_t time_ns = 0) {
     ++cycle;
     msg::JointState js{};
     js.stamp.cycle = cycle;
+    js.stamp.time_ns = time_ns;
     for (int i = 0; i < 7; ++i) js.q[i] = q[i];
     joints_out.write(js);
     for (int i = 0; i < tries; ++i) {
@@ -323,6 +328,88 @@ TEST(DistanceMonitor, WaitForMapPublishesNothingBeforeTheFirstMap) {
   for (int i = 0; i < 10000 && !got; ++i) got = m.query(paper_q0(), r, 20);  // until the map is in
   EXPECT_TRUE(got);
   EXPECT_GE(r.count, 1u);
+}
+
+// Lockstep: the step of time t uses the map of every cloud taken up to t - L and of none after,
+// whatever has arrived, and waits when it cannot yet know that map complete.
+TEST(DistanceMonitor, LockstepUsesTheMapOfTMinusLatencyAndWaitsForIt) {
+  constexpr std::int64_t ms = 1000000;
+  std::vector<sg::VoxelKey> keys;
+  const octomap::OcTree panel = panel_map(keys);
+  // The panel and a block of voxels 7 cm below the elbow: the nearer obstacle.
+  octomap::OcTree panel_and_block = panel;
+  sa::ArmData data(model());
+  sa::forward_kinematics(model(), data, paper_q0());
+  const Eigen::Vector3d block = data.X_BL[4].translation() + Eigen::Vector3d(0.0, 0.0, -0.07);
+  for (int dx = -2; dx <= 2; ++dx)
+    for (int dy = -2; dy <= 2; ++dy)
+      panel_and_block.updateNode(octomap::point3d(block.x() + dx * kRes, block.y() + dy * kRes, block.z()), true);
+  const double d_panel = brute_force(keys, paper_q0(), sg::load_arm_geometry(SELFMOTION_SOURCE_DIR "/" + kGeometry, model()));
+
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.3}, {"map_latency_ms", 10.0}}, true, true, ClockMode::kLockstep);
+  ASSERT_TRUE(m.start.ok()) << m.start.reason();
+  // Both maps at once: the first holds the scans up to 50 ms (the next comes at 60), the second
+  // those up to 60 ms (the next at 70).
+  m.send_map(panel, true, 1, 50 * ms, 60 * ms);
+  m.send_map(panel_and_block, true, 2, 60 * ms, 70 * ms);
+  msg::DistanceReport r{};
+  // t = 55 ms: t - L = 45 ms is before every scan, whatever has arrived: no obstacle.
+  ASSERT_TRUE(m.query(paper_q0(), r, 2000, 55 * ms));
+  EXPECT_EQ(r.count, 0u);
+  EXPECT_DOUBLE_EQ(r.min_distance, 0.3);
+  // t = 65 ms: the scans up to 55 ms, the panel alone (the second map is already in, and newer).
+  ASSERT_TRUE(m.query(paper_q0(), r, 2000, 65 * ms));
+  ASSERT_EQ(r.count, 1u);
+  EXPECT_NEAR(r.min_distance, d_panel, 2e-6);
+  // t = 75 ms: the second map.
+  ASSERT_TRUE(m.query(paper_q0(), r, 2000, 75 * ms));
+  EXPECT_EQ(r.count, 2u);
+  const double d_block = r.min_distance;
+  EXPECT_LT(d_block, d_panel);
+
+  // t = 85 ms: the scans up to 75 ms, and only the scans up to 70 are known to be in. The step
+  // waits; a map of a scan at 80 ms tells it that none came between, and is not used.
+  msg::JointState js{};
+  js.stamp.cycle = ++m.cycle;
+  js.stamp.time_ns = 85 * ms;
+  for (int i = 0; i < 7; ++i) js.q[i] = paper_q0()[i];
+  ASSERT_TRUE(m.joints_out.write(js));
+  ASSERT_TRUE(m.dut.wait_for_input("joint_state"));
+  std::thread step([&] { m.dut.step(m.cycle); });
+  m.send_map(panel, true, 3, 80 * ms, 90 * ms);
+  step.join();
+  bool got = false;
+  for (int i = 0; i < 10000 && !got; ++i) {  // the report the step wrote (an event)
+    m.report_in.take_each([&](const msg::DistanceReport& d) {
+      r = d;
+      got = true;
+    });
+    if (!got) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(got);
+  EXPECT_EQ(r.count, 2u);
+  EXPECT_NEAR(r.min_distance, d_block, 1e-12);
+  // t = 95 ms: the third map, the block gone.
+  ASSERT_TRUE(m.query(paper_q0(), r, 2000, 95 * ms));
+  EXPECT_EQ(r.count, 1u);
+  EXPECT_NEAR(r.min_distance, d_panel, 2e-6);
+
+  // t = 105 ms needs the scans up to 95 ms, and none has come: a stopping graph ends the wait
+  // without a report.
+  m.dut.context().set_stopping(true);
+  EXPECT_FALSE(m.query(paper_q0(), r, 5, 105 * ms));
+  EXPECT_TRUE(m.dut.context().faults().empty());
+}
+
+TEST(DistanceMonitor, LockstepFaultsWhenTheMapNeverComes) {
+  Monitor m({{"geometry", kGeometry}, {"map_latency_ms", 10.0}, {"map_wait_ms", 50.0}}, true, true,
+            ClockMode::kLockstep);
+  ASSERT_TRUE(m.start.ok()) << m.start.reason();
+  msg::DistanceReport r{};
+  EXPECT_FALSE(m.query(paper_q0(), r, 5, 500 * 1000000LL));  // the scans up to 490 ms: none comes
+  const auto faults = m.dut.context().faults();
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_NE(faults[0].find("lockstep: no map with the clouds taken up to t = 0.49"), std::string::npos) << faults[0];
 }
 
 TEST(DistanceMonitor, ConfigurationErrorsSayWhat) {

@@ -199,11 +199,50 @@ void expect_done_after_settling(ClockMode clock) {
   EXPECT_TRUE(get_bool(r, "reference_done"));
   EXPECT_NEAR(get_double(r, "final_ee_error_m"), 0.0, 1e-12);
   EXPECT_NEAR(get_double(r, "final_ee_orientation_error_rad"), 0.0, 1e-6);
-  EXPECT_EQ(std::get<std::int64_t>(r.at("ee_error_cycles")), 820);
+  // Lockstep counts the cycles up to the verdict (300 + 500 + the verdict's own), so that its
+  // figures repeat however long the graph takes to stop; realtime every cycle it was sent.
+  EXPECT_EQ(std::get<std::int64_t>(r.at("ee_error_cycles")), clock == ClockMode::kLockstep ? 801 : 820);
 }
 
 TEST(TaskMonitorPlugin, DoneAfterSettleAtTheGoalAndAtRestLockstep) { expect_done_after_settling(ClockMode::kLockstep); }
 TEST(TaskMonitorPlugin, DoneAfterSettleAtTheGoalAndAtRestRealtime) { expect_done_after_settling(ClockMode::kRealtime); }
+
+// Lockstep: the controller's statuses run ahead of the joint states the judge needs (here all
+// of them arrive first); the figures still end at the verdict's cycle, so that a run repeats
+// whatever the machine interleaved. Realtime counts whatever arrived.
+void feed_statuses_ahead(Dut& d) {
+  d.start();
+  const arm::Vector7 q = q0();
+  const Pose goal = tool_at(q);
+  // From cycle 801 on (after the verdict at 300 + 500), an error of 1 cm and an arm angle of 0.5 rad.
+  for (int k = 0; k < 820; ++k) d.write_status(k, selfmotion_msgs_kModeNormal, k > 800 ? 0.5 : 0.0, k > 800 ? 0.01 : 0.0);
+  for (int k = 0; k < 820; ++k) {
+    const std::uint8_t phase = k < 300 ? selfmotion_msgs_kPhaseMoving : selfmotion_msgs_kPhaseDone;
+    d.write_state(k, q, arm::Vector7::Zero());
+    d.write_reference(k, goal, phase, k < 100 ? 0.0 : std::min(1.0, (k - 99) / 200.0));
+    d.instance->step(StepInfo{0, static_cast<std::uint64_t>(k), 0, false});
+  }
+}
+
+TEST(TaskMonitorPlugin, LockstepFiguresEndAtTheVerdictWhateverArrivedAhead) {
+  Dut d({{"settle_s", 0.5}}, ClockMode::kLockstep);
+  feed_statuses_ahead(d);
+  const auto r = d.finish();
+  EXPECT_TRUE(get_bool(r, "task_done"));
+  EXPECT_EQ(std::get<std::int64_t>(r.at("ee_error_cycles")), 801);
+  EXPECT_DOUBLE_EQ(get_double(r, "controller_max_ee_error_m"), 0.0);
+  EXPECT_DOUBLE_EQ(get_double(r, "arm_angle_change_deg"), 0.0);
+  EXPECT_DOUBLE_EQ(get_double(r, "simulated_time_s"), 0.8);
+}
+
+TEST(TaskMonitorPlugin, RealtimeFiguresTakeWhateverArrived) {
+  Dut d({{"settle_s", 0.5}}, ClockMode::kRealtime);
+  feed_statuses_ahead(d);
+  const auto r = d.finish();
+  EXPECT_TRUE(get_bool(r, "task_done"));
+  EXPECT_DOUBLE_EQ(get_double(r, "controller_max_ee_error_m"), 0.01);
+  EXPECT_NEAR(get_double(r, "arm_angle_change_deg"), 0.5 * 180.0 / M_PI, 1e-9);
+}
 
 TEST(TaskMonitorPlugin, AtRestTwoMillimetresAwayIsNotDoneButStalled) {
   // The reference finished 2 mm beside the tool, which rests: no progress for stall_s (0.3 s)

@@ -75,6 +75,9 @@ class Context {
   virtual void report(const std::string& key, const ParamValue& value) = 0;
   // Asks the runtime to stop the whole graph (e.g. a finished task); returns at once.
   virtual void request_stop() = 0;
+  // True once the graph is asked to stop (or is stopping): a step that waits for an input in
+  // lockstep gives up then instead of holding the stop back.
+  virtual bool stopping() const { return false; }
   // Marks the run faulted (the first reason is kept: the run's summary `fault`, exit code 1) and
   // stops the graph. For a component that detects a fault of the robot or its own (a joint
   // fault, a stale input it cannot ride out). Thread-safe; it builds strings, so call it once

@@ -41,6 +41,17 @@ class InputPort : public InputPortBase {
   using InputPortBase::InputPortBase;
   // The newest sample that arrived since the last take; false when none did.
   bool take(T& out) { return take_newest(&out) > 0; }
+  // The oldest waiting sample, one at a time (the rest stay); false when none waits.
+  bool take_oldest(T& out) {
+    void* ptr = &out;
+    dds_sample_info_t info;
+    while (reader_ > 0 && dds_take(reader_, &ptr, &info, 1, 1) > 0) {
+      if (!info.valid_data) continue;
+      received_.fetch_add(1, std::memory_order_relaxed);
+      return true;
+    }
+    return false;
+  }
   // Calls f(const T&) for every waiting sample, oldest first, taking each into `scratch`;
   // returns how many.
   template <class F>
