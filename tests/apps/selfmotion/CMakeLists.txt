@@ -25,3 +25,7 @@ selfmotion_add_test(outcome_test SOURCES outcome_test.cpp ${PROJECT_SOURCE_DIR}/
 target_include_directories(outcome_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/selfmotion)
 selfmotion_add_test(run_outcome_test SOURCES run_outcome_test.cpp TIMEOUT 600 LABELS e2e)
 add_dependencies(run_outcome_test selfmotion_cli)
+
+# Lockstep covers perception: the map-only graph repeats beside two busy cores.
+selfmotion_add_test(lockstep_repeat_test SOURCES lockstep_repeat_test.cpp TIMEOUT 900 LABELS e2e)
+add_dependencies(lockstep_repeat_test selfmotion_cli selfmotion_plugins)
