@@ -46,7 +46,8 @@ Table read_csv(const std::string& path) {
 
 TEST(LawSwitch, InverseDynamicsToNullspaceAvoidanceIsBumpless) {
   const std::string cli = std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion";
-  const std::string out = "/tmp/selfmotion_law_switch";
+  // Under the build tree: a folder in /tmp would be shared with every other checkout's run.
+  const std::string out = std::string(SELFMOTION_BINARY_DIR) + "/test_out/law_switch";
   std::filesystem::remove_all(out);
   // Ports of its own; and a slow task (60 s instead of 6 s), so that however late the switch
   // comes on a loaded machine, it comes mid-motion and long before the elbow reaches the panel.
@@ -61,30 +62,15 @@ TEST(LawSwitch, InverseDynamicsToNullspaceAvoidanceIsBumpless) {
     EXPECT_EQ(r.exit_code, 0) << r.out;
   });
   // Switch once the task is moving (t >= 3 s of simulated time, before the elbow reaches the
-  // panel): watch the controller's status with `selfmotion echo`.
-  const std::string watch = out + "_status.jsonl";
-  std::thread echo([&] {
-    run_process("SELFMOTION_DOMAIN=71 " + cli + " echo sm/controller/status --timeout 60 > " + watch, 90);
-  });
-  double t_sim = 0;
-  for (int i = 0; i < 6000 && t_sim < 3.0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    std::ifstream f(watch);
-    std::string line, last;
-    while (std::getline(f, line)) {
-      if (!line.empty()) last = line;
-    }
-    if (!last.empty()) {
-      try {
-        t_sim = nlohmann::json::parse(last)["stamp"]["time_ns"].get<double>() * 1e-9;
-      } catch (const std::exception&) {
-      }
-    }
-  }
+  // panel): `selfmotion echo` ends after 3000 of the controller's statuses (one per simulated
+  // millisecond), which is the event the switch waits for, however slow the machine.
+  const auto watched = run_process("SELFMOTION_DOMAIN=71 " + cli +
+                                       " echo sm/controller/status --type selfmotion::msgs::ControllerStatus --count 3000"
+                                       " --timeout 200 > /dev/null",
+                                   220);
+  EXPECT_EQ(watched.exit_code, 0) << watched.out;
   const auto sw = run_process("SELFMOTION_DOMAIN=71 " + cli + " switch controller nullspace_avoidance --timeout 20 2>&1", 60);
   run.join();
-  run_process("pkill -f 'echo sm/controller/status' || true", 10);
-  echo.join();
   ASSERT_EQ(sw.exit_code, 0) << sw.out;
 
   const Table status = read_csv(out + "/status.csv");
