@@ -33,6 +33,7 @@ void ArmPlant::reset(const Vector7& q0, const Vector7& q_dot0) noexcept {
     unlock(j);
   }
   steps_ = 0;
+  pose_obstacles(*sim_, data_, 0.0);
   mj_forward(model_, data_);
 }
 
@@ -42,12 +43,14 @@ void ArmPlant::apply(const Vector7& tau) noexcept {
 
 void ArmPlant::step(const Vector7& tau) noexcept {
   apply(tau);
+  pose_obstacles(*sim_, data_, data_->time);  // the world at the step's start, as its contacts
   mj_step(model_, data_);
   ++steps_;
 }
 
 void ArmPlant::forward(const Vector7& tau) noexcept {
   apply(tau);
+  pose_obstacles(*sim_, data_, data_->time);
   mj_forward(model_, data_);
 }
 
@@ -92,12 +95,22 @@ Vector7 ArmPlant::qacc() const noexcept {
 }
 
 void ArmPlant::compute_truth(Truth& out) noexcept {
-  mj_kinematics(model_, data_);  // geom poses at the integrated state, not the step's start
+  // Geom poses at the integrated state and the world at its time, not the step's start.
+  pose_obstacles(*sim_, data_, data_->time);
+  mj_kinematics(model_, data_);
   const auto& obstacles = sim_->obstacles();
   out.count = static_cast<int>(obstacles.size());
   out.min_distance = std::numeric_limits<double>::infinity();
   for (int i = 0; i < out.count; ++i) {
     double d = std::numeric_limits<double>::infinity();
+    const scene::Obstacle& o = obstacles[i].obstacle;
+    if (o.motion.changes()) {
+      if (!scene::present_at(o, data_->time)) {
+        out.obstacle_distance[i] = d;  // not in the world
+        continue;
+      }
+      primitives_[i].X_OW = scene::pose_at(o, data_->time).inverse();
+    }
     for (const ArmCapsule& c : sim_->capsules()) {
       const mjtNum* p = data_->geom_xpos + 3 * c.geom;
       const mjtNum* R = data_->geom_xmat + 9 * c.geom;

@@ -262,7 +262,9 @@ class ArmSimulator final : public Component, private sim::StepObserver {
     double worst = 0.0;
     std::string what;
     for (const sim::ObstacleGeom& o : sm.obstacles()) {
-      const sim::Primitive prim = sim::Primitive::from(o.obstacle);
+      if (!scene::present_at(o.obstacle, 0.0)) continue;
+      sim::Primitive prim = sim::Primitive::from(o.obstacle);
+      prim.X_OW = scene::pose_at(o.obstacle, 0.0).inverse();
       for (const sim::ArmCapsule& c : sm.capsules()) {
         const mjtNum* x = d->geom_xpos + 3 * c.geom;
         const mjtNum* R = d->geom_xmat + 9 * c.geom;

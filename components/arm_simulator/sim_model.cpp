@@ -214,10 +214,20 @@ class TreeWriter {
   std::vector<std::string> joints_;
 };
 
+// A fixed obstacle is a static geom of the world body; one that moves, appears or disappears is
+// the geom of a mocap body "mover:<name>", which pose_obstacles() places at every time.
 void write_obstacle(std::ostringstream& out, const scene::Obstacle& o) {
-  const Eigen::Quaterniond q(o.X_WO.linear());
-  out << "    <geom name=\"obstacle:" << o.name << "\" class=\"obstacle\" pos=\"" << vec(o.X_WO.translation())
-      << "\" quat=\"" << quat(q.normalized()) << "\" ";
+  const bool moves = o.motion.changes();
+  const Eigen::Isometry3d X = moves ? scene::pose_at(o, 0.0) : o.X_WO;
+  const Eigen::Quaterniond q(X.linear());
+  if (moves) {
+    out << "    <body name=\"mover:" << o.name << "\" mocap=\"true\" pos=\"" << vec(X.translation()) << "\" quat=\""
+        << quat(q.normalized()) << "\">\n  ";
+    out << "    <geom name=\"obstacle:" << o.name << "\" class=\"obstacle\" ";
+  } else {
+    out << "    <geom name=\"obstacle:" << o.name << "\" class=\"obstacle\" pos=\"" << vec(X.translation())
+        << "\" quat=\"" << quat(q.normalized()) << "\" ";
+  }
   switch (o.shape) {
     case scene::Shape::kBox:
       out << "type=\"box\" size=\"" << vec(0.5 * o.box_size) << "\"";
@@ -236,6 +246,7 @@ void write_obstacle(std::ostringstream& out, const scene::Obstacle& o) {
       break;
   }
   out << "/>\n";
+  if (moves) out << "    </body>\n";
 }
 
 }  // namespace
@@ -344,10 +355,33 @@ std::shared_ptr<const SimModel> SimModel::build(const std::string& urdf_xml, con
       sim->capsules_.push_back({g, m->geom_bodyid[g], m->geom_size[3 * g], sphere ? 0.0 : m->geom_size[3 * g + 1]});
     } else if (std::strncmp(name, "obstacle:", 9) == 0) {
       const scene::Obstacle* o = scene.find(name + 9);
-      sim->obstacles_.push_back({g, *o});
+      const int body = m->geom_bodyid[g];
+      sim->obstacles_.push_back({g, *o, o->motion.changes() ? m->body_mocapid[body] : -1});
     }
   }
   return sim;
+}
+
+void pose_obstacles(const SimModel& sim, mjData* data, double t) noexcept {
+  for (const ObstacleGeom& o : sim.obstacles()) {
+    if (o.mocap < 0) continue;
+    double* p = data->mocap_pos + 3 * o.mocap;
+    double* q = data->mocap_quat + 4 * o.mocap;
+    if (!scene::present_at(o.obstacle, t)) {
+      p[0] = p[1] = 0.0;
+      p[2] = kAwayZ;  // out of the world: no contact, no ray, no distance within any range
+      q[0] = 1.0;
+      q[1] = q[2] = q[3] = 0.0;
+      continue;
+    }
+    const Eigen::Isometry3d X = scene::pose_at(o.obstacle, t);
+    const Eigen::Quaterniond r(X.linear());
+    for (int i = 0; i < 3; ++i) p[i] = X.translation()[i];
+    q[0] = r.w();
+    q[1] = r.x();
+    q[2] = r.y();
+    q[3] = r.z();
+  }
 }
 
 }  // namespace selfmotion::sim

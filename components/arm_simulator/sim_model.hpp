@@ -8,8 +8,8 @@
 // position hold), and the integrator. The arm simulator and the depth sensor both build one, so
 // the sensor sees the world the simulator simulates.
 //
-// Names in the model: arm geoms "arm:<link>:<n>", obstacles "obstacle:<name>", joint locks
-// "lock:<joint>". Arm geoms collide with obstacles only (no self-collision).
+// Names in the model: arm geoms "arm:<link>:<n>", obstacles "obstacle:<name>" (a moving one in
+// the mocap body "mover:<name>"), joint locks "lock:<joint>". Arm geoms collide with obstacles only (no self-collision).
 //
 // Building allocates and throws std::runtime_error with the reason; nothing here is real-time.
 // A built model is constant and may be shared by several mjData (one per thread).
@@ -66,7 +66,11 @@ struct ArmCapsule {
 struct ObstacleGeom {
   int geom = -1;
   scene::Obstacle obstacle;
+  int mocap = -1;  // the mocap body of an obstacle that moves, appears or disappears; -1: fixed
 };
+
+// Where an obstacle that is not in the world (before appear_s, after disappear_s) is put.
+inline constexpr double kAwayZ = -1.0e4;
 
 class SimModel {
  public:
@@ -108,6 +112,10 @@ class SimModel {
   std::vector<ObstacleGeom> obstacles_;
   int base_body_ = -1;
 };
+
+// Places every moving obstacle's mocap body at its pose at time t [s] (scene::pose_at), or far
+// out of the world when it is absent then. Call mj_kinematics (or a step) after it. Real-time safe.
+void pose_obstacles(const SimModel& sim, mjData* data, double t) noexcept;
 
 // Compiles MJCF or URDF text through MuJoCo's virtual file system; throws with MuJoCo's message.
 mjModel* compile_xml(const std::string& xml, const std::string& filename);

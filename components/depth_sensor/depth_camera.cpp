@@ -53,9 +53,10 @@ Eigen::Vector3d DepthCamera::ray_S(int u, int v) const {
   return Eigen::Vector3d((u + 0.5 - 0.5 * config_.width) / f, (v + 0.5 - 0.5 * config_.height) / f, 1.0).normalized();
 }
 
-int DepthCamera::render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz) noexcept {
+int DepthCamera::render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t) noexcept {
   const mjModel* m = sim_->model();
   for (int j = 0; j < kArmJoints; ++j) data_->qpos[sim_->qpos_address()[j]] = q[j];
+  pose_obstacles(*sim_, data_, t);
   mj_kinematics(m, data_);
   const Eigen::Vector3d origin = X_WS_.translation();
   int hits = 0;

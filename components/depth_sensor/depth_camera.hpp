@@ -50,9 +50,10 @@ class DepthCamera {
   DepthCamera(const DepthCamera&) = delete;
   DepthCamera& operator=(const DepthCamera&) = delete;
 
-  // Poses the arm at q (rad, chain order) and casts every ray. Writes x, y, z of each hit in
-  // the sensor frame to xyz (which needs width x height x 3 floats) and returns the hit count.
-  int render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz) noexcept;
+  // Poses the arm at q (rad, chain order) and the scene's moving obstacles at time t [s]
+  // (scene::pose_at), and casts every ray. Writes x, y, z of each hit in the sensor frame to
+  // xyz (which needs width x height x 3 floats) and returns the hit count.
+  int render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t = 0.0) noexcept;
 
   const Eigen::Isometry3d& X_BS() const { return X_BS_; }
   int pixels() const { return config_.width * config_.height; }

@@ -100,6 +100,7 @@ class DepthSensor final : public Component {
   Status configure(Context& ctx) override {
     const Parameters& p = ctx.params();
     logger_ = ctx.logger();
+    lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
     joint_state_ = ctx.input<msg::JointState>("joint_state");
     points_ = ctx.output<msg::PointCloud>("points");
     period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / p.get_double("rate_hz")));
@@ -164,6 +165,17 @@ class DepthSensor final : public Component {
   }
 
  private:
+  // The time the scene's moving obstacles are posed at: simulated time in lockstep (the
+  // stamps are the simulator's), else the time since this node's first scan.
+  double world_time_s(std::int64_t stamp_ns) {
+    if (!lockstep_) {
+      if (!clock_started_) first_stamp_ns_ = stamp_ns;
+      clock_started_ = true;
+      stamp_ns -= first_stamp_ns_;
+    }
+    return 1e-9 * static_cast<double>(stamp_ns);
+  }
+
   void pose_from(const msg::JointState& s) {
     for (int j = 0; j < sim::kArmJoints; ++j) q_[j] = s.q[j];
   }
@@ -174,7 +186,7 @@ class DepthSensor final : public Component {
   // knows from them when its map holds every scan up to a time (docs/PERCEPTION.md, "Lockstep").
   void scan(std::int64_t time_ns, std::uint64_t cycle, std::int64_t next_ns) {
     for (std::size_t k = 0; k < cameras_.size(); ++k) {
-      const int hits = cameras_[k]->render(q_, xyz_.data());
+      const int hits = cameras_[k]->render(q_, xyz_.data(), world_time_s(time_ns));
       msg::PointCloud cloud{};
       cloud.stamp.time_ns = time_ns;
       cloud.stamp.cycle = cycle;
@@ -207,6 +219,8 @@ class DepthSensor final : public Component {
   bool scanned_ = false;
   std::int64_t last_slot_ = 0;
   std::uint64_t serial_ = 0;
+  bool lockstep_ = false, clock_started_ = false;
+  std::int64_t first_stamp_ns_ = 0;
 };
 
 }  // namespace selfmotion::components

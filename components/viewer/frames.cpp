@@ -66,6 +66,21 @@ json obstacles_json(const scene::Scene& scene) {
   return list;
 }
 
+json movers_json(const scene::Scene& scene, double t) {
+  const Eigen::Isometry3d X_BW = scene.robot.X_WB.inverse();
+  json list = json::array();
+  for (const scene::Obstacle& o : scene.obstacles) {
+    if (!o.motion.changes()) continue;
+    const Eigen::Isometry3d X_BO = X_BW * scene::pose_at(o, t);
+    const Eigen::Quaterniond q(X_BO.rotation());
+    list.push_back({{"name", o.name},
+                    {"present", scene::present_at(o, t)},
+                    {"p", vec(Eigen::Vector3d(X_BO.translation()))},
+                    {"q", json::array({q.w(), q.x(), q.y(), q.z()})}});
+  }
+  return list;
+}
+
 json witnesses_json(const msg::DistanceReport& r) {
   json list = json::array();
   const std::uint32_t n = std::min<std::uint32_t>(r.count, 8);

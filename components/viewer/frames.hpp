@@ -47,6 +47,8 @@ class ArmPoser {
 
 // The scene's obstacles in B: [{name, id, shape, size|radius|length, p: [x,y,z], q: [w,x,y,z]}].
 nlohmann::json obstacles_json(const scene::Scene& scene);
+// The scene's moving obstacles at time t [s], in B: [{name, present, p: [x,y,z], q: [w,x,y,z]}].
+nlohmann::json movers_json(const scene::Scene& scene, double t);
 
 nlohmann::json witnesses_json(const msg::DistanceReport& report);
 nlohmann::json status_json(const msg::ControllerStatus& status);

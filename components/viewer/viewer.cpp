@@ -120,7 +120,12 @@ class Viewer final : public Component {
       return Status::Error("parameter 'geometry': " + std::string(e.what()));
     }
     try {
-      if (!p.get_string("scene").empty()) obstacles_ = viewer::obstacles_json(scene::load_scene_file(ctx.resolve_path(p.get_string("scene"))));
+      if (!p.get_string("scene").empty()) {
+        scene_ = scene::load_scene_file(ctx.resolve_path(p.get_string("scene")));
+        obstacles_ = viewer::obstacles_json(scene_);
+        for (const auto& o : scene_.obstacles) movers_ = movers_ || o.motion.changes();
+      }
+      lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
     } catch (const std::exception& e) {
       return Status::Error("parameter 'scene': " + std::string(e.what()));
     }
@@ -208,6 +213,9 @@ class Viewer final : public Component {
       if (!d && std::isfinite(s->d_min)) point.d_min = s->d_min;
     }
     frame["closest"] = closest_.to_json();
+    // The scene's moving obstacles where they are at the joint state's time (simulated time in
+    // lockstep, the run's time else).
+    if (movers_ && js) frame["movers"] = viewer::movers_json(scene_, lockstep_ ? 1e-9 * static_cast<double>(js->stamp.time_ns) : t);
     return frame;
   }
 
@@ -340,6 +348,8 @@ class Viewer final : public Component {
   std::unique_ptr<viewer::WebServer> server_;
   std::unique_ptr<viewer::ArmPoser> arm_;
   json obstacles_ = json::array();
+  scene::Scene scene_;
+  bool movers_ = false, lockstep_ = false;
   double d_safe_ = 0.05, d_lim_ = 0.01;
   std::int64_t map_period_ns_ = 0;
   std::size_t max_voxels_ = 0, history_points_ = 0;

@@ -1,6 +1,7 @@
 #include "selfmotion/geometry/known_obstacles.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace selfmotion::geometry {
 namespace {
@@ -30,7 +31,14 @@ std::vector<KnownObstacle> known_obstacles(const scene::Scene& scene) {
   const Eigen::Isometry3d X_BW = scene.robot.X_WB.inverse();
   std::vector<KnownObstacle> known;
   known.reserve(scene.obstacles.size());
-  for (const scene::Obstacle& o : scene.obstacles) known.push_back(to_known(o, X_BW));
+  for (const scene::Obstacle& o : scene.obstacles) {
+    // A known fixture is measured where the file puts it; one that moves is for the sensors.
+    if (o.motion.changes())
+      throw std::runtime_error(o.where.str() + ": obstacle '" + o.name +
+                               "' has a motion: a known obstacle must stay where the scene puts it (take a moving one "
+                               "from the map: known_obstacles false, or a scene of the fixed ones)");
+    known.push_back(to_known(o, X_BW));
+  }
   return known;
 }
 

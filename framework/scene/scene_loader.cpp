@@ -33,6 +33,12 @@ std::string describe(const YAML::Node& n) {
   return "nothing";
 }
 
+std::string seconds(double t) {
+  std::ostringstream s;
+  s << t << " s";
+  return s.str();
+}
+
 std::string list_keys(const std::set<std::string>& keys) {
   std::string out;
   for (const auto& k : keys) out += (out.empty() ? "" : ", ") + k;
@@ -64,6 +70,7 @@ class Reader {
   void read_pose(const YAML::Node& map, const std::string& what, Eigen::Isometry3d& X);
   void read_robot(const YAML::Node& n, RobotMount& robot);
   bool read_obstacle(const YAML::Node& n, std::size_t index, Obstacle& o);
+  void read_motion(const YAML::Node& n, const std::string& label, Obstacle& o);
 
   std::string file_;
   std::string base_dir_;
@@ -185,7 +192,7 @@ bool Reader::read_obstacle(const YAML::Node& n, std::size_t index, Obstacle& o) 
     return false;
   }
   std::set<std::string> allowed = kPoseKeys;
-  allowed.insert({"name", "id", "type", "size", "radius", "length"});
+  allowed.insert({"name", "id", "type", "size", "radius", "length", "motion"});
   check_keys(n, what, allowed);
 
   o.name = "obstacle_" + std::to_string(index + 1);
@@ -249,7 +256,93 @@ bool Reader::read_obstacle(const YAML::Node& n, std::size_t index, Obstacle& o) 
     positive(*l, label + ".length", o.shape == Shape::kCapsule, o.length);
   }
   read_pose(n, label, o.X_WO);
+  if (const YAML::Node m = n["motion"]) read_motion(m, label, o);
   return true;
+}
+
+void Reader::read_motion(const YAML::Node& n, const std::string& label, Obstacle& o) {
+  const std::string what = label + ".motion";
+  if (!n.IsMap()) {
+    error(n, what + ": expected a map (waypoints, interpolation, periodic, appear_s, disappear_s), got " + describe(n));
+    return;
+  }
+  check_keys(n, what, {"waypoints", "interpolation", "periodic", "appear_s", "disappear_s"});
+  Motion& m = o.motion;
+  if (const YAML::Node list = n["waypoints"]) {
+    if (!list.IsSequence() || list.size() == 0) {
+      error(list, what + ".waypoints: expected a list of {t, position} maps, got " +
+                      (list.IsSequence() ? std::string("an empty list") : describe(list)));
+    } else {
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const YAML::Node w = list[i];
+        const std::string wi = what + ".waypoints[" + std::to_string(i) + "]";
+        if (!w.IsMap()) {
+          error(w, wi + ": expected a map with t and position, got " + describe(w));
+          continue;
+        }
+        std::set<std::string> keys = kPoseKeys;
+        keys.insert("t");
+        check_keys(w, wi, keys);
+        Motion::Waypoint p;
+        if (!w["t"]) {
+          error(w, wi + ": missing 't' (the waypoint's time in s)");
+          continue;
+        }
+        if (!w["position"]) {
+          error(w, wi + ": missing 'position' ([x, y, z] in m)");
+          continue;
+        }
+        if (!number(w["t"], wi + ".t", p.t)) continue;
+        if (!m.waypoints.empty() && !(p.t > m.waypoints.back().t)) {
+          error(w["t"], wi + ".t: expected a time after the previous waypoint's " + seconds(m.waypoints.back().t) +
+                            ", got " + w["t"].Scalar());
+          continue;
+        }
+        Eigen::Isometry3d X = o.X_WO;
+        const Eigen::Matrix3d own = X.linear();
+        read_pose(w, wi, X);
+        const bool rotated = w["rpy"] || w["rpy_deg"] || w["quaternion"] || w["normal"];
+        p.position = X.translation();
+        p.orientation = Eigen::Quaterniond(rotated ? X.linear() : own).normalized();
+        m.waypoints.push_back(p);
+      }
+    }
+  }
+  if (const YAML::Node i = n["interpolation"]) {
+    if (i.IsScalar() && (i.Scalar() == "smooth" || i.Scalar() == "linear")) {
+      m.smooth = i.Scalar() == "smooth";
+    } else {
+      error(i, what + ".interpolation: expected smooth or linear, got " + describe(i));
+    }
+  }
+  if (const YAML::Node p = n["periodic"]) {
+    if (!p.IsMap()) {
+      error(p, what + ".periodic: expected a map (axis, amplitude, period_s, phase_s), got " + describe(p));
+    } else {
+      check_keys(p, what + ".periodic", {"axis", "amplitude", "period_s", "phase_s"});
+      m.periodic = true;
+      double axis[3];
+      if (!p["axis"]) error(p, what + ".periodic: missing 'axis' (a direction [x, y, z])");
+      else if (numbers(p["axis"], what + ".periodic.axis", 3, axis)) {
+        const Eigen::Vector3d a(axis[0], axis[1], axis[2]);
+        if (a.norm() < 1e-9) error(p["axis"], what + ".periodic.axis: expected a non-zero direction, got [0, 0, 0]");
+        else m.axis = a.normalized();
+      }
+      if (!p["amplitude"]) error(p, what + ".periodic: missing 'amplitude' (m)");
+      else positive(p["amplitude"], what + ".periodic.amplitude", false, m.amplitude);
+      if (!p["period_s"]) error(p, what + ".periodic: missing 'period_s' (s)");
+      else if (number(p["period_s"], what + ".periodic.period_s", m.period_s) && !(m.period_s > 0))
+        error(p["period_s"], what + ".periodic.period_s: expected a positive time in s, got " + p["period_s"].Scalar());
+      if (p["phase_s"]) number(p["phase_s"], what + ".periodic.phase_s", m.phase_s);
+    }
+  }
+  if (const YAML::Node a = n["appear_s"]) number(a, what + ".appear_s", m.appear_s);
+  if (const YAML::Node d = n["disappear_s"]) {
+    if (number(d, what + ".disappear_s", m.disappear_s) && !(m.disappear_s > m.appear_s))
+      error(d, what + ".disappear_s: expected a time after appear_s (" + seconds(m.appear_s) + "), got " + d.Scalar());
+  }
+  if (!n["waypoints"] && !n["periodic"] && !n["appear_s"] && !n["disappear_s"])
+    error(n, what + ": expected waypoints, periodic, appear_s or disappear_s, got none");
 }
 
 Scene Reader::read(const YAML::Node& root, const std::string& default_name) {

@@ -143,4 +143,46 @@ obstacles:
   EXPECT_TRUE(t.contacts > 0);
 }
 
+// A moving ball (a mocap body): the truth follows scene::pose_at, MuJoCo's contact appears when
+// the ball reaches the arm, and an absent ball is at no distance. The arm hangs straight down at
+// q = 0, locked; the oracle is the point's distance to the upper arm's capsule axis, written out.
+TEST(Truth, AMovingBallIsWhereItsMotionPutsIt) {
+  const scene::Scene s = scene::load_scene_string(R"(
+obstacles:
+  - name: ball
+    type: sphere
+    radius: 0.05
+    position: [0.5, 0, -0.4]
+    motion:
+      interpolation: linear
+      waypoints:
+        - {t: 0.0, position: [0.5, 0, -0.4]}
+        - {t: 1.0, position: [0.05, 0, -0.4]}
+      disappear_s: 1.5
+)");
+  sim::ArmPlant plant(model_in(s));
+  plant.reset(Vector7::Zero());
+  for (int j = 0; j < 7; ++j) plant.lock(j, 0.0, 0.002);
+  sim::Truth t;
+  plant.compute_truth(t);
+  // The hanging arm's nearest capsule axis at z = -0.4 is the vertical line x = y = 0, radius 0.04.
+  const auto& capsules = plant.sim_model().capsules();
+  ASSERT_FALSE(capsules.empty());
+  const double x0 = scene::pose_at(s.obstacles[0], 0.0).translation().x();
+  EXPECT_NEAR(t.min_distance, x0 - 0.05 - 0.04, 1e-6);
+  bool touched = false;
+  for (int k = 1; k <= 1600; ++k) {
+    plant.step(Vector7::Zero());
+    plant.compute_truth(t);
+    const double time = plant.time();
+    if (k % 100 == 0 && time < 0.999) {
+      const double x = 0.5 - 0.45 * time;  // the linear law
+      EXPECT_NEAR(t.min_distance, x - 0.05 - 0.04, 1e-6) << "t = " << time;
+    }
+    touched = touched || t.in_contact;
+    if (time > 1.5 + 1e-9) EXPECT_TRUE(std::isinf(t.min_distance)) << "t = " << time;
+  }
+  EXPECT_TRUE(touched);  // at 1 s the ball's centre is 5 cm from the axis: 4 cm inside the arm
+}
+
 }  // namespace

@@ -174,4 +174,31 @@ TEST(DepthCamera, NoiseIsGaussianWithTheGivenSigmaAndSeed) {
   EXPECT_NE(xyz, xyz2);
 }
 
+// A ball that moves and then leaves: every hit lies on the ball where scene::pose_at puts it at
+// the render's time, and once it has left nothing is hit.
+TEST(DepthCamera, SeesAMovingBallWhereItIsAtTheScansTime) {
+  sim::DepthCamera cam(world(R"(
+obstacles:
+  - name: ball
+    type: sphere
+    radius: 0.3
+    position: [1.5, -0.4, 0.5]
+    motion:
+      waypoints:
+        - {t: 0.0, position: [1.5, -0.4, 0.5]}
+        - {t: 2.0, position: [1.5, 0.4, 0.5]}
+      disappear_s: 3.0
+)"), facing_the_wall());
+  std::vector<float> xyz(cam.pixels() * 3);
+  for (double t : {0.0, 0.7, 1.0, 2.5}) {
+    const double s = t >= 2.0 ? 1.0 : t / 2.0;
+    const double law = s * s * s * (10 - 15 * s + 6 * s * s);
+    const Vector3d centre(1.5, -0.4 + 0.8 * law, 0.5);
+    const int n = cam.render(Q::Zero(), xyz.data(), t);
+    ASSERT_GT(n, 50) << t;
+    for (const Vector3d& p : points_in_base(cam, xyz, n)) ASSERT_NEAR((p - centre).norm(), 0.3, 1e-5) << "t = " << t;
+  }
+  EXPECT_EQ(cam.render(Q::Zero(), xyz.data(), 3.0), 0);
+}
+
 }  // namespace

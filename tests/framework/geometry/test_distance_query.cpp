@@ -10,6 +10,7 @@
 #include "fcl_oracle.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/distance_query.hpp"
+#include "selfmotion/geometry/known_obstacles.hpp"
 
 namespace sg = selfmotion::geometry;
 namespace sa = selfmotion::arm;
@@ -440,4 +441,21 @@ TEST(VoxelObstacles, ClusterReachJoinsOrSplitsAcrossAGap) {
   EXPECT_EQ(v.cluster_count(), 2u);
   EXPECT_THROW(sg::VoxelObstacles(0.0, neg), std::invalid_argument);
   EXPECT_THROW(sg::VoxelObstacles(kRes, neg, {6, 1}), std::invalid_argument);
+}
+
+// A known fixture stays where the scene puts it: one with a motion is refused, with its place.
+TEST(KnownObstacles, AMovingObstacleIsRefusedWithItsPlace) {
+  const auto s = selfmotion::scene::load_scene_string(
+      "obstacles:\n"
+      "  - {name: wall, type: box, size: [1, 1, 0.1]}\n"
+      "  - {name: ball, type: sphere, radius: 0.1, motion: {appear_s: 2}}\n",
+      "moving.yaml");
+  try {
+    selfmotion::geometry::known_obstacles(s);
+    FAIL() << "a moving known obstacle was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("moving.yaml:3:5: obstacle 'ball' has a motion"), std::string::npos) << e.what();
+  }
+  const auto fixed = selfmotion::scene::load_scene_string("obstacles:\n  - {name: wall, type: box, size: [1, 1, 0.1]}\n");
+  EXPECT_EQ(selfmotion::geometry::known_obstacles(fixed).size(), 1u);
 }

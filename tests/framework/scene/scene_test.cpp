@@ -188,3 +188,107 @@ TEST(SceneErrors, MissingFileAndRelativeUrdf) {
 }
 
 }  // namespace
+
+namespace {
+
+using selfmotion::scene::peak_speed;
+using selfmotion::scene::pose_at;
+using selfmotion::scene::present_at;
+
+const char* kBall =
+    "obstacles:\n"
+    "  - name: ball\n"
+    "    type: sphere\n"
+    "    radius: 0.05\n"
+    "    position: [0.0, 0.0, 0.0]\n"
+    "    rpy_deg: [0, 0, 90]\n";
+
+// Moving obstacles: the pose at a time against hand-computed values (the time laws written out
+// here, not called), holds at the ends, the window, and the peak speed by finite differences.
+TEST(SceneMotion, LinearWaypointsMoveAtConstantSpeedAndHoldAtTheEnds) {
+  const Scene s = load_scene_string(std::string(kBall) +
+                                    "    motion:\n"
+                                    "      interpolation: linear\n"
+                                    "      waypoints:\n"
+                                    "        - {t: 1.0, position: [0.0, 0.0, 0.0]}\n"
+                                    "        - {t: 3.0, position: [0.4, 0.0, 0.0]}\n"
+                                    "        - {t: 4.0, position: [0.4, 0.3, 0.0], rpy_deg: [0, 0, 0]}\n");
+  const auto& o = s.obstacles[0];
+  EXPECT_TRUE(o.motion.moves());
+  EXPECT_NEAR((pose_at(o, 0.0).translation() - Eigen::Vector3d(0, 0, 0)).norm(), 0.0, 1e-12);  // held
+  EXPECT_NEAR((pose_at(o, 2.0).translation() - Eigen::Vector3d(0.2, 0, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((pose_at(o, 2.5).translation() - Eigen::Vector3d(0.3, 0, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((pose_at(o, 3.5).translation() - Eigen::Vector3d(0.4, 0.15, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((pose_at(o, 9.0).translation() - Eigen::Vector3d(0.4, 0.3, 0)).norm(), 0.0, 1e-12);  // held
+  // Waypoints without a rotation keep the obstacle's own (90 deg about z); the last turns to 0,
+  // and half way there the slerp is at 45 deg.
+  const double yaw_2 = std::atan2(pose_at(o, 2.0).linear()(1, 0), pose_at(o, 2.0).linear()(0, 0));
+  const double yaw_35 = std::atan2(pose_at(o, 3.5).linear()(1, 0), pose_at(o, 3.5).linear()(0, 0));
+  EXPECT_NEAR(yaw_2, M_PI / 2, 1e-12);
+  EXPECT_NEAR(yaw_35, M_PI / 4, 1e-12);
+  EXPECT_NEAR(peak_speed(o), 0.3, 1e-12);  // 0.3 m in the 1 s of the last segment
+}
+
+TEST(SceneMotion, SmoothWaypointsFollowTheMinimumJerkLawAndPeakAtFifteenEighths) {
+  const Scene s = load_scene_string(std::string(kBall) +
+                                    "    motion:\n"
+                                    "      waypoints:\n"
+                                    "        - {t: 0.0, position: [0.0, 0.0, 0.0]}\n"
+                                    "        - {t: 2.0, position: [0.0, 0.0, 0.6]}\n");
+  const auto& o = s.obstacles[0];
+  for (double t : {0.25, 0.5, 1.0, 1.5}) {
+    const double u = t / 2.0;
+    const double law = 10 * u * u * u - 15 * u * u * u * u + 6 * u * u * u * u * u;
+    EXPECT_NEAR(pose_at(o, t).translation().z(), 0.6 * law, 1e-12) << t;
+  }
+  // Finite differences of the pose: the fastest is at mid-way, 15/8 of the mean 0.3 m/s.
+  double fastest = 0.0;
+  for (double t = 0.0; t < 2.0; t += 1e-3)
+    fastest = std::max(fastest, (pose_at(o, t + 1e-6).translation() - pose_at(o, t).translation()).norm() / 1e-6);
+  EXPECT_NEAR(fastest, 0.5625, 1e-5);
+  EXPECT_NEAR(peak_speed(o), 0.5625, 1e-12);
+}
+
+TEST(SceneMotion, PeriodicMotionAndTheWindow) {
+  const Scene s = load_scene_string(std::string(kBall) +
+                                    "    motion:\n"
+                                    "      periodic: {axis: [0, 2, 0], amplitude: 0.1, period_s: 4.0, phase_s: 1.0}\n"
+                                    "      appear_s: 2.0\n"
+                                    "      disappear_s: 6.0\n");
+  const auto& o = s.obstacles[0];
+  EXPECT_NEAR(pose_at(o, 1.0).translation().y(), 0.0, 1e-12);
+  EXPECT_NEAR(pose_at(o, 2.0).translation().y(), 0.1, 1e-12);  // a quarter period after the phase
+  EXPECT_NEAR(pose_at(o, 4.0).translation().y(), -0.1, 1e-12);
+  EXPECT_NEAR(pose_at(o, 2.0).translation().x(), 0.0, 1e-12);
+  EXPECT_FALSE(present_at(o, 1.999));
+  EXPECT_TRUE(present_at(o, 2.0));
+  EXPECT_TRUE(present_at(o, 5.999));
+  EXPECT_FALSE(present_at(o, 6.0));
+  EXPECT_NEAR(peak_speed(o), 2 * M_PI * 0.1 / 4.0, 1e-12);
+  // A fixed obstacle is where the file puts it, always there.
+  const Scene fixed = load_scene_string(kBall);
+  EXPECT_FALSE(fixed.obstacles[0].motion.changes());
+  EXPECT_TRUE(pose_at(fixed.obstacles[0], 5.0).isApprox(fixed.obstacles[0].X_WO));
+  EXPECT_TRUE(present_at(fixed.obstacles[0], -1e9));
+}
+
+TEST(SceneErrors, Motion) {
+  const std::string ball = "obstacles:\n  - {name: a, type: sphere, radius: 0.1, ";
+  expect_error(ball + "motion: 3}\n", "2:50", "motion: expected a map");
+  expect_error(ball + "motion: {}}\n", "2:50", "expected waypoints, periodic, appear_s or disappear_s, got none");
+  expect_error(ball + "motion: {appear_s: 1, speed: 1}}\n", "2:64", "unknown key 'speed' in obstacle 'a'.motion");
+  expect_error(ball + "motion: {waypoints: []}}\n", "2:62", "waypoints: expected a list of {t, position} maps");
+  expect_error(ball + "motion: {waypoints: [{position: [0, 0, 0]}]}}\n", "2:63", "missing 't'");
+  expect_error(ball + "motion: {waypoints: [{t: 0}]}}\n", "2:63", "missing 'position'");
+  expect_error(ball + "motion: {waypoints: [{t: 1, position: [0, 0, 0]}, {t: 1, position: [1, 0, 0]}]}}\n", "2:96",
+               "expected a time after the previous waypoint's 1 s, got 1");
+  expect_error(ball + "motion: {waypoints: [{t: 0, position: [0, 0, 0]}], interpolation: cubic}}\n", "2:108",
+               "interpolation: expected smooth or linear, got 'cubic'");
+  expect_error(ball + "motion: {periodic: {axis: [0, 0, 0], amplitude: 1, period_s: 1}}}\n", "2:68",
+               "periodic.axis: expected a non-zero direction");
+  expect_error(ball + "motion: {periodic: {axis: [1, 0, 0], amplitude: 1, period_s: 0}}}\n", "2:103",
+               "period_s: expected a positive time");
+  expect_error(ball + "motion: {appear_s: 3, disappear_s: 2}}\n", "2:77", "disappear_s: expected a time after appear_s");
+}
+
+}  // namespace

@@ -44,6 +44,7 @@ function onFrame(m) {
   state.last = m;
   view.setArm(m.arm);
   view.setWitnesses(m.wit);
+  view.moveObstacles(m.movers);
   if (m.arm) view.tipPath.push(m.arm.tip);
   if (m.ref) view.refPath.push(m.ref);
   panel.update(m);

@@ -187,6 +187,18 @@ export class View {
     }
   }
 
+  // movers: [{name, present, p, q}]: the scene's moving obstacles at the frame's time.
+  moveObstacles(movers) {
+    if (!movers) return;
+    for (const m of movers) {
+      const mesh = this.obstacles.getObjectByName(m.name);
+      if (!mesh) continue;
+      mesh.visible = m.present;
+      mesh.position.set(m.p[0], m.p[1], m.p[2]);
+      mesh.quaternion.set(m.q[1], m.q[2], m.q[3], m.q[0]);
+    }
+  }
+
   // caps: [[ax,ay,az,bx,by,bz,r], ...]: a cylinder and two spheres each.
   setArm(arm) {
     if (!arm) return;

@@ -14,6 +14,7 @@
 namespace selfmotion::geometry {
 
 // The scene's obstacles in the robot's base frame B (X_BW from the scene's robot mounting).
+// Throws std::runtime_error, with its place, for an obstacle that moves, appears or disappears.
 std::vector<KnownObstacle> known_obstacles(const scene::Scene& scene);
 
 // Removes the voxels whose centre lies within a voxel diagonal of a known obstacle's surface: the

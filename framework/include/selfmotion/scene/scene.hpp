@@ -11,7 +11,9 @@
 // Loading is not real-time (it allocates and throws). A Scene is a value: copy it freely.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -35,6 +37,31 @@ struct Location {
   std::string str() const;  // "file:line:col" (or "file")
 };
 
+// How an obstacle moves in time t (simulated time in lockstep runs, else the run's time), in
+// seconds. Waypoints: timed poses in W, held before the first and after the last; between two,
+// linear (constant speed) or smooth (minimum jerk: at rest at each waypoint) in position, and
+// slerp in orientation on the same time law. Periodic: the obstacle's own pose moved along
+// `axis` by amplitude * sin(2 pi (t - phase_s) / period_s). Either may come with a window
+// [appear_s, disappear_s) outside which the obstacle is not in the world.
+struct Motion {
+  struct Waypoint {
+    double t = 0.0;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  };
+  std::vector<Waypoint> waypoints;  // times strictly increasing
+  bool smooth = true;
+  bool periodic = false;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // unit
+  double amplitude = 0.0, period_s = 1.0, phase_s = 0.0;
+  double appear_s = -std::numeric_limits<double>::infinity();
+  double disappear_s = std::numeric_limits<double>::infinity();
+
+  bool moves() const { return !waypoints.empty() || periodic; }
+  // Moves, appears or disappears: anything a static world cannot represent.
+  bool changes() const { return moves() || std::isfinite(appear_s) || std::isfinite(disappear_s); }
+};
+
 struct Obstacle {
   std::string name;
   std::uint32_t id = 0;  // unique in the scene; what Witness.obstacle_id and SimTruth refer to
@@ -43,8 +70,18 @@ struct Obstacle {
   Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  // box: full edge lengths along O's x, y, z
   double radius = 0.0;  // sphere, capsule, cylinder [m]
   double length = 0.0;  // capsule (between the caps' centres), cylinder (end to end) [m]
+  Motion motion;        // none: X_WO at all times
   Location where;       // the obstacle's entry in the file
 };
+
+// The obstacle's pose at time t [s] (X_WO when it does not move). Real-time safe.
+Eigen::Isometry3d pose_at(const Obstacle& o, double t) noexcept;
+// Whether the obstacle is in the world at time t. Real-time safe.
+inline bool present_at(const Obstacle& o, double t) noexcept {
+  return t >= o.motion.appear_s && t < o.motion.disappear_s;
+}
+// The fastest the obstacle's reference point moves [m/s] (0 for a fixed one).
+double peak_speed(const Obstacle& o);
 
 struct RobotMount {
   std::string urdf;  // resolved against the scene file's folder; empty when the file names none
