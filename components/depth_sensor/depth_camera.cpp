@@ -53,20 +53,29 @@ Eigen::Vector3d DepthCamera::ray_S(int u, int v) const {
   return Eigen::Vector3d((u + 0.5 - 0.5 * config_.width) / f, (v + 0.5 - 0.5 * config_.height) / f, 1.0).normalized();
 }
 
-int DepthCamera::render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t) noexcept {
+int DepthCamera::render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t, float* clear_xyz) noexcept {
   const mjModel* m = sim_->model();
   for (int j = 0; j < kArmJoints; ++j) data_->qpos[sim_->qpos_address()[j]] = q[j];
   pose_obstacles(*sim_, data_, t);
   mj_kinematics(m, data_);
   const Eigen::Vector3d origin = X_WS_.translation();
   int hits = 0;
+  clears_ = 0;
+  const bool clear = clear_xyz && config_.clear_range > 0.0;
   for (int v = 0; v < config_.height; ++v) {
     for (int u = 0; u < config_.width; ++u) {
       const int pixel = v * config_.width + u;
       const Eigen::Vector3d& ray = rays_W_[pixel];
       int geom = -1;
       const double range = mj_ray(m, data_, origin.data(), ray.data(), groups_, 1, -1, &geom);
-      if (range < 0) continue;
+      if (range < 0 || range > config_.max_range) {
+        if (clear) {
+          const Eigen::Vector3d p = rays_S_[pixel] * config_.clear_range;
+          for (int i = 0; i < 3; ++i) clear_xyz[3 * clears_ + i] = static_cast<float>(p[i]);
+          ++clears_;
+        }
+        continue;
+      }
       const double measured = range + (config_.noise_sigma > 0 ? config_.noise_sigma * noise_(rng_) : 0.0);
       if (measured < config_.min_range || measured > config_.max_range) continue;
       const Eigen::Vector3d p = rays_S_[pixel] * measured;

@@ -40,6 +40,9 @@ struct CameraConfig {
   double noise_sigma = 0.0;  // [m] Gaussian range noise
   std::uint64_t seed = 1;
   bool see_arm = true;       // the arm's capsules block rays
+  // [m] > 0: a ray that hits nothing within max_range is reported free up to this range
+  // (render's clear output), so that what has left the view is cleared from the map.
+  double clear_range = 0.0;
 };
 
 class DepthCamera {
@@ -53,7 +56,11 @@ class DepthCamera {
   // Poses the arm at q (rad, chain order) and the scene's moving obstacles at time t [s]
   // (scene::pose_at), and casts every ray. Writes x, y, z of each hit in the sensor frame to
   // xyz (which needs width x height x 3 floats) and returns the hit count.
-  int render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t = 0.0) noexcept;
+  // With clear_range > 0 and `clear_xyz` given (width x height x 3 floats), the rays that hit
+  // nothing go there as points at clear_range; clears() says how many.
+  int render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t = 0.0,
+             float* clear_xyz = nullptr) noexcept;
+  int clears() const { return clears_; }
 
   const Eigen::Isometry3d& X_BS() const { return X_BS_; }
   int pixels() const { return config_.width * config_.height; }
@@ -62,6 +69,7 @@ class DepthCamera {
   Eigen::Vector3d ray_S(int u, int v) const;
 
  private:
+  int clears_ = 0;
   std::shared_ptr<const SimModel> sim_;
   mjData* data_ = nullptr;
   CameraConfig config_;

@@ -9,7 +9,7 @@
 // Params:  urdf, scene, geometry (relative to the graph file's folder), link_radius (as the
 //          arm simulator's), position, look_at, up (base frame; 3 values per camera: a rig of
 //          N cameras takes 3N, `up` 3 for all or 3N), width, height, fov_deg, min_range,
-//          max_range, noise_sigma, seed, see_arm, rate_hz, q0_deg
+//          max_range, clear_range, noise_sigma, seed, see_arm, rate_hz, q0_deg
 // Activity: periodic (`rate:`, realtime graphs): one scan per step with the newest joint state,
 //          stamped with the wall clock. Triggered (`trigger: [joint_state]`, lockstep graphs):
 //          one scan whenever a joint state's stamp enters the next 1/rate_hz slot of simulated
@@ -87,6 +87,8 @@ class DepthSensor final : public Component {
         .param_double("fov_deg", 60.0, 1.0, 179.0, "deg", "horizontal field of view")
         .param_double("min_range", 0.05, 0.0, 100.0, "m", "nearer hits are dropped")
         .param_double("max_range", 4.0, 0.01, 100.0, "m", "farther hits are dropped")
+        .param_double("clear_range", 0.0, 0.0, 100.0, "m",
+                      "a ray without a return within max_range is sent as free up to here (0: dropped)")
         .param_double("noise_sigma", 0.0, 0.0, 1.0, "m", "Gaussian range noise")
         .param_int("seed", 1, 0, std::numeric_limits<std::int64_t>::max(), "noise seed")
         .param_bool("see_arm", true, "the arm blocks rays")
@@ -128,7 +130,11 @@ class DepthSensor final : public Component {
         c.noise_sigma = p.get_double("noise_sigma");
         c.seed = static_cast<std::uint64_t>(p.get_int("seed")) + k;  // independent noise per camera
         c.see_arm = p.get_bool("see_arm");
+        c.clear_range = p.get_double("clear_range");
         if (c.min_range >= c.max_range) return Status::Error("min_range: expected less than max_range");
+        if (c.clear_range > c.max_range)
+          return Status::Error("clear_range: expected at most max_range (" + std::to_string(c.max_range) + " m), got " +
+                               std::to_string(c.clear_range));
         cameras_.push_back(std::make_unique<sim::DepthCamera>(model, c));
         logger_->info("camera {}: {} x {} at ({:.3f}, {:.3f}, {:.3f}) in scene '{}' ({} obstacles)", k, c.width,
                       c.height, c.position_B.x(), c.position_B.y(), c.position_B.z(), scene.name,
@@ -138,6 +144,7 @@ class DepthSensor final : public Component {
       return Status::Error(e.what());
     }
     xyz_.assign(static_cast<std::size_t>(cameras_.front()->pixels()) * 3, 0.0f);
+    if (p.get_double("clear_range") > 0.0) clear_xyz_.assign(xyz_.size(), 0.0f);
     return Status::Ok();
   }
 
@@ -186,7 +193,8 @@ class DepthSensor final : public Component {
   // knows from them when its map holds every scan up to a time (docs/PERCEPTION.md, "Lockstep").
   void scan(std::int64_t time_ns, std::uint64_t cycle, std::int64_t next_ns) {
     for (std::size_t k = 0; k < cameras_.size(); ++k) {
-      const int hits = cameras_[k]->render(q_, xyz_.data(), world_time_s(time_ns));
+      const int hits = cameras_[k]->render(q_, xyz_.data(), world_time_s(time_ns),
+                                           clear_xyz_.empty() ? nullptr : clear_xyz_.data());
       msg::PointCloud cloud{};
       cloud.stamp.time_ns = time_ns;
       cloud.stamp.cycle = cycle;
@@ -204,6 +212,10 @@ class DepthSensor final : public Component {
       cloud.xyz._maximum = static_cast<std::uint32_t>(xyz_.size());
       cloud.xyz._length = static_cast<std::uint32_t>(3 * hits);
       cloud.xyz._release = false;  // the buffer is ours, DDS only reads it
+      cloud.clear_xyz._buffer = clear_xyz_.data();
+      cloud.clear_xyz._maximum = static_cast<std::uint32_t>(clear_xyz_.size());
+      cloud.clear_xyz._length = static_cast<std::uint32_t>(3 * cameras_[k]->clears());
+      cloud.clear_xyz._release = false;
       points_->write(cloud);
     }
   }
@@ -212,7 +224,7 @@ class DepthSensor final : public Component {
   InputPort<msg::JointState>* joint_state_ = nullptr;
   OutputPort<msg::PointCloud>* points_ = nullptr;
   std::vector<std::unique_ptr<sim::DepthCamera>> cameras_;
-  std::vector<float> xyz_;
+  std::vector<float> xyz_, clear_xyz_;
   msg::JointState state_{};
   Eigen::Matrix<double, sim::kArmJoints, 1> q_ = Eigen::Matrix<double, sim::kArmJoints, 1>::Zero();
   std::int64_t period_ns_ = 100'000'000;

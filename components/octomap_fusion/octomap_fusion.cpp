@@ -215,10 +215,17 @@ class OctomapFusion final : public Component {
     }
     const Eigen::Matrix3f R = quat.normalized().toRotationMatrix().cast<float>();
     const Eigen::Vector3f t = origin.cast<float>();
-    points_.resize(n);
-    hit_.assign(n, 1);
+    // Hits, then the rays without a return (free up to their point, nothing hit).
+    const std::size_t clears = c.clear_xyz._length / 3;
+    points_.resize(n + clears);
+    hit_.assign(n + clears, 1);
     for (std::size_t i = 0; i < n; ++i)
       points_[i] = R * Eigen::Vector3f(c.xyz._buffer[3 * i], c.xyz._buffer[3 * i + 1], c.xyz._buffer[3 * i + 2]) + t;
+    for (std::size_t i = 0; i < clears; ++i) {
+      const float* p = c.clear_xyz._buffer + 3 * i;
+      points_[n + i] = R * Eigen::Vector3f(p[0], p[1], p[2]) + t;
+      hit_[n + i] = 0;
+    }
     std::size_t filtered = 0;
     if (have_model_ && joint_in_->connected()) {
       wait_for_joint_state(c.stamp);

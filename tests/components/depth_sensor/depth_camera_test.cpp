@@ -201,4 +201,21 @@ obstacles:
   EXPECT_EQ(cam.render(Q::Zero(), xyz.data(), 3.0), 0);
 }
 
+// clear_range: every ray that hits nothing within max_range comes out as a point at clear_range
+// along it; the hits are as without.
+TEST(DepthCamera, RaysWithoutAReturnAreFreeUpToTheClearRange) {
+  sim::CameraConfig c = facing_the_wall();
+  c.clear_range = 1.2;
+  sim::DepthCamera cam(world("obstacles:\n  - {name: ball, type: sphere, radius: 0.3, position: [1.5, 0.2, 0.6]}\n"), c);
+  sim::DepthCamera plain(world("obstacles:\n  - {name: ball, type: sphere, radius: 0.3, position: [1.5, 0.2, 0.6]}\n"),
+                         facing_the_wall());
+  std::vector<float> xyz(cam.pixels() * 3), clear(cam.pixels() * 3), xyz_plain(cam.pixels() * 3);
+  const int hits = cam.render(Q::Zero(), xyz.data(), 0.0, clear.data());
+  EXPECT_EQ(hits, plain.render(Q::Zero(), xyz_plain.data()));
+  EXPECT_EQ(hits + cam.clears(), cam.pixels());
+  ASSERT_GT(cam.clears(), 100);
+  for (int i = 0; i < cam.clears(); ++i)
+    ASSERT_NEAR(Vector3d(clear[3 * i], clear[3 * i + 1], clear[3 * i + 2]).norm(), 1.2, 1e-6);
+}
+
 }  // namespace

@@ -58,9 +58,14 @@ struct Fusion {
   }
 
   // Sends one cloud, steps the plugin until it has published the map, applies every map update.
-  int fuse(std::vector<float>& xyz, const Camera& cam, std::int64_t time_ns = -1) {
+  int fuse(std::vector<float>& xyz, const Camera& cam, std::int64_t time_ns = -1, std::vector<float>* clear = nullptr) {
     ++frame;
     msg::PointCloud c = cloud_message(xyz, cam, frame, time_ns >= 0 ? time_ns : frame * 100000000);
+    if (clear) {
+      c.clear_xyz._buffer = clear->data();
+      c.clear_xyz._length = c.clear_xyz._maximum = static_cast<std::uint32_t>(clear->size());
+      c.clear_xyz._release = false;
+    }
     cloud_out.write(c);
     int got = 0;
     for (int i = 0; i < 4000 && got == 0; ++i) {
@@ -284,6 +289,49 @@ TEST(OctomapFusion, MovedObstacleIsFreeAgainWithinThreeFrames) {
   int at_new = 0;
   for (const Eigen::Vector3d& c : occupied_centres(*f.map.tree())) at_new += (c - b).cwiseAbs().maxCoeff() < 0.1;
   EXPECT_GT(at_new, 150);
+}
+
+// A box that leaves into open space (no wall behind it) leaves its voxels in the map: nothing is
+// seen where it was. Rays without a return, sent as free up to 1.5 m (depth_sensor clear_range),
+// clear them within 3 frames, as a box moved in front of a wall is.
+TEST(OctomapFusion, WhatLeavesIntoOpenSpaceIsClearedByRaysWithoutAReturn) {
+  Fusion f({{"resolution", kRes}});
+  const Eigen::Vector3d a(0.9, 0.0, 0.0);
+  SdfScene box_only = wall_and_box(a);
+  box_only.shapes.erase(box_only.shapes.begin());  // no wall
+  std::vector<float> seen = render(box_only, wall_camera());
+  for (int i = 0; i < 6; ++i) f.fuse(seen, wall_camera());
+  std::vector<Eigen::Vector3d> old;
+  for (const Eigen::Vector3d& c : occupied_centres(*f.map.tree()))
+    if ((c - a).cwiseAbs().maxCoeff() < 0.1) old.push_back(c);
+  ASSERT_GT(old.size(), 150u);
+  const auto occupied = [&] {
+    int n = 0;
+    for (const Eigen::Vector3d& c : old) n += state_at(*f.map.tree(), c) == 1;
+    return n;
+  };
+  // The box gone: an empty cloud changes nothing.
+  std::vector<float> nothing;
+  for (int i = 0; i < 5; ++i) f.fuse(nothing, wall_camera());
+  EXPECT_EQ(occupied(), static_cast<int>(old.size()));
+  // Every ray as a clear point 1.5 m out.
+  const Camera cam = wall_camera();
+  const double fpx = 0.5 * cam.width / std::tan(0.5 * cam.fov_deg * M_PI / 180.0);
+  std::vector<float> clear;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const Eigen::Vector3d p = 1.5 * Eigen::Vector3d(u + 0.5 - 0.5 * cam.width, v + 0.5 - 0.5 * cam.height, fpx).normalized();
+      clear.insert(clear.end(), {float(p.x()), float(p.y()), float(p.z())});
+    }
+  int frames_to_clear = 0;
+  for (int frame = 1; frame <= 5 && frames_to_clear == 0; ++frame) {
+    f.fuse(nothing, cam, -1, &clear);
+    if (occupied() == 0) frames_to_clear = frame;
+  }
+  EXPECT_GE(frames_to_clear, 1);
+  EXPECT_LE(frames_to_clear, 3);
+  // And nothing at 1.5 m became an obstacle.
+  for (const Eigen::Vector3d& c : occupied_centres(*f.map.tree())) EXPECT_LT(c.norm(), 1.4) << c.transpose();
 }
 
 TEST(OctomapFusion, SavedMapLoadsInOctomapToolsAndEqualsOctomapsOwnInsertion) {
