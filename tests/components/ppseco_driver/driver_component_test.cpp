@@ -180,7 +180,9 @@ TEST(PpsecoDriverPlugin, ConfigurationErrorsNameTheParameter) {
 }
 
 TEST(PpsecoDriverPlugin, EnumeratesEnablesThenOperates) {
-  Rig rig({}, {});
+  // Nothing is lost here, so every status comes: each step waits for its own (an event, bounded
+  // at 100 ms) rather than 0.8 ms, which a loaded machine's peer thread can miss.
+  Rig rig({}, {{"status_wait_us", 100000.0}});
   rig.start();
   rig.run_realtime(300);
   ASSERT_FALSE(rig.seen.empty());

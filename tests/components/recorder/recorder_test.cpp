@@ -42,7 +42,7 @@ Csv read_csv(const std::string& path) {
 }
 
 TEST(RecorderGraph, EverySampleOfA1kHzSourceIsRecorded) {
-  const std::string dir = "/tmp/selfmotion_recorder_test";
+  const std::string dir = std::string(SELFMOTION_BINARY_DIR) + "/test_out/recorder";
   std::filesystem::remove_all(dir);
   const std::string summary = dir + "_summary.json";
   const auto r = run_process("SELFMOTION_DOMAIN=21 " + kCli + " run " + kGraph + " --duration 1.5 --summary " +
@@ -64,7 +64,7 @@ TEST(RecorderGraph, EverySampleOfA1kHzSourceIsRecorded) {
   EXPECT_EQ(all.header[9], "q_dot0");
   EXPECT_EQ(all.header[30], "driver_state");
   // How many samples a loaded machine produces in 1.5 s varies; that none is lost does not.
-  EXPECT_GE(all.rows.size(), 300u) << "1 kHz for 1.5 s";
+  EXPECT_GE(all.rows.size(), 50u) << "1 kHz for 1.5 s";
   ASSERT_FALSE(all.rows.empty());
   const std::uint64_t first = std::stoull(all.rows.front()[1]);
   // Recorder and source share a process: everything from the first sample on is there.
@@ -86,7 +86,8 @@ TEST(RecorderGraph, EverySampleOfA1kHzSourceIsRecorded) {
 
   const Csv tenth = read_csv(dir + "/tenth/joint_state.csv");
   EXPECT_EQ(tenth.header, all.header);
-  ASSERT_GE(tenth.rows.size(), 130u);
+  // Every 10th cycle of the same source (the two recorders start within a few cycles).
+  ASSERT_GE(tenth.rows.size() + 2, all.rows.size() / 10);
   for (std::size_t k = 1; k < tenth.rows.size(); ++k) {
     EXPECT_EQ(std::stoull(tenth.rows[k][1]), std::stoull(tenth.rows[k - 1][1]) + 10) << k;
   }

@@ -190,3 +190,31 @@ TEST(WebServer, SaysWhereItCannotListen) {
 
 }  // namespace
 }  // namespace selfmotion::viewer
+
+#include "frames.hpp"
+#include "selfmotion/scene/scene.hpp"
+
+namespace {
+
+// A moving obstacle in the frames: where scene::pose_at puts it, in the base frame (the scene's
+// robot mounted 1 m up), and hidden outside its window; fixed obstacles are not repeated.
+TEST(Frames, MoversAreWhereTheirMotionPutsThem) {
+  const auto s = selfmotion::scene::load_scene_string(
+      "robot: {base: {position: [0, 0, 1]}}\n"
+      "obstacles:\n"
+      "  - {name: wall, type: box, size: [1, 1, 0.1]}\n"
+      "  - name: ball\n"
+      "    type: sphere\n"
+      "    radius: 0.1\n"
+      "    motion: {interpolation: linear, waypoints: [{t: 0, position: [0, 0, 0]}, {t: 2, position: [1, 0, 0]}],"
+      " disappear_s: 3}\n");
+  const auto at_1 = selfmotion::viewer::movers_json(s, 1.0);
+  ASSERT_EQ(at_1.size(), 1u);
+  EXPECT_EQ(at_1[0]["name"], "ball");
+  EXPECT_TRUE(at_1[0]["present"].get<bool>());
+  EXPECT_NEAR(at_1[0]["p"][0].get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(at_1[0]["p"][2].get<double>(), -1.0, 1e-9);  // W's origin is 1 m below B's
+  EXPECT_FALSE(selfmotion::viewer::movers_json(s, 3.0)[0]["present"].get<bool>());
+}
+
+}  // namespace
