@@ -143,7 +143,10 @@ class TaskMonitor final : public Component {
 
   Status deactivate() override {
     auto& c = *ctx_;
-    if (lockstep_) release(std::min(newest_held_, end_cycle_));  // what no judged cycle released
+    // What arrived after the last step (the statuses and truth of the verdict's cycle may be
+    // among them), then what no judged cycle released.
+    step(StepInfo{});
+    if (lockstep_) release(std::min(newest_held_, last_held_cycle()));
     if (have_truth_) {
       c.report("min_distance_m", min_true_distance_);
       c.report("final_distance_m", last_true_distance_);
@@ -234,7 +237,7 @@ class TaskMonitor final : public Component {
   template <class T>
   void hold(Held<T>& held, const T& sample) {
     const std::uint64_t cycle = sample.stamp.cycle;
-    if (cycle > end_cycle_) return;  // after the verdict
+    if (cycle > last_held_cycle()) return;  // after the verdict
     if (released_any_ && cycle <= released_) return absorb_held(sample);  // late: the judge is past it
     // A judge far behind (no joint states): release the oldest rather than overwrite them.
     if (cycle >= kRing / 2 && (!released_any_ || cycle - kRing / 2 > released_)) release(cycle - kRing / 2);
@@ -355,7 +358,15 @@ class TaskMonitor final : public Component {
     tool.valid = ref.valid = false;  // each cycle once
     if (cycle > end_cycle_) return;
     judge(tool, ref);
-    release(std::min(cycle, end_cycle_));
+    release(std::min(cycle, last_held_cycle()));
+  }
+
+  // The last cycle whose truth and status count: the one before the verdict's. The status of
+  // the verdict's own cycle may never come (the stop can end the loop before the controller
+  // computes it, e.g. while the monitor waits for its map); the one before always came before
+  // the joint state the verdict was made on.
+  std::uint64_t last_held_cycle() const {
+    return end_cycle_ == std::numeric_limits<std::uint64_t>::max() ? end_cycle_ : end_cycle_ - std::min<std::uint64_t>(end_cycle_, 1);
   }
 
   // One cycle of the task: the measured tool against its reference.
