@@ -366,7 +366,8 @@ class TaskMonitor final : public Component {
   // computes it, e.g. while the monitor waits for its map); the one before always came before
   // the joint state the verdict was made on.
   std::uint64_t last_held_cycle() const {
-    return end_cycle_ == std::numeric_limits<std::uint64_t>::max() ? end_cycle_ : end_cycle_ - std::min<std::uint64_t>(end_cycle_, 1);
+    if (end_cycle_ == std::numeric_limits<std::uint64_t>::max()) return end_cycle_;  // no verdict yet
+    return end_cycle_ > 0 ? end_cycle_ - 1 : 0;
   }
 
   // One cycle of the task: the measured tool against its reference.
