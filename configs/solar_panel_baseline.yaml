@@ -1,6 +1,7 @@
-# The paper's baseline in the same scene: the same graph with the inverse_dynamics law (eq. 12,
-# the arm angle held, no avoidance). Its elbow runs into the panel.
-include: solar_panel.yaml
+# The paper's baseline in the same scene, perceived as the avoidance runs perceive it (two
+# cameras, the map alone): the inverse_dynamics law (eq. 12, the arm angle held, no avoidance).
+# Its elbow runs into the panel.
+include: solar_panel_map_only.yaml
 graph: solar_panel_baseline
 nodes:
   controller:

@@ -36,6 +36,7 @@
 //             final_ee_orientation_error_rad, final_tool_speed_m_s;
 //             the controller's: controller_max_ee_error_m (the error its statuses report, safe
 //             holds excepted: a hold status carries none), controller_min_distance_m,
+//             controller_final_distance_m (its distance at the last status),
 //             arm_angle_change_deg, arm_angle_max_deg, final_repulsion_N, max_repulsion_N,
 //             emergency_cycles, safe_hold_cycles, fallback_requested_cycles;
 //             truth: min_distance_m, final_distance_m, collided; perception_overstatement_max_m,
@@ -174,6 +175,7 @@ class TaskMonitor final : public Component {
       c.report("arm_angle_change_deg", (last_.psi - psi_start_) * 180.0 / M_PI);
       c.report("arm_angle_max_deg", max_abs_psi_ * 180.0 / M_PI);
       c.report("final_repulsion_N", last_.repulsion);
+      if (last_.d_min >= 0) c.report("controller_final_distance_m", last_.d_min);
     }
     c.report("max_repulsion_N", max_repulsion_);
     if (loops_ > 0) {

@@ -1,10 +1,12 @@
-// The paper's experiment end to end, as the README's first command runs it: the baseline must
-// hit the panel, every avoidance run must keep its distance and track the task, the sets must
-// agree on their steady state, and the four figures must be drawn. Lockstep, so the result
-// does not depend on how loaded the machine is.
+// The paper's experiment end to end, as the README's first command runs it: every obstacle from
+// the cameras' map, the baseline must hit the panel, every avoidance run must keep its distance
+// and track the task, perception must never overstate the distance, the sets must agree as the
+// spec says, and the four figures must be drawn. Lockstep, so the result does not depend on how
+// loaded the machine is.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 
 #include "support/process.hpp"
@@ -29,11 +31,11 @@ json run_experiment(const std::string& spec, int domain, const std::string& out,
 }
 
 // The baseline hits the panel; every avoidance set keeps its distance, tracks the task, misses
-// no deadline; the sets agree on their steady state.
-void expect_the_papers_thresholds(const json& s) {
+// no deadline; the sets agree as the spec says.
+void expect_the_papers_thresholds(const json& s, std::initializer_list<const char*> avoiding) {
   const json& runs = s["runs"];
   EXPECT_TRUE(runs["baseline"]["collided"].get<bool>());
-  for (const char* name : {"set1", "set2", "set3"}) {
+  for (const char* name : avoiding) {
     const json& run = runs[name];
     EXPECT_FALSE(run["collided"].get<bool>()) << name;
     EXPECT_GE(run["min_distance_m"].get<double>(), 0.045) << name;
@@ -45,19 +47,28 @@ void expect_the_papers_thresholds(const json& s) {
 }
 
 TEST(Experiment, SolarPanelMeetsThePapersFigures) {
-  // The runs take DDS domains 81..90: no other test uses them.
-  const std::string out = "/tmp/selfmotion_experiment_test";
+  // The runs take DDS domains 81..93: no other test uses them.
+  const std::string out = std::string(SELFMOTION_BINARY_DIR) + "/test_out/experiment_solar_panel";
   const json s = run_experiment("solar_panel", 80, out, 880);
   ASSERT_FALSE(s.is_null());
-  expect_the_papers_thresholds(s);
-  // The panel from the two cameras' map alone: never seen farther than it is.
-  const json& map_only = s["runs"]["map_only"];
-  EXPECT_FALSE(map_only["collided"].get<bool>());
-  EXPECT_GE(map_only["min_distance_m"].get<double>(), 0.045);
-  EXPECT_EQ(map_only["perception_overstated_cycles"].get<int>(), 0);
-  EXPECT_LE(map_only["perception_overstatement_max_m"].get<double>(), 0.001);
-  EXPECT_LE(map_only["perception_understatement_max_m"].get<double>(), 0.00866);
-  EXPECT_GT(map_only["perception_compared_cycles"].get<int>(), 5000);
+  const auto sensed = {"set1", "set2", "set3", "observer_set1", "observer_set2", "observer_set3", "speed_bound_set1",
+                       "stiff20_set1", "stiff20_set2", "stiff20_set3"};
+  expect_the_papers_thresholds(s, sensed);
+  expect_the_papers_thresholds(s, {"known_fixture_set1"});
+  // The panel from the two cameras' map alone: never seen farther than it is, every cloud fused.
+  for (const char* name : sensed) {
+    const json& run = s["runs"][name];
+    EXPECT_EQ(run["perception_overstated_cycles"].get<int>(), 0) << name;
+    EXPECT_LE(run["perception_overstatement_max_m"].get<double>(), 0.001) << name;
+    EXPECT_LE(run["perception_understatement_max_m"].get<double>(), 0.00866) << name;
+    EXPECT_GT(run["perception_compared_cycles"].get<int>(), 5000) << name;
+    EXPECT_EQ(run["fusion.clouds_lost"].get<int>(), 0) << name;
+    EXPECT_GT(run["fusion.clouds_fused"].get<int>(), 200) << name;
+  }
+  // The ground-truth row: the monitor measures the known panel as the simulator does.
+  const json& known = s["runs"]["known_fixture_set1"];
+  EXPECT_LE(known["perception_overstatement_max_m"].get<double>(), 0.0005);
+  EXPECT_LE(known["perception_understatement_max_m"].get<double>(), 0.0005);
   for (const char* png : {"fig5a_distance.png", "fig5b_repulsion.png", "fig5c_arm_angle.png", "fig6_ee_error.png"}) {
     const std::string bytes = read_file(out + "/" + png);
     ASSERT_GT(bytes.size(), 1000u) << png;
@@ -69,9 +80,10 @@ TEST(Experiment, SolarPanelMeetsThePapersFigures) {
 // own scene, held to the same thresholds.
 TEST(Experiment, Iiwa14PanelMeetsTheSameThresholds) {
   // The runs take DDS domains 95..98: no other test uses them.
-  const json s = run_experiment("iiwa14_panel", 94, "/tmp/selfmotion_experiment_iiwa14_test", 600);
+  const json s = run_experiment("iiwa14_panel", 94, std::string(SELFMOTION_BINARY_DIR) + "/test_out/experiment_iiwa14",
+                                600);
   ASSERT_FALSE(s.is_null());
-  expect_the_papers_thresholds(s);
+  expect_the_papers_thresholds(s, {"set1", "set2", "set3"});
 }
 
 }  // namespace
