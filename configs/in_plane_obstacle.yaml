@@ -78,7 +78,11 @@ nodes:
 connections:
   # Deep enough that a plan or a map being read never drops the status that asks for a plan.
   - {from: controller.status, to: planner.status, qos: {depth: 2000}}
-  - driver.joint_state -> planner.joint_state
-  - fusion.map -> planner.map
-  - planner.path -> trajectory.joint_path
+  # Lockstep: the planner takes the joint state of each status's cycle and the maps up to its
+  # time less the map latency, and the trajectory every path and promise (docs/components/
+  # fallback_planner.md): the queues hold the plan's duration (500 ms) of them and more, and the
+  # path's history reaches a trajectory that matches the planner late (its first promise).
+  - {from: driver.joint_state, to: planner.joint_state, qos: {depth: 2000}}
+  - {from: fusion.map, to: planner.map, qos: {depth: 64}}
+  - {from: planner.path, to: trajectory.joint_path, qos: {depth: 64, durability: transient_local}}
   - trajectory.joint_reference -> controller.joint_reference

@@ -62,6 +62,8 @@ connections:
   - {from: monitor.distance, to: controller.distance, qos: {deadline_ms: 20, liveliness_ms: 1000}}
   # Deep enough that a plan or a map being read never drops the status that asks for a plan.
   - {from: controller.status, to: planner.status, qos: {depth: 2000}}
-  - driver.joint_state -> planner.joint_state
-  - fusion.map -> planner.map
-  - planner.path -> trajectory.joint_path
+  # Lockstep: queues for the plan's duration of samples (docs/components/fallback_planner.md); the
+  # path's history reaches a trajectory that matches the planner late (its first promise).
+  - {from: driver.joint_state, to: planner.joint_state, qos: {depth: 2000}}
+  - {from: fusion.map, to: planner.map, qos: {depth: 64}}
+  - {from: planner.path, to: trajectory.joint_path, qos: {depth: 64, durability: transient_local}}

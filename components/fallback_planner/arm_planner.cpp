@@ -296,7 +296,8 @@ PlanResult ArmPlanner::plan(const Vector7& start, const Vector7& goal, double bu
   return plan(start, goal, ob::timedPlannerTerminationCondition(budget_s));
 }
 
-PlanResult ArmPlanner::plan(const Vector7& start, const Vector7& goal, const ob::PlannerTerminationCondition& ptc) {
+PlanResult ArmPlanner::plan(const Vector7& start, const Vector7& goal, const ob::PlannerTerminationCondition& ptc,
+                            bool untimed_simplification) {
   PlanResult r;
   planner_->clear();
   r.start_clearance = clearance_->clearance(start);
@@ -340,7 +341,7 @@ PlanResult ArmPlanner::plan(const Vector7& start, const Vector7& goal, const ob:
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution()) {
     const bool out_of_time = ptc() || status == ob::PlannerStatus::TIMEOUT;
     r.status = out_of_time ? PlanStatus::kTimeout : PlanStatus::kFailed;
-    r.reason = out_of_time ? "no path within the time budget (" + status.asString() + ")"
+    r.reason = out_of_time ? "no path within the budget (" + status.asString() + ")"
                            : "planner " + options_.planner + ": " + status.asString();
     return r;
   }
@@ -348,7 +349,8 @@ PlanResult ArmPlanner::plan(const Vector7& start, const Vector7& goal, const ob:
   og::PathSimplifier simplifier(si_);
   const auto deadline = t1 + std::chrono::duration<double>(options_.simplify_s);
   bool again = true;
-  for (int round = 0; again && round < 10 && std::chrono::steady_clock::now() < deadline; ++round) {
+  for (int round = 0; again && round < 10 && (untimed_simplification || std::chrono::steady_clock::now() < deadline);
+       ++round) {
     again = simplifier.reduceVertices(path);
     again = simplifier.shortcutPath(path) || again;
     again = simplifier.collapseCloseVertices(path) || again;

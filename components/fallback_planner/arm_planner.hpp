@@ -140,8 +140,11 @@ class ArmPlanner {
   GoalChoice select_goal(const Vector7& seed, const Eigen::Isometry3d& X_BT_goal);
 
   // Plans start -> goal until `ptc` says stop. A start closer than the margin (+ 2 mm) relaxes
-  // the margin to 2 mm below its clearance, down to min_margin.
-  PlanResult plan(const Vector7& start, const Vector7& goal, const ompl::base::PlannerTerminationCondition& ptc);
+  // the margin to 2 mm below its clearance, down to min_margin. `untimed_simplification`: the
+  // path is simplified for its fixed number of rounds, without the simplify_s wall-clock budget
+  // (with a ptc that counts iterations, the whole plan is then the same on any machine).
+  PlanResult plan(const Vector7& start, const Vector7& goal, const ompl::base::PlannerTerminationCondition& ptc,
+                  bool untimed_simplification = false);
   PlanResult plan(const Vector7& start, const Vector7& goal, double budget_s);
   // Forgets the planner's data (a new problem).
   void clear();

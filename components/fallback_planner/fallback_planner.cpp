@@ -16,12 +16,27 @@
 //          URDF speed limits and max_acceleration (arm_planner.hpp).
 // Reports: every outcome (solved, timeout, failed and why) in the log, and the last one in the
 //          run summary (NODE.plans, NODE.last_status, NODE.last_reason, NODE.last_solve_ms, ...).
+// Lockstep: planning counts as plan_duration_ms of simulated time. Statuses are taken one by one
+//          in cycle order; a plan triggered at the status of time m starts from the joint state of
+//          m, uses the map of the clouds taken up to m - map_latency_ms (waiting for fusion as the
+//          monitor does), ends after max_iterations planner iterations (OMPL seeded with `seed`,
+//          no wall-clock budget), and its path is due at m + plan_duration_ms. Every 10 ms of
+//          statuses, and with every path, the planner promises that every path due up to
+//          m + plan_duration_ms is out (JointPath.watermark_ns); the trajectory waits for that
+//          promise, so two runs plan the same path at the same cycle (docs/ARCHITECTURE.md, "Time").
 // Threading: `dispatch: thread`; a plan runs inside the step, off the real-time path. on_request
 //          on the service thread (an atomic flag). Not real-time: planning allocates.
+#include <ompl/util/RandomNumbers.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
 
 #include "arm_planner.hpp"
 #include "selfmotion/geometry/known_obstacles.hpp"
@@ -67,6 +82,14 @@ class FallbackPlanner final : public Component {
         .param_double("max_acceleration", 2.0, 1e-3, 1e3, "rad/s^2", "path acceleration limit")
         .param_double("sample_period_s", 0.05, 1e-3, 10.0, "s", "time between published waypoints")
         .param_string("path_law", std::string("joint_trajectory"), {}, "the law that follows paths (no trigger while it runs)")
+        .param_double("plan_duration_ms", 500.0, 20.0, 60000.0, "ms",
+                      "lockstep: the simulated time a plan takes; its path is due that long after its trigger")
+        .param_int("max_iterations", 200000, 1, 100000000, "lockstep: planner iterations a plan may take (no wall-clock budget)")
+        .param_int("seed", 1, 1, 4294967295, "OMPL's random seed, set once per process before the first planner (0 not allowed)")
+        .param_double("map_latency_ms", 100.0, 1.0, 10000.0, "ms",
+                      "lockstep: a plan at time t uses the map of the clouds taken up to t - L (as the monitor)")
+        .param_double("map_wait_ms", 30000.0, 1.0, 600000.0, "ms",
+                      "lockstep: how long (wall clock) a plan waits for its map or joint state before the run faults")
         .rule(file_rules::urdf_file_rule("urdf", {.tip_param = "tip", .required = true}))
         .rule(file_rules::geometry_file_rule("geometry", "urdf", true))
         .rule(file_rules::scene_file_rule("scene"))
@@ -124,6 +147,7 @@ class FallbackPlanner final : public Component {
       return Status::Error("parameter 'min_margin': expected at most margin (" + std::to_string(o.margin) + "), got " +
                            std::to_string(o.min_margin));
     }
+    seed_rng(static_cast<std::uint32_t>(p.get_int("seed")));
     try {
       planner_ = std::make_unique<planning::ArmPlanner>(*model_, geometry_, o);
     } catch (const std::exception& e) {
@@ -139,6 +163,13 @@ class FallbackPlanner final : public Component {
     settle_timeout_s_ = p.get_double("settle_timeout_s");
     sample_s_ = p.get_double("sample_period_s");
     path_law_ = p.get_string("path_law");
+    lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
+    plan_duration_ns_ = static_cast<std::int64_t>(std::llround(p.get_double("plan_duration_ms") * 1e6));
+    max_iterations_ = static_cast<std::uint64_t>(p.get_int("max_iterations"));
+    map_latency_ns_ = static_cast<std::int64_t>(std::llround(p.get_double("map_latency_ms") * 1e6));
+    map_wait_ns_ = static_cast<std::int64_t>(std::llround(p.get_double("map_wait_ms") * 1e6));
+    // The loop runs at most the plan's duration (and a promise period) ahead of the statuses.
+    joint_ring_.assign(static_cast<std::size_t>(4 * (plan_duration_ns_ / 1'000'000) + 4096), msg::JointState{});
     const double ratio = p.get_double("velocity_ratio");
     for (int i = 0; i < arm::kDof; ++i) {
       const double v = model_->joints()[static_cast<std::size_t>(i)].velocity;
@@ -148,7 +179,17 @@ class FallbackPlanner final : public Component {
     return Status::Ok();
   }
 
+  Status activate() override {
+    // Lockstep: no status has been seen, so no path can be due before the first plan's duration.
+    if (lockstep_) promise(plan_duration_ns_);
+    return Status::Ok();
+  }
+
   StepResult step(const StepInfo&) override {
+    if (lockstep_) {
+      step_lockstep();
+      return StepResult::kOk;
+    }
     msg::MapUpdate update{};
     map_in_->take_each(update, [&](const msg::MapUpdate& u) {
       const std::string e = map_.apply({u.octree._buffer, u.octree._length}, u.resolution, u.full);
@@ -190,6 +231,11 @@ class FallbackPlanner final : public Component {
     ctx_->report(n + "last_waypoints", static_cast<std::int64_t>(last_waypoints_));
     ctx_->report(n + "last_goal_clearance_m", last_goal_clearance_);
     ctx_->report(n + "last_margin_m", last_margin_);
+    if (lockstep_) {
+      ctx_->report(n + "last_iterations", static_cast<std::int64_t>(last_iterations_));
+      ctx_->report(n + "statuses_lost", static_cast<std::int64_t>(statuses_lost_));
+      ctx_->report(n + "map_wait_max_ms", 1e-6 * static_cast<double>(wait_max_ns_));
+    }
     return Status::Ok();
   }
 
@@ -204,6 +250,135 @@ class FallbackPlanner final : public Component {
       emergency_since_ = -1.0;
     }
     if (on_fallback_ && st.mode == selfmotion_msgs_kModeFallbackRequested) arm_trigger("fallback requested");
+  }
+
+  // OMPL draws every RNG's seed from one process-wide generator: seeded before the first RNG
+  // exists, the planners' samplers and simplifiers get the same seeds in every run.
+  static void seed_rng(std::uint32_t seed) {
+    static std::once_flag once;
+    std::call_once(once, [seed] { ompl::RNG::setSeed(seed); });
+  }
+
+  static std::int64_t wall_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+
+  // A map update as it came, kept until the statuses reach its time plus the map latency.
+  struct QueuedMap {
+    std::int64_t stamp_ns = 0;
+    double resolution = 0.0;
+    bool full = false;
+    std::vector<std::uint8_t> bytes;
+  };
+
+  void step_lockstep() {
+    take_maps();
+    take_joint_states();
+    statuses_.clear();
+    msg::ControllerStatus s;
+    status_in_->take_each(s, [this](const msg::ControllerStatus& st) { statuses_.push_back(st); });
+    for (const msg::ControllerStatus& st : statuses_) {
+      if (ctx_->stopping()) return;
+      if (last_status_cycle_ && st.stamp.cycle > *last_status_cycle_ + 1)
+        statuses_lost_ += st.stamp.cycle - *last_status_cycle_ - 1;
+      last_status_cycle_ = st.stamp.cycle;
+      absorb(st);
+      apply_maps_until(st.stamp.time_ns - map_latency_ns_);
+      if (request_.exchange(false)) arm_trigger("requested");
+      if (armed_) {
+        const msg::JointState* js = joint_state_of(st.stamp);
+        if (!js) return;  // faulted
+        double speed = 0.0;
+        for (double v : js->q_dot) speed = std::max(speed, std::abs(v));
+        if (speed < settle_speed_ || now_s_ - armed_at_ >= settle_timeout_s_) {
+          state_ = *js;
+          have_state_ = true;
+          if (!map_complete_until(st.stamp.time_ns - map_latency_ns_)) return;
+          plan_now(st.stamp.time_ns + plan_duration_ns_);
+        }
+      }
+      // Every path this status could lead to is due after now + the plan's duration.
+      if (st.stamp.time_ns - promised_at_ns_ >= kPromisePeriodNs) promise(st.stamp.time_ns + plan_duration_ns_);
+    }
+  }
+
+  void promise(std::int64_t watermark_ns) {
+    msg::JointPath path{};
+    path.stamp = state_.stamp;
+    path.watermark_ns = watermark_ns;
+    path_out_->write(path);
+    promised_at_ns_ = watermark_ns - plan_duration_ns_;
+    watermark_ns_ = watermark_ns;
+  }
+
+  void take_maps() {
+    msg::MapUpdate update{};
+    map_in_->take_each(update, [&](const msg::MapUpdate& u) {
+      QueuedMap q;
+      q.stamp_ns = u.stamp.time_ns;
+      q.resolution = u.resolution;
+      q.full = u.full;
+      q.bytes.assign(u.octree._buffer, u.octree._buffer + u.octree._length);
+      map_queue_.push_back(std::move(q));
+      map_watermark_ns_ = std::max(map_watermark_ns_, u.watermark_ns);
+    });
+    dds_sample_free(&update, &selfmotion_msgs_MapUpdate_desc, DDS_FREE_CONTENTS);
+  }
+
+  // Applies, in order, the queued maps of the clouds taken at or before `until_ns`.
+  void apply_maps_until(std::int64_t until_ns) {
+    while (!map_queue_.empty() && map_queue_.front().stamp_ns <= until_ns) {
+      const QueuedMap& q = map_queue_.front();
+      const std::string e = map_.apply({q.bytes.data(), q.bytes.size()}, q.resolution, q.full);
+      if (!e.empty()) log_->warn("map at t = {:.3f} s: {}", 1e-9 * static_cast<double>(q.stamp_ns), e);
+      map_queue_.pop_front();
+    }
+  }
+
+  // Lockstep: waits until every cloud taken up to `until_ns` is in the applied map (the maps'
+  // watermark is past it, or a later map has come), as the distance monitor does. False when the
+  // graph stops or the wait faults.
+  bool map_complete_until(std::int64_t until_ns) {
+    if (!map_in_->connected() || until_ns < 0) return true;
+    const std::int64_t t0 = wall_ns();
+    for (;;) {
+      take_maps();
+      apply_maps_until(until_ns);
+      if (map_watermark_ns_ > until_ns || !map_queue_.empty()) break;
+      if (ctx_->stopping()) return false;
+      if (wall_ns() - t0 > map_wait_ns_) {
+        ctx_->fault("lockstep: no map with the clouds taken up to t = " + std::to_string(1e-9 * static_cast<double>(until_ns)) +
+                    " s for the plan after waiting " + std::to_string(1e-6 * static_cast<double>(map_wait_ns_)) + " ms");
+        return false;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    wait_max_ns_ = std::max(wait_max_ns_, wall_ns() - t0);
+    return true;
+  }
+
+  void take_joint_states() {
+    msg::JointState js;
+    state_in_->take_each(js, [this](const msg::JointState& j) { joint_ring_[j.stamp.cycle % joint_ring_.size()] = j; });
+  }
+
+  // The joint state of the status's cycle (published before the status), waited for if it has
+  // not come yet; null when the graph stops or the wait faults.
+  const msg::JointState* joint_state_of(const msg::Stamp& stamp) {
+    const std::int64_t t0 = wall_ns();
+    for (;;) {
+      const msg::JointState& j = joint_ring_[stamp.cycle % joint_ring_.size()];
+      if (j.stamp.cycle == stamp.cycle && j.stamp.time_ns == stamp.time_ns) return &j;
+      if (ctx_->stopping()) return nullptr;
+      if (wall_ns() - t0 > map_wait_ns_) {
+        ctx_->fault("lockstep: no joint state of cycle " + std::to_string(stamp.cycle) + " for the plan after waiting " +
+                    std::to_string(1e-6 * static_cast<double>(map_wait_ns_)) + " ms (deepen its connection's queue)");
+        return nullptr;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      take_joint_states();
+    }
   }
 
   void arm_trigger(const char* why) {
@@ -221,7 +396,8 @@ class FallbackPlanner final : public Component {
     log_->info("trigger '{}' at t = {:.3f} s; planning once the arm is at rest", why, now_s_);
   }
 
-  void plan_now() {
+  // due_ns: lockstep, the simulated time the path takes effect; 0 on arrival (realtime).
+  void plan_now(std::int64_t due_ns = 0) {
     armed_ = false;
     ++plans_;
     Vector7 q;
@@ -231,7 +407,19 @@ class FallbackPlanner final : public Component {
     const planning::GoalChoice goal = planner_->select_goal(q, X_goal_);
     if (!goal.ok) return finish("failed", "goal: " + goal.reason);
     last_goal_clearance_ = goal.clearance;
-    const planning::PlanResult r = planner_->plan(q, goal.q, budget_s_);
+    planning::PlanResult r;
+    if (lockstep_) {
+      // As many iterations in every run, whatever the machine: the same path.
+      std::uint64_t iterations = 0;
+      const std::uint64_t limit = max_iterations_;
+      r = planner_->plan(q, goal.q, ompl::base::PlannerTerminationCondition([&iterations, limit] {
+                           return ++iterations > limit;
+                         }),
+                         /*untimed_simplification=*/true);
+      last_iterations_ = iterations;
+    } else {
+      r = planner_->plan(q, goal.q, budget_s_);
+    }
     last_solve_ms_ = r.solve_s * 1e3;
     last_margin_ = r.margin;
     if (r.status != planning::PlanStatus::kSolved) return finish(planning::to_string(r.status), r.reason);
@@ -240,7 +428,7 @@ class FallbackPlanner final : public Component {
       w = planning::time_parameterise(r.path, v_max_, a_max_, sample);
       if (w.size() <= kMaxWaypoints) break;
     }
-    publish(w);
+    publish(w, due_ns);
     const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     last_duration_s_ = w.back().t;
     last_waypoints_ = w.size();
@@ -269,10 +457,13 @@ class FallbackPlanner final : public Component {
     return std::make_shared<const geometry::VoxelObstacles>(res, keys);
   }
 
-  void publish(const std::vector<planning::TimedWaypoint>& w) {
+  void publish(const std::vector<planning::TimedWaypoint>& w, std::int64_t due_ns) {
     msg::JointPath path{};
     path.stamp = state_.stamp;
     path.id = static_cast<std::uint32_t>(plans_);
+    path.due_ns = due_ns;
+    path.watermark_ns = lockstep_ ? std::max(watermark_ns_, due_ns) : 0;
+    if (lockstep_) watermark_ns_ = path.watermark_ns;
     path.waypoints._buffer = dds_sequence_selfmotion_msgs_JointWaypoint_allocbuf(static_cast<std::uint32_t>(w.size()));
     path.waypoints._maximum = path.waypoints._length = static_cast<std::uint32_t>(w.size());
     path.waypoints._release = true;
@@ -322,6 +513,17 @@ class FallbackPlanner final : public Component {
   std::string last_trigger_, last_status_ = "none", last_reason_;
   double last_solve_ms_ = 0.0, last_duration_s_ = 0.0, last_goal_clearance_ = 0.0, last_margin_ = 0.0;
   std::size_t last_waypoints_ = 0;
+
+  // Lockstep.
+  static constexpr std::int64_t kPromisePeriodNs = 10'000'000;  // a promise per 10 ms of statuses
+  bool lockstep_ = false;
+  std::int64_t plan_duration_ns_ = 500'000'000, map_latency_ns_ = 100'000'000, map_wait_ns_ = 30'000'000'000;
+  std::uint64_t max_iterations_ = 200000, last_iterations_ = 0, statuses_lost_ = 0;
+  std::int64_t promised_at_ns_ = -1'000'000'000'000, watermark_ns_ = 0, map_watermark_ns_ = 0, wait_max_ns_ = 0;
+  std::optional<std::uint64_t> last_status_cycle_;
+  std::vector<msg::ControllerStatus> statuses_;
+  std::deque<QueuedMap> map_queue_;
+  std::vector<msg::JointState> joint_ring_;  // by cycle; spans the plan's duration and more
 };
 
 }  // namespace selfmotion::components

@@ -20,7 +20,11 @@
 //                           joint path arrives
 //          joint_path       (JointPath) optional in; a timed joint path, followed by cubic Hermite
 //                           interpolation; the Cartesian task holds until the path ends, then
-//                           resumes, or with joint_path_end: finish ends where the path took the tool
+//                           resumes, or with joint_path_end: finish ends where the path took the tool.
+//                           Lockstep: a path starts at its due_ns, and the step of time t waits
+//                           (up to path_wait_ms of wall clock, then the run faults) until the
+//                           publisher has promised every path due by t (watermark_ns >= t), as
+//                           the fallback planner does: the loop waits for planning as for the bus
 // Requests: "hold", "resume" (a NodeRequest on sm/_request), held apart from the status input.
 // Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s,
 //          hold_on_fallback_request, joint_path_end, loop, loop_hold_s; with urdf (and tip) the
@@ -41,10 +45,13 @@
 // Threading: step on the node's thread; on_request on the service thread (atomic hand-over).
 // Real-time: the step allocates nothing, locks nothing of its own, throws nothing; logs only on
 // events (a completed loop among them), at most ten lines a second of each kind.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "selfmotion/geometry/file_rules.hpp"
@@ -86,6 +93,8 @@ class Trajectory final : public Component {
                       "duration of the time-scaling ramp of a hold (to rest) and of a resume")
         .param_bool("hold_on_fallback_request", false,
                     "status kModeFallbackRequested holds the task until a joint path arrives (a planner takes over)")
+        .param_double("path_wait_ms", 30000.0, 1.0, 600000.0, "ms",
+                      "lockstep: how long (wall clock) a step waits for the path publisher's promise before the run faults")
         .param_string("joint_path_end", std::string("resume"), {"resume", "finish"},
                       "when a joint path ends: resume the Cartesian task, or finish it (the path reached its goal)")
         .param_bool("loop", false,
@@ -163,6 +172,7 @@ class Trajectory final : public Component {
     c.loop = p.get_bool("loop");
     c.loop_hold_s = p.get_double("loop_hold_s");
     hold_on_fallback_ = p.get_bool("hold_on_fallback_request");
+    path_wait_ns_ = static_cast<std::int64_t>(std::llround(p.get_double("path_wait_ms") * 1e6));
     if (std::string e = generator_.configure(c); !e.empty()) return Status::Invalid(e);
     segments_ = c.durations.size();
     check_.reset();
@@ -204,16 +214,23 @@ class Trajectory final : public Component {
     // sequence even past _maximum, so only a buffer it may grow is safe; a longer path makes it
     // grow once and is refused.
     free_path_buffer();
-    path_sample_.waypoints._buffer = dds_sequence_selfmotion_msgs_JointWaypoint_allocbuf(tj::kMaxPathWaypoints);
-    path_sample_.waypoints._maximum = tj::kMaxPathWaypoints;
-    path_sample_.waypoints._length = 0;
-    path_sample_.waypoints._release = true;
+    for (msg::JointPath* b : {&path_sample_, &pending_path_}) {
+      b->waypoints._buffer = dds_sequence_selfmotion_msgs_JointWaypoint_allocbuf(tj::kMaxPathWaypoints);
+      b->waypoints._maximum = tj::kMaxPathWaypoints;
+      b->waypoints._length = 0;
+      b->waypoints._release = true;
+    }
+    path_lockstep_ = lockstep_ && joint_path_->connected();
     logger_ = ctx.logger();
     return Status::Ok();
   }
 
   Status activate() override {
     started_ = false;
+    pending_ = false;
+    path_watermark_ns_ = 0;
+    path_wait_max_ns_ = 0;
+    path_wait_faulted_ = false;
     preflight_passed_ = !check_;
     refused_ = false;
     done_logged_ = false;
@@ -240,6 +257,11 @@ class Trajectory final : public Component {
     return Status::Ok();
   }
 
+  Status deactivate() override {
+    if (path_lockstep_) ctx_->report(ctx_->node_name() + ".path_wait_max_ms", 1e-6 * static_cast<double>(path_wait_max_ns_));
+    return Status::Ok();
+  }
+
   Status cleanup() override {
     free_path_buffer();
     return Status::Ok();
@@ -251,8 +273,10 @@ class Trajectory final : public Component {
   enum : int { kRequestNone = 0, kRequestHold = 1, kRequestResume = 2 };
 
   void free_path_buffer() noexcept {
-    if (path_sample_.waypoints._buffer) dds_free(path_sample_.waypoints._buffer);
-    path_sample_.waypoints = {};
+    for (msg::JointPath* b : {&path_sample_, &pending_path_}) {
+      if (b->waypoints._buffer) dds_free(b->waypoints._buffer);
+      b->waypoints = {};
+    }
   }
 
   // The first measured state, before any reference goes out: the task must start at the tool
@@ -288,7 +312,7 @@ class Trajectory final : public Component {
     }
     const double t = static_cast<double>(stamp.time_ns - t0_ns_) * 1e-9;
     const unsigned holds_before = generator_.hold_sources();
-    take_inputs(t);
+    take_inputs(t, stamp.time_ns);
     tj::Phase phase;
     generator_.update(t, cartesian_, phase);
     log_hold_change(holds_before, t);
@@ -330,7 +354,7 @@ class Trajectory final : public Component {
     }
   }
 
-  void take_inputs(double t) noexcept {
+  void take_inputs(double t, std::int64_t now_ns) noexcept {
     switch (request_.exchange(kRequestNone, std::memory_order_acq_rel)) {
       case kRequestHold: generator_.set_hold(tj::kHoldRequest, true, t); break;
       case kRequestResume: generator_.set_hold(tj::kHoldRequest, false, t); break;
@@ -345,25 +369,63 @@ class Trajectory final : public Component {
         generator_.set_hold(tj::kHoldStatus, false, t);
       }
     });
-    if (joint_path_->take(path_sample_)) {
-      const auto& seq = path_sample_.waypoints;
-      const tj::PathError e =
-          seq._length > tj::kMaxPathWaypoints
-              ? tj::PathError::kTooMany
-              : generator_.start_joint_path(t, seq._length, [&seq](std::uint32_t i, tj::JointWaypoint& w) {
-                  w.time_from_start = seq._buffer[i].time_from_start;
-                  for (int j = 0; j < msg::kJoints; ++j) {
-                    w.q[j] = seq._buffer[i].q[j];
-                    w.q_dot[j] = seq._buffer[i].q_dot[j];
-                  }
-                });
-      if (e == tj::PathError::kOk) {
-        logger_->info("joint path {} ({} waypoints, {:.3f} s) started at t = {:.3f} s", path_sample_.id, seq._length,
-                      seq._buffer[seq._length - 1].time_from_start, t);
-      } else if (t - last_path_log_ >= 0.1) {
-        last_path_log_ = t;
-        logger_->warn("joint path {} refused: {}", path_sample_.id, tj::to_string(e));
+    if (path_lockstep_) {
+      take_paths_lockstep(now_ns);
+      if (pending_ && pending_path_.due_ns <= now_ns) {
+        pending_ = false;
+        start_path(pending_path_, t);
       }
+    } else if (joint_path_->take(path_sample_)) {
+      start_path(path_sample_, t);
+    }
+  }
+
+  // Lockstep: takes every path and promise that has come, keeping a path until it is due, and
+  // waits until the publisher has promised every path due by `now_ns`. Allocates nothing.
+  void take_paths_lockstep(std::int64_t now_ns) noexcept {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (;;) {
+      while (joint_path_->take_oldest(path_sample_)) {
+        path_watermark_ns_ = std::max(path_watermark_ns_, path_sample_.watermark_ns);
+        if (path_sample_.waypoints._length == 0) continue;  // a promise only
+        if (pending_) logger_->warn("joint path {} replaces path {}, not yet due", path_sample_.id, pending_path_.id);
+        std::swap(path_sample_, pending_path_);
+        pending_ = true;
+      }
+      if (path_watermark_ns_ >= now_ns || path_wait_faulted_ || ctx_->stopping()) break;
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::nanoseconds(path_wait_ns_)) {
+        path_wait_faulted_ = true;
+        ctx_->fault("lockstep: the joint_path publisher promised no path up to t = " +
+                    std::to_string(1e-9 * static_cast<double>(now_ns)) + " s after waiting " +
+                    std::to_string(1e-6 * static_cast<double>(path_wait_ns_)) +
+                    " ms (it must send JointPath.watermark_ns, as the fallback planner does in lockstep)");
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    path_wait_max_ns_ = std::max<std::int64_t>(
+        path_wait_max_ns_,
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count());
+  }
+
+  void start_path(const msg::JointPath& path, double t) noexcept {
+    const auto& seq = path.waypoints;
+    const tj::PathError e =
+        seq._length > tj::kMaxPathWaypoints
+            ? tj::PathError::kTooMany
+            : generator_.start_joint_path(t, seq._length, [&seq](std::uint32_t i, tj::JointWaypoint& w) {
+                w.time_from_start = seq._buffer[i].time_from_start;
+                for (int j = 0; j < msg::kJoints; ++j) {
+                  w.q[j] = seq._buffer[i].q[j];
+                  w.q_dot[j] = seq._buffer[i].q_dot[j];
+                }
+              });
+    if (e == tj::PathError::kOk) {
+      logger_->info("joint path {} ({} waypoints, {:.3f} s) started at t = {:.3f} s", path.id, seq._length,
+                    seq._buffer[seq._length - 1].time_from_start, t);
+    } else if (t - last_path_log_ >= 0.1) {
+      last_path_log_ = t;
+      logger_->warn("joint path {} refused: {}", path.id, tj::to_string(e));
     }
   }
 
@@ -395,6 +457,9 @@ class Trajectory final : public Component {
   msg::JointState state_sample_{};
   msg::ControllerStatus status_sample_{};
   msg::JointPath path_sample_{};
+  msg::JointPath pending_path_{};  // lockstep: a path not yet due
+  bool path_lockstep_ = false, pending_ = false, path_wait_faulted_ = false;
+  std::int64_t path_watermark_ns_ = 0, path_wait_ns_ = 30'000'000'000, path_wait_max_ns_ = 0;
   std::atomic<int> request_{kRequestNone};
   std::shared_ptr<spdlog::logger> logger_;
   std::int64_t t0_ns_ = 0;

@@ -65,7 +65,7 @@ json to_j(const msg::JointPath& m) {
     const auto& p = m.waypoints._buffer[i];
     w.push_back({{"t", p.time_from_start}, {"q", arr(p.q)}, {"q_dot", arr(p.q_dot)}});
   }
-  return {{"stamp", stamp(m.stamp)}, {"id", m.id}, {"waypoints", w}};
+  return {{"stamp", stamp(m.stamp)}, {"id", m.id}, {"due_ns", m.due_ns}, {"watermark_ns", m.watermark_ns}, {"waypoints", w}};
 }
 json to_j(const msg::Health& m) {
   return {{"stamp", stamp(m.stamp)}, {"node", m.node}, {"state", m.state}, {"steps", m.steps},

@@ -1,9 +1,11 @@
-// Lockstep covers the whole loop, perception included: the map-only graph
-// (configs/solar_panel_map_only.yaml: two cameras, fusion, the monitor on the map alone) run
-// twice, the second time beside two threads that keep both of CI's cores busy, gives the same
-// summary figures and the same recorded rows. The oracle is the first run; what may differ is
-// listed: wall-clock figures, and the cycles the loop ran between the task's verdict and the
-// graph's stop (the recordings are then one the other's prefix).
+// Lockstep covers the whole loop, perception and planning included: the map-only graph
+// (configs/solar_panel_map_only.yaml: two cameras, fusion, the monitor on the map alone) and the
+// fallback graph (configs/in_plane_obstacle.yaml: the controller stalls, the OMPL planner plans,
+// the trajectory follows the path) each run twice, the second time beside two threads that keep
+// both of CI's cores busy, and give the same summary figures and the same recorded rows. The
+// oracle is the first run; what may differ is listed: wall-clock figures, and the cycles the
+// loop ran between the task's verdict and the graph's stop (the recordings are then one the
+// other's prefix).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -14,6 +16,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "support/process.hpp"
@@ -30,13 +33,13 @@ struct GraphRun {
   json summary;
 };
 
-GraphRun run_map_only(const std::string& name) {
+GraphRun run_graph(const std::string& graph, const std::string& name) {
   GraphRun r;
   r.dir = std::string(SELFMOTION_BINARY_DIR) + "/test_out/lockstep_repeat_" + name;
   std::filesystem::remove_all(r.dir);
   std::filesystem::create_directories(r.dir);
   const auto p = run_process("SELFMOTION_DOMAIN=181 " + std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion run " +
-                                 SELFMOTION_SOURCE_DIR + "/configs/solar_panel_map_only.yaml --summary " + r.dir +
+                                 SELFMOTION_SOURCE_DIR + "/configs/" + graph + " --summary " + r.dir +
                                  "/summary.json --set recorder.output_dir=" + r.dir +
                                  "/recording --set sim.local_port=47641 --set sim.peer_port=47640"
                                  " --set driver.local_port=47640 --set driver.peer_port=47641 --log-level warn",
@@ -55,7 +58,7 @@ bool machine_dependent(const std::string& key) {
                                                 "driver.frames_accepted", "driver.operating_cycles", "sim.commands",
                                                 "sim.steps",      "sim.torque_frames", "fusion.clouds_fused"};
   return kCounts.count(key) > 0 || key.find("step_time") != std::string::npos ||
-         key.find("wait_max_ms") != std::string::npos;
+         key.find("wait_max_ms") != std::string::npos || key.find("solve_ms") != std::string::npos;
 }
 
 std::vector<std::string> lines(const std::string& path) {
@@ -65,11 +68,9 @@ std::vector<std::string> lines(const std::string& path) {
   return out;
 }
 
-TEST(LockstepRepeat, TheMapOnlyRunRepeatsOnALoadedMachine) {
-  const GraphRun idle = run_map_only("idle");
-  ASSERT_EQ(idle.exit_code, 0) << idle.out;
-  ASSERT_TRUE(idle.summary.is_object()) << idle.out;
-
+// Runs `graph` idle, then beside two busy threads; both must end done, with the same figures.
+std::pair<GraphRun, GraphRun> run_idle_and_loaded(const std::string& graph, const std::string& name) {
+  GraphRun idle = run_graph(graph, name + "_idle");
   std::atomic<bool> done{false};
   std::vector<std::thread> hogs;
   for (int i = 0; i < 2; ++i)
@@ -77,12 +78,17 @@ TEST(LockstepRepeat, TheMapOnlyRunRepeatsOnALoadedMachine) {
       volatile std::uint64_t x = 0;
       while (!done.load(std::memory_order_relaxed)) x = x + 1;
     });
-  const GraphRun loaded = run_map_only("loaded");
+  GraphRun loaded = run_graph(graph, name + "_loaded");
   done = true;
   for (auto& h : hogs) h.join();
+  return {std::move(idle), std::move(loaded)};
+}
+
+void expect_the_same_run(const GraphRun& idle, const GraphRun& loaded) {
+  ASSERT_EQ(idle.exit_code, 0) << idle.out;
+  ASSERT_TRUE(idle.summary.is_object()) << idle.out;
   ASSERT_EQ(loaded.exit_code, 0) << loaded.out;
   ASSERT_TRUE(loaded.summary.is_object()) << loaded.out;
-
   // Every cloud fused in both: none lost, none dropped for want of its pose.
   for (const GraphRun* r : {&idle, &loaded}) {
     EXPECT_EQ(r->summary["outcome"], "done");
@@ -108,6 +114,23 @@ TEST(LockstepRepeat, TheMapOnlyRunRepeatsOnALoadedMachine) {
     EXPECT_EQ(same, std::min(a.size(), b.size())) << file << ": first difference in line " << same + 1 << ":\n"
                                                    << a[same] << "\n"
                                                    << b[same];
+  }
+}
+
+TEST(LockstepRepeat, TheMapOnlyRunRepeatsOnALoadedMachine) {
+  const auto [idle, loaded] = run_idle_and_loaded("solar_panel_map_only.yaml", "map_only");
+  expect_the_same_run(idle, loaded);
+}
+
+// The planner plans at the same cycle, from the same state and map, the same path (seeded OMPL,
+// a count of iterations instead of a time budget), due at the same simulated time.
+TEST(LockstepRepeat, TheFallbackPlanRepeatsOnALoadedMachine) {
+  const auto [idle, loaded] = run_idle_and_loaded("in_plane_obstacle.yaml", "in_plane");
+  expect_the_same_run(idle, loaded);
+  for (const GraphRun* r : {&idle, &loaded}) {
+    EXPECT_EQ(r->summary["planner.solved"], 1) << r->out;
+    EXPECT_EQ(r->summary["planner.statuses_lost"], 0);
+    EXPECT_EQ(r->summary["task_done"], true);
   }
 }
 

@@ -4,7 +4,9 @@
 // controller's status, and a hand-made joint path followed and handed back to the task.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 #include "support/malloc_counter.h"
@@ -302,6 +304,66 @@ TEST(TrajectoryPlugin, JointPathIsFollowedThenTheTaskResumes) {
   ASSERT_EQ(j.size(), 1u);
   EXPECT_EQ(j[0].q[0], -1.0);
   EXPECT_EQ(j[0].driver_state, selfmotion_msgs_kPhaseMoving);
+}
+
+// Lockstep: a path waits for its due time, and a step waits until the publisher has promised
+// every path due by then (JointPath.watermark_ns), as the fallback planner does; with no promise
+// the step gives up after path_wait_ms and the run faults.
+TEST(TrajectoryPlugin, LockstepPathStartsWhenDueAndTheStepWaitsForThePromise) {
+  std::map<std::string, ParamValue> set = kShort;
+  set["path_wait_ms"] = 200.0;
+  Dut d(set, ClockMode::kLockstep, {"joint_state", "joint_path"});
+  ASSERT_TRUE(d.configure().ok());
+  Endpoint<msg::JointState> state(participant(), "sm/src/joint_state", true);
+  Endpoint<msg::JointPath> paths(participant(), "sm/src/joint_path", true);
+  const std::int64_t sim0 = 3000000000;
+  auto at = [&](std::int64_t ms) { return sim0 + ms * 1000000; };
+  std::vector<selfmotion_msgs_JointWaypoint> wp(2);
+  for (int i = 0; i < 2; ++i) {
+    wp[i].time_from_start = 0.1 * i;
+    for (int j = 0; j < 7; ++j) wp[i].q[j] = 0.2 * i + 0.01 * j;
+  }
+  msg::JointPath path = make_path(wp, 1);
+  path.due_ns = at(250);
+  path.watermark_ns = at(300);  // every path due up to cycle 300 is out
+  ASSERT_TRUE(paths.write(path));
+  auto step_cycle = [&](std::int64_t k) {
+    msg::JointState js{};
+    js.stamp.time_ns = at(k);
+    js.stamp.cycle = static_cast<std::uint64_t>(k);
+    ASSERT_TRUE(state.write(js));
+    d.instance->step(StepInfo{0, 0, 0, false});
+  };
+  std::vector<msg::JointState> jrefs;
+  for (std::int64_t k = 0; k <= 300; ++k) {
+    step_cycle(k);
+    for (const auto& r : d.joint_reference.take_all()) jrefs.push_back(r);
+    ASSERT_EQ(jrefs.empty(), k < 250) << "cycle " << k;
+  }
+  ASSERT_EQ(jrefs.size(), 51u);
+  EXPECT_EQ(jrefs.front().stamp.cycle, 250u);
+  EXPECT_NEAR(jrefs.front().q[3], wp[0].q[3], 1e-12);
+  EXPECT_NEAR(jrefs[100 - 50].q[3], 0.5 * (wp[0].q[3] + wp[1].q[3]), 0.05);
+  EXPECT_FALSE(d.ctx.stop_requested);
+
+  // Cycle 301 is past the promise: the step waits for the next one, which a promise-only
+  // message (no waypoints) brings.
+  std::thread promiser([&] {
+    msg::JointPath promise{};
+    promise.watermark_ns = at(400);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_TRUE(paths.write(promise));
+  });
+  step_cycle(301);
+  promiser.join();
+  EXPECT_EQ(d.reference.take_all().back().stamp.cycle, 301u);
+  EXPECT_FALSE(d.ctx.stop_requested);
+  for (std::int64_t k = 302; k <= 400; ++k) step_cycle(k);
+  EXPECT_FALSE(d.ctx.stop_requested);
+  // No promise past 400: the step gives up after path_wait_ms, faults, and still publishes.
+  step_cycle(401);
+  EXPECT_TRUE(d.ctx.stop_requested);
+  EXPECT_EQ(d.reference.take_all().back().stamp.cycle, 401u);
 }
 
 TEST(TrajectoryPlugin, StepAllocatesNothingBeyondCycloneWrite) {
