@@ -91,7 +91,7 @@ std::string gp_string(const std::string& s) {
 bool plot(const Plot& p, const std::vector<ExperimentRun>& runs, const fs::path& out, std::string& error) {
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1000,600 font 'sans,11'\nset output " << gp_string((out / p.file).string()) << "\n"
-     << "set termoption noenhanced\nset datafile separator ','\nset grid\nset key top right opaque box\nset xlabel 'time [s]'\n"
+     << "set termoption noenhanced\nset datafile separator ','\nset grid\nset key below box\nset xlabel 'time [s]'\n"
      << "set title " << gp_string(p.title.empty() ? p.column : p.title) << "\n"
      << "set ylabel " << gp_string(p.ylabel.empty() ? p.column : p.ylabel) << "\n";
   std::vector<std::string> series;
