@@ -21,6 +21,9 @@
 //          (publish_rate must be 0), and a cloud waits for its joint state as long as the loop does.
 //          Clouds missing from the serial numbers (a queue too shallow) are counted: <node>.clouds_lost.
 //
+// Seen-through clearing (seen_through_bin_mrad > 0): every occupied voxel that a scan saw through
+// (its direction's nearest range farther than the voxel) is missed once; the rays without a
+// return are then not cast (scan_inserter.hpp).
 // Self-filter: a point within self_filter_padding of an arm capsule, posed at the joint state
 // whose stamp is nearest the cloud's (the camera saw the arm there, not where it is now), is no
 // hit; its ray still clears the space up to it. A cloud newer than every joint state waits up to
@@ -32,6 +35,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdlib>
 #include <chrono>
 #include <filesystem>
@@ -39,6 +43,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "map_codec.hpp"
@@ -73,6 +78,8 @@ class OctomapFusion final : public Component {
         .param_string("save_path", std::string(), {}, ".bt written at cleanup and on 'save' (empty: none)")
         .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
         .param_string("geometry", std::string(), {}, "arm capsules for the self-filter (empty: no filter)")
+        .param_double("seen_through_bin_mrad", 0.0, 0.0, 100.0, "mrad",
+                      "clear occupied voxels a scan saw through, with rays binned this finely (0: off; about 1.5 pixels)")
         .param_double("self_filter_padding", 0.015, 0.0, 1.0, "m", "points this close to a capsule are the arm")
         .param_double("self_filter_wait_ms", 200.0, 0.0, 10000.0, "ms",
                       "how long a cloud waits for the joint state of its time stamp")
@@ -103,6 +110,7 @@ class OctomapFusion final : public Component {
     tree_->setClampingThresMax(p.get_double("clamping_max"));
     tree_->setOccupancyThres(p.get_double("occupancy_threshold"));
     max_range_ = p.get_double("max_range");
+    seen_through_rad_ = p.get_double("seen_through_bin_mrad") * 1e-3;
     const double rate = p.get_double("publish_rate");
     publish_period_ns_ = rate > 0.0 ? static_cast<std::int64_t>(1e9 / rate) : 0;
     if (lockstep_ && rate > 0.0)
@@ -242,10 +250,22 @@ class OctomapFusion final : public Component {
       }
       filtered = self_filter(*js);
     }
-    const perception::InsertStats stats = inserter_.insert(*tree_, origin, points_, hit_, max_range_);
+    perception::InsertStats stats;
+    if (seen_through_rad_ > 0.0) {
+      // The rays without a return only count as ranges of the seen-through test, not cast.
+      perception::SeenThrough st;
+      st.R_SB = R.transpose();
+      st.bin_rad = seen_through_rad_;
+      st.margin = std::sqrt(3.0) * tree_->getResolution();
+      st.clear_points = std::span<const Eigen::Vector3f>(points_.data() + n, clears);
+      stats = inserter_.insert(*tree_, origin, std::span<const Eigen::Vector3f>(points_.data(), n),
+                               std::span<const std::uint8_t>(hit_.data(), n), max_range_, &st);
+    } else {
+      stats = inserter_.insert(*tree_, origin, points_, hit_, max_range_);
+    }
     ++fused_;
-    log_->debug("cloud {}: {} points, {} self-filtered, {} rays, {} hit, {} missed", c.stamp.cycle, stats.points,
-                filtered, stats.rays, stats.hit_voxels, stats.missed_voxels);
+    log_->debug("cloud {}: {} points, {} self-filtered, {} rays, {} hit, {} missed, {} seen through", c.stamp.cycle,
+                stats.points, filtered, stats.rays, stats.hit_voxels, stats.missed_voxels, stats.seen_through);
     const std::int64_t t_ns = c.stamp.time_ns;
     if (!last_publish_ns_ || publish_period_ns_ == 0 || t_ns - *last_publish_ns_ >= publish_period_ns_) {
       publish(c.stamp);
@@ -342,6 +362,7 @@ class OctomapFusion final : public Component {
   std::unique_ptr<octomap::OcTree> tree_;
   perception::ScanInserter inserter_;
   double max_range_ = 0.0;
+  double seen_through_rad_ = 0.0;  // 0: no seen-through clearing
   std::int64_t publish_period_ns_ = 0;
   std::optional<std::int64_t> last_publish_ns_;
   bool incremental_ = false;

@@ -69,7 +69,8 @@ void ScanInserter::take_changes(std::vector<octomap::OcTreeKey>& keys) {
 
 InsertStats ScanInserter::insert(octomap::OcTree& tree, const Eigen::Vector3d& origin_B,
                                  std::span<const Eigen::Vector3f> points_B, std::span<const std::uint8_t> hit,
-                                 double max_range) {
+                                 double max_range, const SeenThrough* seen_through) {
+  if (seen_through && !occupied_indexed_) index_occupied(tree);
   InsertStats stats;
   hits_.clear();
   ends_.clear();
@@ -123,6 +124,7 @@ InsertStats ScanInserter::insert(octomap::OcTree& tree, const Eigen::Vector3d& o
   };
   for (const std::uint64_t c : hit_codes_) cast(tree.keyToCoord(morton_key(c)));
   for (const octomap::point3d& end : clipped_) cast(end);
+  if (seen_through) stats.seen_through = seen_through_cells(tree, origin_B, points_B, *seen_through);
   radix_sort48(cells_, sort_scratch_);
   cells_.erase(std::unique(cells_.begin(), cells_.end()), cells_.end());
   stats.hit_voxels = hit_codes_.size();
@@ -130,11 +132,78 @@ InsertStats ScanInserter::insert(octomap::OcTree& tree, const Eigen::Vector3d& o
   return stats;
 }
 
+// Every occupied voxel of the tree, once (a prior map's among them); kept up to date by
+// update_leaf from then on. A pruned occupied node stands for all the voxels below it.
+void ScanInserter::index_occupied(octomap::OcTree& tree) {
+  occupied_.clear();
+  constexpr unsigned kDepth = 16;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const octomap::OcTreeKey k = it.getKey();
+    const unsigned side = 1u << (kDepth - it.getDepth());
+    const unsigned base[3] = {k[0] & ~(side - 1), k[1] & ~(side - 1), k[2] & ~(side - 1)};
+    for (unsigned x = 0; x < side; ++x)
+      for (unsigned y = 0; y < side; ++y)
+        for (unsigned z = 0; z < side; ++z)
+          occupied_.insert(morton_code(octomap::OcTreeKey(static_cast<octomap::key_type>(base[0] + x),
+                                                          static_cast<octomap::key_type>(base[1] + y),
+                                                          static_cast<octomap::key_type>(base[2] + z))));
+  }
+  occupied_indexed_ = true;
+}
+
+std::size_t ScanInserter::seen_through_cells(octomap::OcTree& tree, const Eigen::Vector3d& origin_B,
+                                             std::span<const Eigen::Vector3f> points_B, const SeenThrough& st) {
+  // Bins over the tangents of the direction's angles, +-89 deg about the optical axis.
+  const float bin = static_cast<float>(st.bin_rad);
+  constexpr float kMaxTan = 57.3f;
+  const int n = static_cast<int>(std::ceil(2.0 * std::atan(kMaxTan) / st.bin_rad));
+  bins_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), -1.0f);  // -1: no ray
+  const Eigen::Vector3f o = origin_B.cast<float>();
+  auto index = [&](const Eigen::Vector3f& d_S) -> long {
+    if (!(d_S.z() > 0.0f)) return -1;
+    const float tu = d_S.x() / d_S.z(), tv = d_S.y() / d_S.z();
+    if (std::abs(tu) > kMaxTan || std::abs(tv) > kMaxTan) return -1;
+    const int iu = std::clamp(static_cast<int>((std::atan(tu) + 0.5f * n * bin) / bin), 0, n - 1);
+    const int iv = std::clamp(static_cast<int>((std::atan(tv) + 0.5f * n * bin) / bin), 0, n - 1);
+    return static_cast<long>(iv) * n + iu;
+  };
+  auto add = [&](const Eigen::Vector3f& p_B) {
+    if (!p_B.allFinite()) return;
+    const Eigen::Vector3f d = st.R_SB * (p_B - o);
+    const long i = index(d);
+    if (i < 0) return;
+    float& nearest = bins_[static_cast<std::size_t>(i)];
+    const float r = d.norm();
+    if (nearest < 0.0f || r < nearest) nearest = r;
+  };
+  for (const Eigen::Vector3f& p : points_B) add(p);
+  for (const Eigen::Vector3f& p : st.clear_points) add(p);
+  std::size_t cleared = 0;
+  for (const std::uint64_t code : occupied_) {
+    const octomap::point3d c = tree.keyToCoord(morton_key(code));
+    const Eigen::Vector3f d = st.R_SB * (Eigen::Vector3f(c.x(), c.y(), c.z()) - o);
+    const long i = index(d);
+    if (i < 0) continue;
+    const float nearest = bins_[static_cast<std::size_t>(i)];
+    if (nearest < 0.0f || nearest <= d.norm() + static_cast<float>(st.margin)) continue;
+    cells_.push_back(code);
+    ++cleared;
+  }
+  return cleared;
+}
+
 void ScanInserter::update_leaf(octomap::OcTree& tree, octomap::OcTreeNode* leaf, bool created, std::uint64_t code,
                                float update) {
   const int before = created ? -1 : int(tree.isNodeOccupied(leaf));
   tree.updateNodeLogOdds(leaf, update);
-  if (track_changes_ && before != int(tree.isNodeOccupied(leaf))) changed_.insert(code);
+  const int after = int(tree.isNodeOccupied(leaf));
+  if (before == after) return;
+  if (track_changes_) changed_.insert(code);
+  if (occupied_indexed_) {
+    if (after) occupied_.insert(code);
+    else occupied_.erase(code);
+  }
 }
 
 void ScanInserter::apply(octomap::OcTree& tree, InsertStats& stats) {
@@ -170,6 +239,7 @@ void ScanInserter::apply(octomap::OcTree& tree, InsertStats& stats) {
   if (!tree.getRoot()) {  // only OctoMap can create the root
     tree.updateNode(morton_key(code), update, true);
     if (track_changes_) changed_.insert(code);
+    if (occupied_indexed_ && update > 0) occupied_.insert(code);
     fresh_root = true;
     if (!next(code, update)) {
       tree.updateInnerOccupancy();

@@ -16,6 +16,16 @@
 // touched node is visited once and its inner value and pruning are settled once, when the walk
 // leaves it.
 //
+// Seen-through clearing (optional, SeenThrough): rays from one sensor are far apart at range (a
+// 160 x 120 camera's are 6 mm apart at 1 m, more than a 5 mm voxel), so ray casting alone leaves
+// voxels of an obstacle that has moved on between the rays, for good. With it, every occupied
+// voxel is also projected into the scan: the rays are binned by direction in the sensor frame
+// (z along the optical axis), each bin keeping the nearest range in it, and a voxel whose bin's
+// nearest range is farther than the voxel by more than `margin` was seen through: it is missed
+// once, as a crossed voxel is. A bin with a nearer return (the arm in front, say) keeps the
+// voxel; a bin with no ray says nothing. The rays without a return (`clear_points`) then only
+// count as ranges: they are not cast, which is where most of a scan's cost went.
+//
 // Change tracking (for incremental map updates): every voxel whose state (unknown, free,
 // occupied) changed is remembered until take_changes().
 //
@@ -27,6 +37,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <unordered_set>
 #include <vector>
 
 #include <Eigen/Core>
@@ -40,6 +51,14 @@ struct InsertStats {
   std::size_t hit_voxels = 0;     // distinct endpoint voxels marked hit
   std::size_t rays = 0;           // rays cast (one per distinct endpoint voxel)
   std::size_t missed_voxels = 0;  // distinct voxels marked free
+  std::size_t seen_through = 0;   // occupied voxels missed by the seen-through test
+};
+
+struct SeenThrough {
+  Eigen::Matrix3f R_SB = Eigen::Matrix3f::Identity();  // the tree's frame into the sensor's
+  double bin_rad = 0.01;                                // direction bins, rad (a pixel and a half)
+  double margin = 0.0087;                               // m: farther than this past the voxel
+  std::span<const Eigen::Vector3f> clear_points;        // rays without a return, ends in the tree's frame
 };
 
 class ScanInserter {
@@ -48,9 +67,10 @@ class ScanInserter {
 
   // points_B: endpoints in the tree's frame; hit: per point, false for a ray without a hit
   // (empty: every point hits). max_range <= 0: unlimited.
+  // seen_through: the seen-through clearing of this scan (null: none).
   InsertStats insert(octomap::OcTree& tree, const Eigen::Vector3d& origin_B,
                      std::span<const Eigen::Vector3f> points_B, std::span<const std::uint8_t> hit,
-                     double max_range);
+                     double max_range, const SeenThrough* seen_through = nullptr);
 
   void track_changes(bool on) { track_changes_ = on; }
   // The voxels whose state changed since the last call, and forgets them.
@@ -58,6 +78,10 @@ class ScanInserter {
 
  private:
   void apply(octomap::OcTree& tree, InsertStats& stats);
+  // Adds to cells_ the occupied voxels this scan saw through; returns how many.
+  std::size_t seen_through_cells(octomap::OcTree& tree, const Eigen::Vector3d& origin_B,
+                                 std::span<const Eigen::Vector3f> points_B, const SeenThrough& st);
+  void index_occupied(octomap::OcTree& tree);
   void update_leaf(octomap::OcTree& tree, octomap::OcTreeNode* leaf, bool created, std::uint64_t code, float update);
 
   geometry::KeyIndex hits_, ends_;      // distinct endpoint voxels (packed keys)
@@ -68,6 +92,10 @@ class ScanInserter {
   octomap::KeyRay ray_;
   bool track_changes_ = false;
   geometry::KeyIndex changed_;  // Morton codes
+  // Seen-through clearing: the occupied voxels (Morton codes), and the bins' nearest ranges.
+  bool occupied_indexed_ = false;
+  std::unordered_set<std::uint64_t> occupied_;
+  std::vector<float> bins_;
 };
 
 // Morton code of an octree key (x in the lowest bit of each triple: OctoMap's child order), and back.

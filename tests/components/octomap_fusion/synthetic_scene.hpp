@@ -66,8 +66,10 @@ struct Camera {
   }
 };
 
-// Points in the camera frame, x0 y0 z0 x1 ...
-inline std::vector<float> render(const SdfScene& scene, const Camera& cam, double max_range = 4.0) {
+// Points in the camera frame, x0 y0 z0 x1 ... With `clear`, a ray without a return within
+// max_range adds its point at clear_range there (depth_sensor's clear_xyz).
+inline std::vector<float> render(const SdfScene& scene, const Camera& cam, double max_range = 4.0,
+                                 std::vector<float>* clear = nullptr, double clear_range = 1.5) {
   std::vector<float> xyz;
   const double f = 0.5 * cam.width / std::tan(0.5 * cam.fov_deg * M_PI / 180.0);
   for (int v = 0; v < cam.height; ++v)
@@ -75,14 +77,20 @@ inline std::vector<float> render(const SdfScene& scene, const Camera& cam, doubl
       const Eigen::Vector3d dir_S = Eigen::Vector3d(u + 0.5 - 0.5 * cam.width, v + 0.5 - 0.5 * cam.height, f).normalized();
       const Eigen::Vector3d dir_B = cam.R_BS * dir_S;
       double t = 0.01;
+      bool hit = false;
       for (int i = 0; i < 2000 && t < max_range; ++i) {
         const double d = scene.distance(cam.p_B + t * dir_B);
         if (d < 1e-6) {
           const Eigen::Vector3d p_S = t * dir_S;
           xyz.insert(xyz.end(), {float(p_S.x()), float(p_S.y()), float(p_S.z())});
+          hit = true;
           break;
         }
         t += d;
+      }
+      if (!hit && clear) {
+        const Eigen::Vector3d p_S = clear_range * dir_S;
+        clear->insert(clear->end(), {float(p_S.x()), float(p_S.y()), float(p_S.z())});
       }
     }
   return xyz;

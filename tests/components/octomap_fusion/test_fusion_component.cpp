@@ -334,6 +334,62 @@ TEST(OctomapFusion, WhatLeavesIntoOpenSpaceIsClearedByRaysWithoutAReturn) {
   for (const Eigen::Vector3d& c : occupied_centres(*f.map.tree())) EXPECT_LT(c.norm(), 1.4) << c.transpose();
 }
 
+// Rays 13 mrad apart (an 80 x 60 camera) are 12 mm apart where a box 0.9 m out was, more than a
+// 1 cm voxel: when the box has gone, ray casting leaves some of its voxels between the rays for
+// good. The seen-through test (seen_through_bin_mrad) clears every one the scans see through
+// within 3 frames and keeps those a nearer ball hides from the camera: what is hidden is kept.
+// Oracle: the segment from the camera to each old voxel against the ball, exactly.
+TEST(OctomapFusion, SeenThroughClearsWhatSparseRaysMissAndKeepsWhatIsHidden) {
+  const Eigen::Vector3d a(0.9, 0.0, 0.0), ball(0.45, 0.04, 0.0);
+  const double ball_r = 0.03;
+  SdfScene box_only = wall_and_box(a);
+  box_only.shapes.erase(box_only.shapes.begin());  // no wall
+  SdfScene ball_only;
+  SdfShape b;
+  b.kind = SdfShape::kSphere;
+  b.a = ball;
+  b.radius = ball_r;
+  ball_only.shapes = {b};
+  Camera coarse = wall_camera();
+  coarse.width = 80;
+  coarse.height = 60;
+  coarse.fov_deg = 60;
+  std::vector<float> ball_hits, ball_clear;
+  ball_hits = render(ball_only, coarse, 4.0, &ball_clear, 1.5);
+  // Where the segment from the camera (at the origin) to c passes the ball's centre.
+  const auto miss_distance = [&](const Eigen::Vector3d& c) {
+    const double t = std::clamp(ball.dot(c) / c.squaredNorm(), 0.0, 1.0);
+    return (t * c - ball).norm();
+  };
+  for (const bool seen_through : {false, true}) {
+    SCOPED_TRACE(seen_through ? "seen-through clearing" : "ray casting only");
+    Fusion f({{"resolution", kRes}, {"seen_through_bin_mrad", seen_through ? 20.0 : 0.0}});
+    std::vector<float> dense = render(box_only, wall_camera());
+    for (int i = 0; i < 6; ++i) f.fuse(dense, wall_camera());
+    std::vector<Eigen::Vector3d> hidden, visible;
+    for (const Eigen::Vector3d& c : occupied_centres(*f.map.tree())) {
+      if ((c - a).cwiseAbs().maxCoeff() > 0.1) continue;
+      const double m = miss_distance(c);
+      if (m < ball_r - 0.005) hidden.push_back(c);
+      else if (m > ball_r + 0.03) visible.push_back(c);
+    }
+    ASSERT_GT(hidden.size(), 20u);
+    ASSERT_GT(visible.size(), 60u);
+    for (int frame = 1; frame <= 3; ++frame) {
+      std::vector<float> hits = ball_hits, clear = ball_clear;
+      f.fuse(hits, coarse, -1, &clear);
+    }
+    int visible_left = 0, hidden_left = 0;
+    for (const Eigen::Vector3d& c : visible) visible_left += state_at(*f.map.tree(), c) == 1;
+    for (const Eigen::Vector3d& c : hidden) hidden_left += state_at(*f.map.tree(), c) == 1;
+    std::printf("%s: %d of %zu seen-through voxels still occupied, %d of %zu hidden ones\n",
+                seen_through ? "seen-through" : "rays only", visible_left, visible.size(), hidden_left, hidden.size());
+    EXPECT_EQ(hidden_left, static_cast<int>(hidden.size()));
+    if (seen_through) EXPECT_EQ(visible_left, 0);
+    else EXPECT_GT(visible_left, 0);  // what the test is for: sparse rays miss voxels
+  }
+}
+
 TEST(OctomapFusion, SavedMapLoadsInOctomapToolsAndEqualsOctomapsOwnInsertion) {
   const std::string dir = temp_dir();
   const std::string on_request = dir + "/requested.bt", at_cleanup = dir + "/cleanup.bt", ref = dir + "/reference.bt";
