@@ -29,9 +29,10 @@ void TimeScaling::reset(double t, double sigma, double T) noexcept {
   from_ = to_ = sigma;
 }
 
-void TimeScaling::set_target(double t, double target) noexcept {
+void TimeScaling::set_target(double t, double target, double ramp_s) noexcept {
   if (target == to_) return;
   const State now = at(t);
+  ramp_ = ramp_s;
   t0_ = std::max(t, t0_);
   T0_ = now.T;
   from_ = now.sigma;

@@ -32,20 +32,23 @@ class TimeScaling {
     double sigma_dot = 0;  // d^2T/dt^2, 1/s
   };
 
-  explicit TimeScaling(double ramp_s = 0.5) noexcept : ramp_(ramp_s) {}
+  explicit TimeScaling(double ramp_s = 0.5) noexcept : default_ramp_(ramp_s), ramp_(ramp_s) {}
 
   // Task time T at real time t, advancing at a constant `sigma`.
   void reset(double t, double sigma, double T = 0) noexcept;
-  // From real time t on, ramps sigma from its value at t to `target`.
-  void set_target(double t, double target) noexcept;
+  // From real time t on, ramps sigma from its value at t to `target`, over the default ramp or
+  // over `ramp_s` (an emergency stop is quicker than a hold).
+  void set_target(double t, double target) noexcept { set_target(t, target, default_ramp_); }
+  void set_target(double t, double target, double ramp_s) noexcept;
   // The task time and its rate at real time t (t before the last change is treated as that change).
   State at(double t) const noexcept;
 
   double target() const noexcept { return to_; }
-  double ramp_s() const noexcept { return ramp_; }
+  double ramp_s() const noexcept { return default_ramp_; }
 
  private:
-  double ramp_;
+  double default_ramp_;
+  double ramp_;  // of the change in progress
   double t0_ = 0, T0_ = 0, from_ = 1, to_ = 1;
 };
 

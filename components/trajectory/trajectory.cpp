@@ -26,7 +26,7 @@
 //                           publisher has promised every path due by t (watermark_ns >= t), as
 //                           the fallback planner does: the loop waits for planning as for the bus
 // Requests: "hold", "resume" (a NodeRequest on sm/_request), held apart from the status input.
-// Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s,
+// Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s, emergency_hold_ramp_s,
 //          hold_on_fallback_request, joint_path_end, loop, loop_hold_s; with urdf (and tip) the
 //          pre-flight (task_check.hpp): start_tolerance, start_orientation_tolerance_deg,
 //          feasibility_margin, joint_acceleration_limit (see manifest()).
@@ -89,6 +89,8 @@ class Trajectory final : public Component {
                        "tool orientation as a unit quaternion w,x,y,z: 4 values for every waypoint, or 4 per "
                        "waypoint; default: 180 deg about x (tool z along -z of the base)")
         .param_double("start_hold_s", 2.0, 0.0, 1e6, "s", "time at the first waypoint before the first segment")
+        .param_double("emergency_hold_ramp_s", 0.05, 1e-3, 60.0, "s",
+                      "a hold asked for by an emergency (or safe-hold) status stops the task this quickly")
         .param_double("hold_ramp_s", 0.5, 1e-3, 60.0, "s",
                       "duration of the time-scaling ramp of a hold (to rest) and of a resume")
         .param_bool("hold_on_fallback_request", false,
@@ -168,6 +170,7 @@ class Trajectory final : public Component {
     c.orientation_wxyz = p.get_doubles("orientation_wxyz");
     c.start_hold_s = p.get_double("start_hold_s");
     c.hold_ramp_s = p.get_double("hold_ramp_s");
+    c.emergency_hold_ramp_s = p.get_double("emergency_hold_ramp_s");
     c.path_finishes_task = p.get_string("joint_path_end") == "finish";
     c.loop = p.get_bool("loop");
     c.loop_hold_s = p.get_double("loop_hold_s");

@@ -5,6 +5,9 @@
 namespace selfmotion::trajectory {
 
 std::string TrajectoryGenerator::configure(const TrajectoryConfig& c) {
+  if (!(c.emergency_hold_ramp_s > 0) || !std::isfinite(c.emergency_hold_ramp_s)) {
+    return "emergency_hold_ramp_s: expected a duration > 0 s, got " + std::to_string(c.emergency_hold_ramp_s);
+  }
   if (!(c.hold_ramp_s > 0) || !std::isfinite(c.hold_ramp_s)) {
     return "hold_ramp_s: expected a duration > 0 s, got " + std::to_string(c.hold_ramp_s);
   }
@@ -50,6 +53,7 @@ std::string TrajectoryGenerator::configure(const TrajectoryConfig& c) {
     loop_period_ = path_.end_time() - c.start_hold_s;
   }
   scaling_ = TimeScaling(c.hold_ramp_s);
+  emergency_hold_ramp_s_ = c.emergency_hold_ramp_s;
   holds_ = 0;
   path_active_ = false;
   path_finishes_task_ = c.path_finishes_task;
@@ -60,7 +64,8 @@ void TrajectoryGenerator::start(double t) noexcept { scaling_.reset(t, holds_ ? 
 
 void TrajectoryGenerator::set_hold(HoldSource source, bool on, double t) noexcept {
   holds_ = on ? (holds_ | source) : (holds_ & ~static_cast<unsigned>(source));
-  scaling_.set_target(t, holds_ ? 0.0 : 1.0);
+  if (on && source == kHoldStatus) scaling_.set_target(t, 0.0, emergency_hold_ramp_s_);
+  else scaling_.set_target(t, holds_ ? 0.0 : 1.0);
 }
 
 void TrajectoryGenerator::update(double t, CartesianSample& out, Phase& phase) noexcept {

@@ -31,6 +31,7 @@ struct TrajectoryConfig {
   std::vector<double> orientation_wxyz;  // 4 values, or 4 per waypoint
   double start_hold_s = 0;
   double hold_ramp_s = 0.5;
+  double emergency_hold_ramp_s = 0.05;  // a hold asked for by an emergency status stops this quickly
   bool path_finishes_task = false;  // a joint path that ends also ends the Cartesian task
   bool loop = false;                // forth, hold, back, hold, forever
   double loop_hold_s = 2.0;         // rest at each end of a loop, s
@@ -77,6 +78,7 @@ class TrajectoryGenerator {
  private:
   CartesianPath path_;
   TimeScaling scaling_;
+  double emergency_hold_ramp_s_ = 0.05;
   JointPathSpline spline_;
   unsigned holds_ = 0;
   bool path_active_ = false, path_finishes_task_ = false, loop_ = false;

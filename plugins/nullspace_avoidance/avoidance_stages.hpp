@@ -36,6 +36,13 @@ inline bool self_motion_moves(control::ArmPart part) noexcept {
          part == control::ArmPart::kArmPlane;
 }
 
+// Whether a witness closer than `d` lies on a part self-motion cannot move.
+inline bool unmovable_within(const control::WitnessPair* witnesses, int count, double d) noexcept {
+  for (int i = 0; i < count; ++i)
+    if (witnesses[i].distance < d && !self_motion_moves(witnesses[i].part)) return true;
+  return false;
+}
+
 inline RepulsionSum repel(const Repulsion& f, const control::WitnessPair* witnesses, int count,
                           const Eigen::Vector3d& u, const Eigen::Vector3d& p_S) noexcept {
   RepulsionSum s;
@@ -161,11 +168,15 @@ struct ModeMachine {
     stuck_s = 0.0;
     stuck_d = 1e9;
   }
-  void step(double d_min, double Q, double Q_possible, double dt) noexcept {
+  // `yield`: the task gains may ramp down in an emergency. False when an arm part that
+  // self-motion cannot move (wrist, hand, tool) is the one too close: nothing would push it
+  // away, and with its stiffness gone the tool would drift into the obstacle, so the task is
+  // held stiffly where the trajectory stops it.
+  void step(double d_min, double Q, double Q_possible, double dt, bool yield = true) noexcept {
     if (!emergency && d_min < d_lim) emergency = true;
     if (emergency && d_min > d_lim + hysteresis) emergency = false;
     const double ramp_step = dt / ramp_s;
-    gain_scale = emergency ? std::max(0.0, gain_scale - ramp_step) : std::min(1.0, gain_scale + ramp_step);
+    gain_scale = emergency && yield ? std::max(0.0, gain_scale - ramp_step) : std::min(1.0, gain_scale + ramp_step);
 
     close = d_min < d_safe;
     const bool no_leverage = Q_possible > 0 && std::abs(Q) < q_ratio * Q_possible;

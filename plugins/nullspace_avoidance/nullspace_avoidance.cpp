@@ -23,7 +23,8 @@
 //
 // Emergency (d_min < d_lim): the task gains ramp to zero within emergency_ramp_ms, the
 // trajectory is asked to hold, the repulsion stays at f_max; once d_min > d_lim + hysteresis
-// the gains ramp back. "Fallback requested": d_min < d_safe while self-motion cannot help
+// the gains ramp back. When the part that is too close is one self-motion cannot move (wrist,
+// hand, tool), the gains stay: the tool is held stiffly where the trajectory stops it. "Fallback requested": d_min < d_safe while self-motion cannot help
 // (|Q| small against the repulsion it could have) and d_min not growing, for fallback_window_ms.
 //
 // update() is the sequence of these stages, each a function or small struct in
@@ -128,7 +129,8 @@ class NullspaceAvoidance final : public control::ControlLaw {
     }
     psi_ddot_des = hold_psi_limit(psi_ddot_des, psi, psi_dot, psi_limit_);
     // (f) Emergency (the task-gain ramp) and the fallback trigger.
-    modes_.step(d_min, r.Q, r.Q_possible, in.dt);
+    modes_.step(d_min, r.Q, r.Q_possible, in.dt,
+                /*yield=*/!unmovable_within(in.witnesses.data(), in.witness_count, modes_.d_lim));
 
     core_.finish(in, psi_ddot_des, modes_.gain_scale, out);
     observer_.record(psi_ddot_des, psi_dot);

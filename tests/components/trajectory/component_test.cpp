@@ -220,6 +220,9 @@ TEST(TrajectoryPlugin, EmergencyStatusHoldsAndNormalResumes) {
   ASSERT_EQ(refs.size(), 1201u);
   EXPECT_EQ(refs[280].phase, selfmotion_msgs_kPhaseMoving);
   EXPECT_EQ(refs[320].phase, selfmotion_msgs_kPhaseHolding);
+  // An emergency stops the task within emergency_hold_ramp_s (0.05 s), not hold_ramp_s (0.2 s).
+  EXPECT_LT(refs[340].v_B[0], 0.0);
+  EXPECT_EQ(refs[351].v_B[0], 0.0);
   EXPECT_EQ(refs[600].phase, selfmotion_msgs_kPhaseHolding);
   EXPECT_EQ(refs[650].v_B[0], 0.0);
   EXPECT_EQ(refs[650].p_B[0], refs[550].p_B[0]);
@@ -228,8 +231,9 @@ TEST(TrajectoryPlugin, EmergencyStatusHoldsAndNormalResumes) {
   EXPECT_EQ(refs.back().phase, selfmotion_msgs_kPhaseDone);
   double max_dv = 0;
   for (std::size_t k = 1; k < refs.size(); ++k) max_dv = std::max(max_dv, std::abs(refs[k].v_B[0] - refs[k - 1].v_B[0]));
-  // Per 1 ms the velocity changes by at most |a| h <= (max p'' + max p' x max sigma_dot) h.
-  EXPECT_LT(max_dv, (0.2 * 7.6 / 0.25 + 0.2 * 2.19 / 0.5 * 2.19 / 0.2) * 1e-3);
+  // Per 1 ms the velocity changes by at most |a| h <= (max p'' + max p' x max sigma_dot) h, the
+  // steepest ramp being the emergency's 0.05 s.
+  EXPECT_LT(max_dv, (0.2 * 7.6 / 0.25 + 0.2 * 2.19 / 0.5 * 2.19 / 0.05) * 1e-3);
 }
 
 msg::JointPath make_path(std::vector<selfmotion_msgs_JointWaypoint>& storage, std::uint32_t id) {

@@ -292,6 +292,42 @@ TEST(ModeMachine, ResumesOnlyAboveTheHysteresisAndRampsBack) {
   EXPECT_EQ(m.mode(Mode::kNormal), Mode::kNormal);
 }
 
+// An emergency at a part self-motion cannot move keeps the task gains (the tool is held stiffly
+// where the trajectory stops it); once a movable part is the one too close they ramp down.
+TEST(ModeMachine, AnEmergencyAtAnUnmovablePartKeepsTheGains) {
+  ModeMachine m = machine();
+  const double dt = 1e-3;
+  for (int k = 0; k < 40; ++k) {
+    m.step(0.005, 0.0, 0.0, dt, /*yield=*/false);
+    ASSERT_TRUE(m.emergency);
+    ASSERT_EQ(m.gain_scale, 1.0) << k;
+  }
+  EXPECT_EQ(m.mode(Mode::kNormal), Mode::kEmergency);
+  for (int k = 1; k <= 10; ++k) {
+    m.step(0.005, 0.0, 0.0, dt, /*yield=*/true);
+    ASSERT_NEAR(m.gain_scale, 1.0 - k * dt / 0.03, 1e-12) << k;
+  }
+  // Back to an unmovable part: the gains come back at the same rate.
+  m.step(0.005, 0.0, 0.0, dt, /*yield=*/false);
+  EXPECT_NEAR(m.gain_scale, 1.0 - 9 * dt / 0.03, 1e-12);
+}
+
+// The witnesses that decide it: only those closer than the distance, on the wrist, hand or tool.
+TEST(UnmovableWithin, OnlyCloseWitnessesOnPartsSelfMotionCannotMove) {
+  control::WitnessPair w[3]{};
+  w[0].part = control::ArmPart::kForearm;
+  w[0].distance = 0.002;
+  w[1].part = control::ArmPart::kWrist;
+  w[1].distance = 0.02;
+  w[2].part = control::ArmPart::kUpperArm;
+  w[2].distance = 0.001;
+  EXPECT_FALSE(unmovable_within(w, 3, 0.01));
+  EXPECT_TRUE(unmovable_within(w, 3, 0.03));
+  w[1].distance = 0.009;
+  EXPECT_TRUE(unmovable_within(w, 3, 0.01));
+  EXPECT_FALSE(unmovable_within(w, 1, 0.01));
+}
+
 TEST(ModeMachine, FallbackAfterTheWindowOfCloseStuckAndNotReceding) {
   const double dt = 1e-3;
   ModeMachine m = machine();
