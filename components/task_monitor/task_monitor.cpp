@@ -38,6 +38,8 @@
 //             holds excepted: a hold status carries none), controller_min_distance_m,
 //             controller_final_distance_m (its distance at the last status),
 //             arm_angle_change_deg, arm_angle_max_deg, final_repulsion_N, max_repulsion_N,
+//             reaction_ms (first true distance below reaction_distance_m to the first status with
+//             repulsion or in emergency),
 //             emergency_cycles, safe_hold_cycles, fallback_requested_cycles;
 //             truth: min_distance_m, final_distance_m, collided; perception_overstatement_max_m,
 //             perception_understatement_max_m, perception_overstated_cycles (the controller's
@@ -82,6 +84,8 @@ class TaskMonitor final : public Component {
         .param_double("stall_s", 2.0, 0.01, 1e6, "s", "stalled: no progress this long (and the task not done)")
         .param_double("max_duration_s", 60.0, 0.1, 1e6, "s", "stop the run after this long whatever happens")
         .param_double("progress_period_s", 1.0, 0.0, 1e4, "s", "a progress line this often (0: none)")
+        .param_double("reaction_distance_m", 0.05, 0.0, 10.0, "m",
+                      "reaction_ms counts from the first cycle the true distance is below this (the law's d_safe)")
         .param_double("compare_below_m", 0.1, 0.0, 100.0, "m",
                       "the seen distance is compared with the truth where the truth is below this")
         .param_double("overstatement_tolerance_m", 0.001, 0.0, 1.0, "m",
@@ -105,6 +109,7 @@ class TaskMonitor final : public Component {
     max_duration_s_ = p.get_double("max_duration_s");
     progress_s_ = p.get_double("progress_period_s");
     compare_below_ = p.get_double("compare_below_m");
+    reaction_distance_ = p.get_double("reaction_distance_m");
     overstatement_tolerance_ = p.get_double("overstatement_tolerance_m");
     lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
     const std::string urdf = ctx.resolve_path(p.get_string("urdf"));
@@ -178,6 +183,11 @@ class TaskMonitor final : public Component {
       if (last_.d_min >= 0) c.report("controller_final_distance_m", last_.d_min);
     }
     c.report("max_repulsion_N", max_repulsion_);
+    // From the first cycle the truth is below reaction_distance_m to the first cycle the
+    // controller pushes or holds in emergency (negative: it acted first, the map putting the
+    // obstacle nearer).
+    if (first_below_ns_ != kNever && first_repulsion_ns_ != kNever)
+      c.report("reaction_ms", 1e-6 * static_cast<double>(first_repulsion_ns_ - first_below_ns_));
     if (loops_ > 0) {
       c.report("loops_completed", static_cast<std::int64_t>(loops_));
       if (have_truth_) {
@@ -285,6 +295,7 @@ class TaskMonitor final : public Component {
     min_true_distance_ = std::min(min_true_distance_, t.min_distance);
     loop_.min_distance = std::min(loop_.min_distance, t.min_distance);
     collided_ = collided_ || t.in_contact || t.min_distance <= 0.0;
+    if (t.min_distance < reaction_distance_) first_below_ns_ = std::min(first_below_ns_, t.stamp.time_ns);
     Slot& slot = truth_ring_[t.stamp.cycle % kRing];
     slot = {t.stamp.cycle, t.min_distance, true};
     compare(t.stamp.cycle);
@@ -448,6 +459,9 @@ class TaskMonitor final : public Component {
       max_repulsion_ = std::max(max_repulsion_, st.repulsion);
       controller_max_ee_error_ = std::max(controller_max_ee_error_, st.ee_position_error);
     }
+    // The controller acts: it pushes the elbow away, or (for a part self-motion cannot move) holds.
+    if (st.repulsion > 0 || st.mode == selfmotion_msgs_kModeEmergency)
+      first_repulsion_ns_ = std::min(first_repulsion_ns_, st.stamp.time_ns);
     if (st.d_min >= 0) {
       min_controller_distance_ = std::min(min_controller_distance_, st.d_min);
       seen_ring_[st.stamp.cycle % kRing] = {st.stamp.cycle, st.d_min, true};
@@ -553,6 +567,9 @@ class TaskMonitor final : public Component {
   // The controller's figures (statuses that carry them: every mode but safe hold).
   bool have_truth_ = false, collided_ = false, have_figures_ = false;
   double psi_start_ = 0.0;
+  static constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
+  std::int64_t first_below_ns_ = kNever, first_repulsion_ns_ = kNever;
+  double reaction_distance_ = 0.05;
   double min_true_distance_ = 1e9, last_true_distance_ = 1e9, min_controller_distance_ = 1e9;
   double controller_max_ee_error_ = 0.0, max_abs_psi_ = 0.0, max_repulsion_ = 0.0;
   std::uint64_t emergency_cycles_ = 0, hold_cycles_ = 0, fallback_cycles_ = 0;

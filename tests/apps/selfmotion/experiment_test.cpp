@@ -5,8 +5,14 @@
 // loaded the machine is.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <initializer_list>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "support/process.hpp"
@@ -84,6 +90,63 @@ TEST(Experiment, Iiwa14PanelMeetsTheSameThresholds) {
                                 600);
   ASSERT_FALSE(s.is_null());
   expect_the_papers_thresholds(s, {"set1", "set2", "set3"});
+}
+
+// Things that move, from the three cameras' map in lockstep (configs/experiments/
+// moving_obstacles.yaml): every run meets its expectations (avoided by self-motion, the tool
+// held short of a ball in its own path, the map cleared of what has gone), and the plots exist.
+// The oracle of "cleared": the simulator's truth says the obstacle is beyond d_max (0.2 m) from
+// the arm; the controller must see nothing within d_max by three frames (300 ms) later.
+TEST(Experiment, MovingObstaclesAreAvoidedHeldForAndCleared) {
+  // The runs take DDS domains 100..103: no other test uses them.
+  const std::string out = std::string(SELFMOTION_BINARY_DIR) + "/test_out/experiment_moving_obstacles";
+  const json s = run_experiment("moving_obstacles", 99, out, 600);
+  ASSERT_FALSE(s.is_null());
+  for (const char* name : {"ball_cross", "capsule_sweep", "ball_in_tool_path", "panel_removed"}) {
+    const json& run = s["runs"][name];
+    EXPECT_EQ(run["outcome"], "done") << name;
+    EXPECT_FALSE(run["collided"].get<bool>()) << name;
+    EXPECT_EQ(run["fusion.clouds_lost"].get<int>(), 0) << name;
+  }
+  EXPECT_GT(s["runs"]["ball_in_tool_path"]["emergency_cycles"].get<int>(), 1000);
+  for (const char* name : {"capsule_sweep", "ball_in_tool_path", "panel_removed"}) {
+    const auto column = [&](const std::string& file, const char* key) {
+      std::vector<std::pair<double, double>> rows;
+      std::istringstream in(read_file(out + "/" + name + "/" + file));
+      std::string line;
+      std::getline(in, line);
+      std::vector<std::string> names;
+      for (std::stringstream h(line); std::getline(h, line, ',');) names.push_back(line);
+      const auto at = std::find(names.begin(), names.end(), key) - names.begin();
+      for (std::string row; std::getline(in, row);) {
+        std::vector<std::string> cells;
+        for (std::stringstream r(row); std::getline(r, line, ',');) cells.push_back(line);
+        rows.emplace_back(1e-9 * std::stod(cells[0]), std::stod(cells[static_cast<std::size_t>(at)]));
+      }
+      return rows;
+    };
+    const auto truth = column("truth.csv", "min_distance");
+    const auto seen = column("distance.csv", "min_distance");
+    ASSERT_GT(truth.size(), 10000u) << name;
+    // The last time the truth came from within d_max to beyond it: the obstacle has gone.
+    double gone = -1;
+    for (std::size_t k = 1; k < truth.size(); ++k)
+      if (truth[k - 1].second < 0.2 && truth[k].second >= 0.2) gone = truth[k].first;
+    ASSERT_GT(gone, 0) << name;
+    double clear = -1;
+    for (const auto& [t, d] : seen)
+      if (t >= gone && d >= 0.2 - 1e-9) {
+        clear = t;
+        break;
+      }
+    ASSERT_GT(clear, 0) << name << ": never cleared";
+    std::printf("%s: gone at %.3f s, the map clear of it at %.3f s\n", name, gone, clear);
+    EXPECT_LE(clear - gone, 0.3 + 1e-9) << name;
+  }
+  for (const char* png : {"distance.png", "distance_seen.png", "repulsion.png", "arm_angle.png", "ee_error.png"}) {
+    const std::string bytes = read_file(out + "/" + png);
+    ASSERT_GT(bytes.size(), 1000u) << png;
+  }
 }
 
 }  // namespace
