@@ -161,8 +161,10 @@ class DistanceMonitor final : public Component {
     current_->query.run(pose_, options_, result_);
 
     msg::DistanceReport r{};
+    // Lockstep: the bus cycle, as every stage of the loop stamps it (the node's own step count
+    // depends on how its triggers came together, i.e. on the machine).
     r.stamp.time_ns = lockstep_ ? js.stamp.time_ns : info.time_ns;
-    r.stamp.cycle = info.cycle;
+    r.stamp.cycle = lockstep_ ? js.stamp.cycle : info.cycle;
     r.state_cycle = js.stamp.cycle;
     r.min_distance = result_.min_distance;
     r.count = static_cast<std::uint32_t>(result_.count);

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include "csv_format.hpp"
@@ -37,6 +38,9 @@ class PortLog {
   virtual void drain() = 0;
   // Flushes and closes; the summary line for the log, or the write error.
   virtual std::string close(bool& ok) = 0;
+  // Samples missing between two that were taken (cycle numbers not consecutive): lost from a
+  // queue too shallow. Health samples are not per cycle: 0.
+  virtual std::uint64_t gaps() const = 0;
 };
 
 template <class T>
@@ -48,6 +52,7 @@ class TypedLog final : public PortLog {
     close(ok);
   }
   const std::string& port() const override { return input_->spec().name; }
+  std::uint64_t gaps() const override { return std::is_same_v<T, msg::Health> ? 0 : gaps_; }
 
   std::string open(const std::filesystem::path& dir, std::int64_t decimation) override {
     path_ = dir / (port() + ".csv");
@@ -128,6 +133,7 @@ class Recorder final : public Component {
   }
 
   Status configure(Context& ctx) override {
+    ctx_ = &ctx;
     logger_ = ctx.logger();
     add<msg::JointState>(ctx, "joint_state");
     add<msg::JointCommand>(ctx, "command");
@@ -165,6 +171,11 @@ class Recorder final : public Component {
   Status deactivate() override {
     // Samples that arrived after the last step are still in the readers.
     for (auto& log : logs_) log->drain();
+    std::uint64_t gaps = 0;
+    for (const auto& log : logs_) gaps += log->gaps();
+    // A recording with holes is not the run: say so in the summary.
+    ctx_->report(ctx_->node_name() + ".cycle_gaps", static_cast<std::int64_t>(gaps));
+    if (gaps > 0) logger_->warn("{} sample(s) lost before they were recorded: deepen the inputs' queues", gaps);
     return close_all();
   }
 
@@ -198,6 +209,7 @@ class Recorder final : public Component {
     return errors.empty() ? Status::Ok() : Status::Error(errors);
   }
 
+  Context* ctx_ = nullptr;
   std::vector<std::unique_ptr<PortLog>> logs_;
   std::shared_ptr<spdlog::logger> logger_;
 };

@@ -94,6 +94,7 @@ void expect_the_same_run(const GraphRun& idle, const GraphRun& loaded) {
     EXPECT_EQ(r->summary["outcome"], "done");
     EXPECT_EQ(r->summary["fusion.clouds_lost"], 0);
     EXPECT_EQ(r->summary["fusion.clouds_dropped_no_pose"], 0);
+    EXPECT_EQ(r->summary["recorder.cycle_gaps"], 0);  // the recording is whole
   }
   int compared = 0;
   for (const auto& [key, value] : idle.summary.items()) {
