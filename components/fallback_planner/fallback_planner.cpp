@@ -180,8 +180,9 @@ class FallbackPlanner final : public Component {
   }
 
   Status activate() override {
-    // Lockstep: no status has been seen, so no path can be due before the first plan's duration.
-    if (lockstep_) promise(plan_duration_ns_);
+    // Lockstep: no status has been seen; the first (at time 0 at the earliest) can lead to a path
+    // due at plan_duration_ms, so every path due before that is out.
+    if (lockstep_) promise(plan_duration_ns_ - 1);
     return Status::Ok();
   }
 
