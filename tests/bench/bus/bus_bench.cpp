@@ -37,10 +37,12 @@
 #include "selfmotion/ppseco/link_counters.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
 #include "support/process.hpp"
+#include "support/udp_port.hpp"
 
 namespace {
 
 using namespace selfmotion::ppseco;
+using selfmotion::testing::free_udp_port;
 using selfmotion::testing::read_file;
 using selfmotion::testing::run_process;
 
@@ -55,18 +57,6 @@ std::int64_t now_ns() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-std::uint16_t free_udp_port() {
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
 }
 
 struct Figures {

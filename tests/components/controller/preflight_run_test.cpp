@@ -4,7 +4,7 @@
 // joint in torque mode: sim.torque_frames in the run's summary). Refusals at configure stop the
 // graph before any node has run: no summary, nothing sent on the bus at all.
 //
-// Domain 167, bus ports 47671/47672 (so it can run beside the other tests).
+// Domain 167, bus ports the kernel picks free (so it can run beside the other tests).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +16,7 @@
 #include "selfmotion/arm/data.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "support/process.hpp"
+#include "support/udp_port.hpp"
 
 namespace {
 
@@ -47,9 +48,12 @@ CliRun run(const std::string& sets, const std::string& graph = kGraph) {
   std::filesystem::create_directories(kDir);
   const std::string summary = kDir + "/summary.json";
   std::filesystem::remove(summary);
+  const std::string sim_port = std::to_string(selfmotion::testing::free_udp_port());
+  const std::string driver_port = std::to_string(selfmotion::testing::free_udp_port());
   const auto r = run_process(kCli + " run " + graph + " --domain 167 --duration 30 --summary " + summary +
-                                 " --set sim.local_port=47672 --set sim.peer_port=47671 --set driver.local_port=47671"
-                                 " --set driver.peer_port=47672 --set recorder.output_dir=" + kDir + "/rec"
+                                 " --set sim.local_port=" + sim_port + " --set sim.peer_port=" + driver_port +
+                                 " --set driver.local_port=" + driver_port + " --set driver.peer_port=" + sim_port +
+                                 " --set recorder.output_dir=" + kDir + "/rec"
                                  " --set trajectory.urdf=robots/hit_arm.urdf " + sets,
                              180);
   CliRun out;

@@ -25,6 +25,8 @@
 #include "selfmotion/runtime/dds.hpp"
 #include "selfmotion/runtime/plugin_loader.hpp"
 
+#include "../../support/udp_port.hpp"
+
 namespace selfmotion::testing {
 
 inline dds::Participant& participant(std::uint32_t domain) {
@@ -35,19 +37,6 @@ inline dds::Participant& participant(std::uint32_t domain) {
 inline const PluginRegistry& registry() {
   static PluginRegistry r({std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins"});
   return r;
-}
-
-// A UDP port on 127.0.0.1 that was free a moment ago (the kernel's choice).
-inline std::uint16_t free_udp_port() {
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
 }
 
 inline dds_qos_t* reliable_qos(int depth) {
