@@ -180,7 +180,9 @@ obstacles:
       EXPECT_NEAR(t.min_distance, x - 0.05 - 0.04, 1e-6) << "t = " << time;
     }
     touched = touched || t.in_contact;
-    if (time > 1.5 + 1e-9) EXPECT_TRUE(std::isinf(t.min_distance)) << "t = " << time;
+    if (time > 1.5 + 1e-9) {
+      EXPECT_TRUE(std::isinf(t.min_distance)) << "t = " << time;
+    }
   }
   EXPECT_TRUE(touched);  // at 1 s the ball's centre is 5 cm from the axis: 4 cm inside the arm
 }
