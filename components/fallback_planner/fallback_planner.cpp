@@ -300,7 +300,8 @@ class FallbackPlanner final : public Component {
         }
       }
       // Every path this status could lead to is due after now + the plan's duration.
-      if (st.stamp.time_ns - promised_at_ns_ >= kPromisePeriodNs) promise(st.stamp.time_ns + plan_duration_ns_);
+      const std::int64_t reach_ns = st.stamp.time_ns + plan_duration_ns_;
+      if (reach_ns - watermark_ns_ >= kPromisePeriodNs) promise(reach_ns);
     }
   }
 
@@ -309,7 +310,6 @@ class FallbackPlanner final : public Component {
     path.stamp = state_.stamp;
     path.watermark_ns = watermark_ns;
     path_out_->write(path);
-    promised_at_ns_ = watermark_ns - plan_duration_ns_;
     watermark_ns_ = watermark_ns;
   }
 
@@ -520,7 +520,8 @@ class FallbackPlanner final : public Component {
   bool lockstep_ = false;
   std::int64_t plan_duration_ns_ = 500'000'000, map_latency_ns_ = 100'000'000, map_wait_ns_ = 30'000'000'000;
   std::uint64_t max_iterations_ = 200000, last_iterations_ = 0, statuses_lost_ = 0;
-  std::int64_t promised_at_ns_ = -1'000'000'000'000, watermark_ns_ = 0, map_watermark_ns_ = 0, wait_max_ns_ = 0;
+  std::int64_t watermark_ns_ = 0;  // the newest promise: every path due up to it is out
+  std::int64_t map_watermark_ns_ = 0, wait_max_ns_ = 0;
   std::optional<std::uint64_t> last_status_cycle_;
   std::vector<msg::ControllerStatus> statuses_;
   std::deque<QueuedMap> map_queue_;
