@@ -138,13 +138,7 @@ std::string PpsecoDriver::fault_description() const {
 }
 
 double PpsecoDriver::step_time_quantile_s(double q) const {
-  const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(histogram_count_)));
-  std::uint64_t seen = 0;
-  for (std::size_t b = 0; b <= kHistogramBins; ++b) {
-    seen += histogram_[b];
-    if (seen >= rank && seen > 0) return static_cast<double>((static_cast<std::int64_t>(b) + 1) * kHistogramBinNs) * 1e-9;
-  }
-  return 0.0;
+  return static_cast<double>(step_times_.quantile_ns(q)) * 1e-9;
 }
 
 void PpsecoDriver::publish_health(std::int64_t stamp_ns) {
@@ -255,6 +249,7 @@ void PpsecoDriver::report_summary() {
   report("rejected_commands", rejected_);
   report("command_timeouts", command_timeouts_);
   report("step_overruns", overruns_);
+  report("late_commands", late_commands_);
   ctx_->report(node_name_ + ".final_state", std::string(ppseco::to_string(link_->machine().state())));
   if (fault_reported_) {
     // The first fault of the run, as in the summary's `fault` line, key by key.
@@ -266,7 +261,7 @@ void PpsecoDriver::report_summary() {
   }
   ctx_->report(node_name_ + ".step_time_p50_s", step_time_quantile_s(0.50));
   ctx_->report(node_name_ + ".step_time_p99_s", step_time_quantile_s(0.99));
-  ctx_->report(node_name_ + ".step_time_max_s", static_cast<double>(step_time_max_ns_) * 1e-9);
+  ctx_->report(node_name_ + ".step_time_max_s", static_cast<double>(step_times_.max_ns()) * 1e-9);
   log_->info("stopped after {} cycles ({} operating, {} safe hold, {} fault): {} CRC errors, {} lost, {} timeouts, "
              "{} refused commands",
              cycles_, state_cycles_[3], state_cycles_[4], state_cycles_[5], lc.crc_errors, lc.lost_frames, lc.timeouts,

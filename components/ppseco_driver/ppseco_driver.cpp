@@ -172,14 +172,12 @@ Status PpsecoDriver::activate() {
   last_published_cycle_ = 0;
   state_published_ = false;
   warned_timing_ = false;
-  cycles_ = rejected_ = command_timeouts_ = overruns_ = 0;
+  cycles_ = rejected_ = command_timeouts_ = overruns_ = late_commands_ = 0;
   silent_steps_ = 0;
   state_cycles_.fill(0);
   last_rejection_ = {};
   rejected_by_verdict_.fill(0);
-  histogram_.fill(0);
-  histogram_count_ = 0;
-  step_time_max_ns_ = 0;
+  step_times_.clear();
   next_health_ns_ = 0;
   logged_state_ = DriverState::disconnected;
   logged_crc_ = logged_malformed_ = logged_lost_ = logged_stale_ = logged_timeouts_ = 0;
@@ -235,7 +233,10 @@ StepResult PpsecoDriver::step_realtime(const StepInfo& info, std::int64_t start_
     warned_timing_ = true;
   }
   link_->drain();  // late answers of earlier cycles
-  take_commands(0);
+  // The controller's deadline as the bus sees it: operating, the state published last cycle
+  // must have its command before this cycle starts.
+  const bool answered = take_commands(last_published_cycle_);
+  if (state_published_ && !answered && link_->machine().state() == ppseco::DriverState::operating) ++late_commands_;
   run_cycle(start_ns + status_wait_ns_);
   publish_state();
   finish_step(start_ns, monotonic_ns(), info.period_ns > 0 ? info.period_ns : period_ns_);
@@ -345,9 +346,7 @@ void PpsecoDriver::publish_state() {
 
 void PpsecoDriver::finish_step(std::int64_t start_ns, std::int64_t now_ns, std::int64_t period_ns) {
   const std::int64_t took = now_ns - start_ns;
-  ++histogram_[static_cast<std::size_t>(std::min<std::int64_t>(took / kHistogramBinNs, kHistogramBins))];
-  ++histogram_count_;
-  step_time_max_ns_ = std::max(step_time_max_ns_, took);
+  step_times_.add(took);
   if (period_ns > 0 && took > period_ns) ++overruns_;
   // Lockstep health follows simulated time, so a run gives the same samples on any machine.
   const std::int64_t t = lockstep_ ? static_cast<std::int64_t>(link_->machine().cycle()) * period_ns_ : now_ns;

@@ -67,6 +67,7 @@
 #include "bus_link.hpp"
 #include "command_check.hpp"
 #include "selfmotion/runtime/component.hpp"
+#include "selfmotion/runtime/duration_histogram.hpp"
 
 namespace selfmotion::components {
 
@@ -92,8 +93,6 @@ class PpsecoDriver final : public Component {
     bool valid = false;
   };
   static constexpr std::size_t kPublishedRing = 128;
-  static constexpr int kHistogramBins = 1000;  // step time, 5 us bins up to 5 ms
-  static constexpr std::int64_t kHistogramBinNs = 5000;
 
   // At most `burst` lines per interval.
   struct Throttle {
@@ -116,7 +115,7 @@ class PpsecoDriver final : public Component {
   std::string fault_description() const;  // the first fault: joint, bits by name, cycle, time
   void publish_state();
   void finish_step(std::int64_t start_ns, std::int64_t now_ns, std::int64_t period_ns);
-  double step_time_quantile_s(double q) const;  // from the histogram: the bin's upper edge
+  double step_time_quantile_s(double q) const;  // from the histogram: the bin's upper edge (at most the max)
   void publish_health(std::int64_t stamp_ns);
   void log_changes(std::int64_t now_ns);
   void log_joints(std::int64_t now_ns);
@@ -158,13 +157,12 @@ class PpsecoDriver final : public Component {
   std::uint32_t silent_steps_ = 0;        // lockstep: of those, in a row
   std::uint32_t command_timeout_steps_ = 3;
   std::uint64_t overruns_ = 0;            // realtime: steps longer than the period
+  std::uint64_t late_commands_ = 0;       // realtime, operating: cycles whose previous state had no command yet
   std::array<std::uint64_t, 6> state_cycles_{};  // cycles spent in each DriverState
   ppseco_driver::CommandCheck last_rejection_;
   std::uint64_t last_rejected_state_cycle_ = 0;
   std::array<std::uint64_t, 7> rejected_by_verdict_{};  // indexed by CommandVerdict
-  std::array<std::uint32_t, kHistogramBins + 1> histogram_{};
-  std::uint64_t histogram_count_ = 0;
-  std::int64_t step_time_max_ns_ = 0;
+  DurationHistogram<1000> step_times_{5000};  // 5 us bins up to 5 ms
   std::int64_t next_health_ns_ = 0;
 
   // Logging (throttled), with the counter values last reported.

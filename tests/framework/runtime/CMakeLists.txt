@@ -18,6 +18,8 @@ set(FIXTURE_TARGETS fixture_status_sink fixture_throws_on_configure fixture_twin
 
 selfmotion_add_test(runtime_parameters_test SOURCES parameters_test.cpp LIBRARIES selfmotion::runtime)
 
+selfmotion_add_test(runtime_duration_histogram_test SOURCES duration_histogram_test.cpp LIBRARIES selfmotion::runtime)
+
 selfmotion_add_test(runtime_plugin_loader_test SOURCES plugin_loader_test.cpp LIBRARIES selfmotion::runtime)
 target_compile_definitions(runtime_plugin_loader_test PRIVATE FIXTURE_PLUGIN_DIR="${FIXTURES}")
 add_dependencies(runtime_plugin_loader_test ${FIXTURE_TARGETS} selfmotion_plugins)
