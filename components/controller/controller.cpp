@@ -149,6 +149,8 @@ Status Controller::configure(Context& ctx) {
 Status Controller::activate() {
   started_ = false;
   have_state_ = have_reference_ = have_joint_reference_ = have_distance_ = false;
+  frame_latency_.clear();
+  last_map_stamp_ns_ = 0;
   following_path_ = false;
   tau_applied_.setZero();
   preflight_passed_ = refused_ = false;
@@ -212,6 +214,7 @@ unsigned Controller::take_inputs(std::int64_t now) {
       distance_ = dist;
       have_distance_ = true;
       distance_at_ = now;
+      note_map(dist, now);
     } else {
       ++rejected_;
       ++rejected_distance_;
@@ -219,6 +222,14 @@ unsigned Controller::take_inputs(std::int64_t now) {
     }
   }
   return errors;
+}
+
+// A map not seen before: the latency from its newest frame to this cycle. In lockstep the
+// report's stamp is its joint state's simulated time, the cycle that uses it.
+void Controller::note_map(const msg::DistanceReport& d, std::int64_t now_ns) {
+  if (d.map_stamp_ns <= last_map_stamp_ns_) return;
+  last_map_stamp_ns_ = d.map_stamp_ns;
+  frame_latency_.add((lockstep_ ? d.stamp.time_ns : now_ns) - d.map_stamp_ns);
 }
 
 bool Controller::inputs_ready() const {

@@ -29,6 +29,9 @@
 // writers all lost liveliness holds at once. deactivate() reports "<node>.rejected_*",
 // "<node>.safe_holds", "<node>.hold_detection_*_ms" (hold entry after the stale input's
 // deadline) and "<node>.deadline_missed_*" (DDS requested-deadline-missed counts).
+// Frame latency: for every map the distance reports name (map_stamp_ns), the time from the capture
+// of its newest frame to the first cycle that had it ("<node>.frame_latency_p50_ms / _p99_ms /
+// _max_ms", "<node>.frames_used"): realtime in CLOCK_MONOTONIC, lockstep in simulated time.
 // A switch is bumpless: the new law starts from the current state and command, and the torque
 // cross-fades from the old law's to the new law's over switch_blend_ms.
 // Hand-over to a plan: with path_law set, a joint reference whose phase (driver_state) is
@@ -42,6 +45,7 @@
 
 #include "selfmotion/control/control_law.hpp"
 #include "selfmotion/runtime/component.hpp"
+#include "selfmotion/runtime/duration_histogram.hpp"
 
 namespace selfmotion::components {
 
@@ -77,6 +81,7 @@ class Controller final : public Component {
   bool input_writer_lost() const;
   void note_hold_entry();
   void report_input_faults();
+  void note_map(const msg::DistanceReport& d, std::int64_t now_ns);
 
   // Ports.
   InputPort<msg::JointState>* joint_state_in_ = nullptr;
@@ -117,6 +122,9 @@ class Controller final : public Component {
   std::int64_t first_state_at_ = 0;  // realtime: inputs never received are stale counted from here
   std::uint64_t rejected_ = 0;
   std::uint64_t rejected_state_ = 0, rejected_reference_ = 0, rejected_distance_ = 0;
+  // From a map's newest frame to the first cycle with it: 0.1 ms bins up to 2 s.
+  DurationHistogram<20000> frame_latency_{100'000};
+  std::int64_t last_map_stamp_ns_ = 0;
 
   // Input QoS and hold bookkeeping (controller_qos.cpp).
   Context* ctx_ = nullptr;

@@ -101,6 +101,13 @@ void Controller::report_input_faults() {
   report("rejected_reference", static_cast<std::int64_t>(rejected_reference_));
   report("rejected_distance", static_cast<std::int64_t>(rejected_distance_));
   report("safe_holds", static_cast<std::int64_t>(holds_entered_));
+  if (frame_latency_.count() > 0) {
+    report("frames_used", static_cast<std::int64_t>(frame_latency_.count()));
+    const auto ms = [](std::int64_t ns) { return static_cast<double>(ns) / 1e6; };
+    ctx_->report(node_name_ + ".frame_latency_p50_ms", ms(frame_latency_.quantile_ns(0.5)));
+    ctx_->report(node_name_ + ".frame_latency_p99_ms", ms(frame_latency_.quantile_ns(0.99)));
+    ctx_->report(node_name_ + ".frame_latency_max_ms", ms(frame_latency_.max_ns()));
+  }
   if (holds_entered_ > 0 && detection_max_ms_ > -1e9) {
     ctx_->report(node_name_ + ".hold_detection_max_ms", detection_max_ms_);
     ctx_->report(node_name_ + ".hold_detection_last_ms", detection_last_ms_);

@@ -4,7 +4,8 @@
 // Ports:   joint_state (JointState)     in, required; triggers the step
 //          map         (MapUpdate)      in, optional: the fused OctoMap, full or incremental
 //          distance    (DistanceReport) out: state_cycle = joint_state.stamp.cycle, the minimum
-//                                       and up to max_witnesses witness pairs, nearest first
+//                                       and up to max_witnesses witness pairs, nearest first;
+//                                       map_stamp_ns = the newest frame in the map measured
 // Params:  geometry (arm capsules), urdf (empty: the geometry file's urdf:), arm_plane,
 //          d_max, max_witnesses, known_obstacles + scene, block_size, cluster_reach,
 //          wait_for_map, map_poll_ms, map_latency_ms and map_wait_ms (lockstep).
@@ -166,6 +167,7 @@ class DistanceMonitor final : public Component {
     r.stamp.time_ns = lockstep_ ? js.stamp.time_ns : info.time_ns;
     r.stamp.cycle = lockstep_ ? js.stamp.cycle : info.cycle;
     r.state_cycle = js.stamp.cycle;
+    r.map_stamp_ns = current_->voxels ? current_->stamp_ns : 0;
     r.min_distance = result_.min_distance;
     r.count = static_cast<std::uint32_t>(result_.count);
     for (int i = 0; i < result_.count; ++i) {

@@ -56,7 +56,8 @@ GraphRun run_graph(const std::string& graph, const std::string& name) {
 bool machine_dependent(const std::string& key) {
   static const std::set<std::string> kCounts = {"nodes",          "duration_s",       "driver.cycles",
                                                 "driver.frames_accepted", "driver.operating_cycles", "sim.commands",
-                                                "sim.steps",      "sim.torque_frames", "fusion.clouds_fused"};
+                                                "sim.steps",      "sim.torque_frames", "fusion.clouds_fused",
+                                                "controller.frames_used"};
   return kCounts.count(key) > 0 || key.find("step_time") != std::string::npos ||
          key.find("wait_max_ms") != std::string::npos || key.find("solve_ms") != std::string::npos;
 }
@@ -121,6 +122,13 @@ void expect_the_same_run(const GraphRun& idle, const GraphRun& loaded) {
 TEST(LockstepRepeat, TheMapOnlyRunRepeatsOnALoadedMachine) {
   const auto [idle, loaded] = run_idle_and_loaded("solar_panel_map_only.yaml", "map_only");
   expect_the_same_run(idle, loaded);
+  // In simulated time a frame reaches the controller exactly the monitor's map_latency_ms (100 ms)
+  // after it was taken: the cycle that first uses a scan is the one whose t - L is its stamp.
+  for (const GraphRun* r : {&idle, &loaded}) {
+    EXPECT_GT(r->summary.value("controller.frames_used", 0), 100);  // 12 s of two cameras at 10 Hz
+    EXPECT_EQ(r->summary.value("controller.frame_latency_p50_ms", 0.0), 100.0);
+    EXPECT_EQ(r->summary.value("controller.frame_latency_max_ms", 0.0), 100.0);
+  }
 }
 
 // The planner plans at the same cycle, from the same state and map, the same path (seeded OMPL,
