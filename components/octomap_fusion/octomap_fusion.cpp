@@ -7,7 +7,9 @@
 //          map         (MapUpdate)   out: OcTree::writeBinaryConst bytes, full or incremental
 // Params:  resolution, max_range, prob_hit, prob_miss, clamping_min, clamping_max,
 //          occupancy_threshold: the OcTree's sensor model;
-//          publish_rate (0: after every fused cloud), incremental, full_every;
+//          publish_rate (0: after every fused cloud; realtime: after every scan of a rig, its
+//          clouds sharing a stamp),
+//          incremental, full_every; cast_rays (false: seen-through clearing only);
 //          prior_map (.bt or .ot loaded at configure), save_path (.bt written on the request
 //          "save [PATH]" and at cleanup);
 //          urdf, geometry, self_filter_padding, self_filter_wait_ms, self_filter_max_offset_ms:
@@ -80,6 +82,9 @@ class OctomapFusion final : public Component {
         .param_string("geometry", std::string(), {}, "arm capsules for the self-filter (empty: no filter)")
         .param_double("seen_through_bin_mrad", 0.0, 0.0, 100.0, "mrad",
                       "clear occupied voxels a scan saw through, with rays binned this finely (0: off; about 1.5 pixels)")
+        .param_bool("cast_rays", true,
+                    "clear the space every ray crosses (false: only the occupied voxels a scan saw through, which "
+                    "needs seen_through_bin_mrad; the map then knows occupied space, not free space)")
         .param_double("self_filter_padding", 0.015, 0.0, 1.0, "m", "points this close to a capsule are the arm")
         .param_double("self_filter_wait_ms", 200.0, 0.0, 10000.0, "ms",
                       "how long a cloud waits for the joint state of its time stamp")
@@ -111,6 +116,10 @@ class OctomapFusion final : public Component {
     tree_->setOccupancyThres(p.get_double("occupancy_threshold"));
     max_range_ = p.get_double("max_range");
     seen_through_rad_ = p.get_double("seen_through_bin_mrad") * 1e-3;
+    cast_rays_ = p.get_bool("cast_rays");
+    if (!cast_rays_ && seen_through_rad_ <= 0.0)
+      return Status::Error("parameter 'cast_rays': false clears only what a scan saw through, so it needs "
+                           "seen_through_bin_mrad > 0 (got 0: nothing would ever be cleared)");
     const double rate = p.get_double("publish_rate");
     publish_period_ns_ = rate > 0.0 ? static_cast<std::int64_t>(1e9 / rate) : 0;
     if (lockstep_ && rate > 0.0)
@@ -140,6 +149,7 @@ class OctomapFusion final : public Component {
     take_joint_states();
     std::lock_guard<std::mutex> lock(tree_mutex_);
     cloud_in_->take_each(cloud_, [this](const msg::PointCloud& c) { fuse(c); });
+    publish_unpublished();
     return StepResult::kOk;
   }
 
@@ -209,7 +219,15 @@ class OctomapFusion final : public Component {
     return Status::Ok();
   }
 
+  // Realtime: the map of a rig's scan goes out before the first cloud of the next scan is fused,
+  // or when no cloud waits.
+  void publish_unpublished() {
+    if (unpublished_) publish(*unpublished_);
+    unpublished_.reset();
+  }
+
   void fuse(const msg::PointCloud& c) {
+    if (unpublished_ && unpublished_->time_ns != c.stamp.time_ns) publish_unpublished();
     if (c.serial > next_serial_) lost_ += c.serial - next_serial_;
     next_serial_ = c.serial + 1;
     watermark_ns_ = std::max(watermark_ns_, c.watermark_ns);
@@ -258,6 +276,7 @@ class OctomapFusion final : public Component {
       st.bin_rad = seen_through_rad_;
       st.margin = std::sqrt(3.0) * tree_->getResolution();
       st.clear_points = std::span<const Eigen::Vector3f>(points_.data() + n, clears);
+      st.cast_rays = cast_rays_;
       stats = inserter_.insert(*tree_, origin, std::span<const Eigen::Vector3f>(points_.data(), n),
                                std::span<const std::uint8_t>(hit_.data(), n), max_range_, &st);
     } else {
@@ -268,7 +287,11 @@ class OctomapFusion final : public Component {
                 stats.points, filtered, stats.rays, stats.hit_voxels, stats.missed_voxels, stats.seen_through);
     const std::int64_t t_ns = c.stamp.time_ns;
     if (!last_publish_ns_ || publish_period_ns_ == 0 || t_ns - *last_publish_ns_ >= publish_period_ns_) {
-      publish(c.stamp);
+      // Lockstep: a map per cloud, for the watermarks. Realtime: one map per scan of the rig (the
+      // clouds sharing a stamp) when they wait together: an encode per cloud would only delay
+      // the next cloud.
+      if (lockstep_) publish(c.stamp);
+      else unpublished_ = c.stamp;
       last_publish_ns_ = t_ns;
     }
   }
@@ -363,8 +386,10 @@ class OctomapFusion final : public Component {
   perception::ScanInserter inserter_;
   double max_range_ = 0.0;
   double seen_through_rad_ = 0.0;  // 0: no seen-through clearing
+  bool cast_rays_ = true;           // false: only seen-through clearing (needs seen_through_rad_)
   std::int64_t publish_period_ns_ = 0;
   std::optional<std::int64_t> last_publish_ns_;
+  std::optional<msg::Stamp> unpublished_;  // realtime: the newest fused cloud not in a published map
   bool incremental_ = false;
   std::int64_t full_every_ = 10;
   std::int64_t publications_ = 0;

@@ -122,8 +122,10 @@ InsertStats ScanInserter::insert(octomap::OcTree& tree, const Eigen::Vector3d& o
       cells_.push_back(code);
     }
   };
-  for (const std::uint64_t c : hit_codes_) cast(tree.keyToCoord(morton_key(c)));
-  for (const octomap::point3d& end : clipped_) cast(end);
+  if (!seen_through || seen_through->cast_rays) {
+    for (const std::uint64_t c : hit_codes_) cast(tree.keyToCoord(morton_key(c)));
+    for (const octomap::point3d& end : clipped_) cast(end);
+  }
   if (seen_through) stats.seen_through = seen_through_cells(tree, origin_B, points_B, *seen_through);
   radix_sort48(cells_, sort_scratch_);
   cells_.erase(std::unique(cells_.begin(), cells_.end()), cells_.end());

@@ -24,7 +24,12 @@
 // nearest range is farther than the voxel by more than `margin` was seen through: it is missed
 // once, as a crossed voxel is. A bin with a nearer return (the arm in front, say) keeps the
 // voxel; a bin with no ray says nothing. The rays without a return (`clear_points`) then only
-// count as ranges: they are not cast, which is where most of a scan's cost went.
+// count as ranges: they are not cast, which is where most of a scan's cost went. With
+// `cast_rays` false the rays of the hits are not cast either: the scan marks its hits and misses
+// only the occupied voxels it saw through, at the cost of the hits and one projection per
+// occupied voxel instead of one tree update per voxel every ray crosses (some 340k a 160 x 120
+// scan at 5 mm). The tree then knows what is occupied, not what is free: fine for every reader
+// that takes only its occupied voxels (geometry::OccupiedMap: the monitor, the planner).
 //
 // Change tracking (for incremental map updates): every voxel whose state (unknown, free,
 // occupied) changed is remembered until take_changes().
@@ -59,6 +64,7 @@ struct SeenThrough {
   double bin_rad = 0.01;                                // direction bins, rad (a pixel and a half)
   double margin = 0.0087;                               // m: farther than this past the voxel
   std::span<const Eigen::Vector3f> clear_points;        // rays without a return, ends in the tree's frame
+  bool cast_rays = true;                                // false: no ray is cast, the test alone clears
 };
 
 class ScanInserter {

@@ -338,6 +338,7 @@ TEST(OctomapFusion, WhatLeavesIntoOpenSpaceIsClearedByRaysWithoutAReturn) {
 // 1 cm voxel: when the box has gone, ray casting leaves some of its voxels between the rays for
 // good. The seen-through test (seen_through_bin_mrad) clears every one the scans see through
 // within 3 frames and keeps those a nearer ball hides from the camera: what is hidden is kept.
+// So does the test alone, with no ray cast (cast_rays false), and it then learns no free space.
 // Oracle: the segment from the camera to each old voxel against the ball, exactly.
 TEST(OctomapFusion, SeenThroughClearsWhatSparseRaysMissAndKeepsWhatIsHidden) {
   const Eigen::Vector3d a(0.9, 0.0, 0.0), ball(0.45, 0.04, 0.0);
@@ -361,11 +362,20 @@ TEST(OctomapFusion, SeenThroughClearsWhatSparseRaysMissAndKeepsWhatIsHidden) {
     const double t = std::clamp(ball.dot(c) / c.squaredNorm(), 0.0, 1.0);
     return (t * c - ball).norm();
   };
-  for (const bool seen_through : {false, true}) {
-    SCOPED_TRACE(seen_through ? "seen-through clearing" : "ray casting only");
-    Fusion f({{"resolution", kRes}, {"seen_through_bin_mrad", seen_through ? 20.0 : 0.0}});
+  enum Mode { kRaysOnly, kSeenThrough, kSeenThroughOnly };
+  for (const Mode mode : {kRaysOnly, kSeenThrough, kSeenThroughOnly}) {
+    const bool seen_through = mode != kRaysOnly;
+    const char* name = mode == kRaysOnly ? "rays only" : mode == kSeenThrough ? "seen-through" : "seen-through, no rays";
+    SCOPED_TRACE(name);
+    Fusion f({{"resolution", kRes}, {"seen_through_bin_mrad", seen_through ? 20.0 : 0.0},
+              {"cast_rays", mode != kSeenThroughOnly}});
     std::vector<float> dense = render(box_only, wall_camera());
     for (int i = 0; i < 6; ++i) f.fuse(dense, wall_camera());
+    int free_leaves = 0;
+    for (auto it = f.map.tree()->begin_leafs(); it != f.map.tree()->end_leafs(); ++it)
+      free_leaves += !f.map.tree()->isNodeOccupied(*it);
+    if (mode == kSeenThroughOnly) EXPECT_EQ(free_leaves, 0) << "no ray cast, no free space learnt";
+    else EXPECT_GT(free_leaves, 1000);
     std::vector<Eigen::Vector3d> hidden, visible;
     for (const Eigen::Vector3d& c : occupied_centres(*f.map.tree())) {
       if ((c - a).cwiseAbs().maxCoeff() > 0.1) continue;
@@ -383,7 +393,7 @@ TEST(OctomapFusion, SeenThroughClearsWhatSparseRaysMissAndKeepsWhatIsHidden) {
     for (const Eigen::Vector3d& c : visible) visible_left += state_at(*f.map.tree(), c) == 1;
     for (const Eigen::Vector3d& c : hidden) hidden_left += state_at(*f.map.tree(), c) == 1;
     std::printf("%s: %d of %zu seen-through voxels still occupied, %d of %zu hidden ones\n",
-                seen_through ? "seen-through" : "rays only", visible_left, visible.size(), hidden_left, hidden.size());
+                name, visible_left, visible.size(), hidden_left, hidden.size());
     EXPECT_EQ(hidden_left, static_cast<int>(hidden.size()));
     if (seen_through) EXPECT_EQ(visible_left, 0);
     else EXPECT_GT(visible_left, 0);  // what the test is for: sparse rays miss voxels
@@ -481,6 +491,14 @@ TEST(OctomapFusion, IncrementalUpdatesRebuildTheFullMapAndAPriorMapLoads) {
     const Status s = bad.start();
     EXPECT_FALSE(s.ok());
     EXPECT_NE(s.reason().find("prior_map"), std::string::npos) << s.reason();
+  }
+  {
+    // No rays and no seen-through test would never clear anything: refused, naming both.
+    Dut bad("octomap_fusion", {{"cast_rays", false}}, participant(), {});
+    const Status s = bad.start();
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(s.reason().find("cast_rays"), std::string::npos) << s.reason();
+    EXPECT_NE(s.reason().find("seen_through_bin_mrad"), std::string::npos) << s.reason();
   }
   std::filesystem::remove_all(dir);
 }
