@@ -23,11 +23,11 @@
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "support/permutation_test.hpp"
 #include "support/process.hpp"
 
 namespace {
@@ -167,18 +167,9 @@ int main(int argc, char** argv) {
   // rate: "unchanged" is a test, not equality. Permutation test: how often would a random half
   // of the runs, labelled "viewer", hold at least as many misses as the viewed runs did? A small
   // p (under 0.05) means the viewer's runs missed more than chance explains.
-  std::mt19937 gen(20261213);
   std::vector<long long> per_run;
   for (const Run& r : runs) per_run.push_back(r.misses);
-  int as_many = 0;
-  constexpr int kShuffles = 100000;
-  for (int k = 0; k < kShuffles; ++k) {
-    std::shuffle(per_run.begin(), per_run.end(), gen);
-    long long half = 0;
-    for (std::size_t i = 0; i < per_run.size() / 2; ++i) half += per_run[i];
-    as_many += half >= misses[1];
-  }
-  const double p_misses = static_cast<double>(as_many) / kShuffles;
+  const double p_misses = selfmotion::testing::permutation_p(per_run, misses[1]);
   std::printf("  more misses with the viewer than chance explains? permutation test over the runs: p = %.3f\n", p_misses);
   const bool time_ok = ok && median(pair_mean) <= 1.05;
   const bool misses_ok = ok && p_misses >= 0.05;
