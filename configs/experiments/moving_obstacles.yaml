@@ -7,7 +7,8 @@
 # The perceived distance of a moving obstacle lags: the map at time t holds the scans up to
 # t - L (L = 100 ms, the monitor's map_latency_ms), and the newest of them is up to one frame
 # older (100 ms at 10 Hz). An obstacle moving at v can therefore be seen up to v (L + 1/rate)
-# farther than it is: 40 mm at 0.2 m/s, 60 mm at 0.3 m/s. Static obstacles: 1 mm at most.
+# farther than it is: 40 mm at 0.2 m/s, 60 mm at 0.3 m/s. Static obstacles: 1 mm at most. One run
+# takes the cameras to 30 Hz (L = 34 ms), where the bound is 13.5 mm at 0.2 m/s.
 experiment: moving_obstacles
 runs:
   # A ball (r = 5 cm) crossing toward the elbow at 0.2 m/s while the tool moves: self-motion.
@@ -16,6 +17,16 @@ runs:
     graph: ../moving_ball.yaml
     expect: {outcome: done, collided: false, min_distance_m: ">= 0.01", max_ee_error_m: "<= 0.001",
              final_ee_error_m: "<= 0.0001", perception_overstatement_max_m: "<= 0.04", reaction_ms: "<= 200",
+             fusion.clouds_lost: 0, fusion.clouds_dropped_no_pose: 0}
+  # The same ball with the cameras at 30 Hz and L = 34 ms (a frame): seen up to
+  # 0.2 m/s x (34 + 33) ms = 13.5 mm farther than it is. Fusion clears only what the scans saw
+  # through (cast_rays false), which keeps up with three cameras at 30 Hz (docs/PERCEPTION.md).
+  - name: ball_cross_30hz
+    label: "ball toward the elbow, cameras at 30 Hz"
+    graph: ../moving_ball.yaml
+    set: [camera.rate_hz=30, monitor.map_latency_ms=34, fusion.cast_rays=false]
+    expect: {outcome: done, collided: false, min_distance_m: ">= 0.01", max_ee_error_m: "<= 0.001",
+             final_ee_error_m: "<= 0.0001", perception_overstatement_max_m: "<= 0.0135", reaction_ms: "<= 67",
              fusion.clouds_lost: 0, fusion.clouds_dropped_no_pose: 0}
   # A forearm-sized capsule sweeping in at 0.3 m/s, 2 s beside the elbow, then away: the elbow
   # yields and, with K_N = 20, comes back once the map has cleared it.

@@ -98,11 +98,11 @@ TEST(Experiment, Iiwa14PanelMeetsTheSameThresholds) {
 // The oracle of "cleared": the simulator's truth says the obstacle is beyond d_max (0.2 m) from
 // the arm; the controller must see nothing within d_max by three frames (300 ms) later.
 TEST(Experiment, MovingObstaclesAreAvoidedHeldForAndCleared) {
-  // The runs take DDS domains 100..103: no other test uses them.
+  // The runs take DDS domains 161..165: no other test uses them.
   const std::string out = std::string(SELFMOTION_BINARY_DIR) + "/test_out/experiment_moving_obstacles";
-  const json s = run_experiment("moving_obstacles", 99, out, 600);
+  const json s = run_experiment("moving_obstacles", 160, out, 600);
   ASSERT_FALSE(s.is_null());
-  for (const char* name : {"ball_cross", "capsule_sweep", "ball_in_tool_path", "panel_removed"}) {
+  for (const char* name : {"ball_cross", "ball_cross_30hz", "capsule_sweep", "ball_in_tool_path", "panel_removed"}) {
     const json& run = s["runs"][name];
     EXPECT_EQ(run["outcome"], "done") << name;
     EXPECT_FALSE(run["collided"].get<bool>()) << name;
