@@ -14,7 +14,11 @@ namespace fs = std::filesystem;
 std::shared_ptr<PluginLibrary> PluginLibrary::open(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw PluginError(path.string() + ": no such plugin library");
-  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  // RTLD_NODELETE: closing the handle leaves the code mapped. The libraries a plugin pulls in
+  // keep static registries (OctoMap's tree-type prototypes, say) whose objects outlive any
+  // unload; unmapped under them, they show as leaks under ASan, and C++ libraries with such
+  // statics do not unload cleanly anyway.
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
   if (!handle) throw PluginError(path.string() + ": cannot load: " + dlerror());
 
   std::shared_ptr<PluginLibrary> lib(new PluginLibrary());

@@ -16,8 +16,9 @@
 
 namespace selfmotion {
 
-// One opened plugin library; closing it (destructor) unloads the code, so instances must be
-// destroyed first (PluginInstance keeps its library alive).
+// One opened plugin library; closing it (destructor) releases the handle, so instances must be
+// destroyed first (PluginInstance keeps its library alive). The code itself stays mapped until
+// the process ends (RTLD_NODELETE): a plugin's libraries may hold static objects.
 class PluginLibrary {
  public:
   // Opens `path` and checks the entry points and the ABI version. Throws PluginError.
