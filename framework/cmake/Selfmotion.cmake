@@ -47,6 +47,12 @@ function(selfmotion_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  # Sanitized code runs 2-10x slower: the test's limit and the limits it sets on the processes it
+  # starts (tests/support/process.hpp) are scaled alike. Simulated-time bounds are not.
+  if(SELFMOTION_SANITIZE)
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * 4")
+    target_compile_definitions(${name} PRIVATE SELFMOTION_TEST_TIME_SCALE=4)
+  endif()
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
 endfunction()

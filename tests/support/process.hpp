@@ -20,8 +20,17 @@ struct ProcessResult {
   double seconds = 0;
 };
 
-// Runs `command` through /bin/sh with stdout and stderr into a temporary file.
+// Wall-clock limits scale with the build: sanitized code runs several times slower
+// (SELFMOTION_TEST_TIME_SCALE, set by selfmotion_add_test in a SELFMOTION_SANITIZE build).
+#ifndef SELFMOTION_TEST_TIME_SCALE
+#define SELFMOTION_TEST_TIME_SCALE 1
+#endif
+constexpr double kTestTimeScale = SELFMOTION_TEST_TIME_SCALE;
+
+// Runs `command` through /bin/sh with stdout and stderr into a temporary file; killed after
+// time_limit_s (times kTestTimeScale).
 inline ProcessResult run_process(const std::string& command, double time_limit_s = 60) {
+  time_limit_s *= kTestTimeScale;
   char path[] = "/tmp/selfmotion_test_XXXXXX";
   const int fd = mkstemp(path);
   const auto t0 = std::chrono::steady_clock::now();
@@ -104,6 +113,7 @@ inline bool process_ended(Spawned& p, ProcessResult& result) {
 
 // Sends `signal` to the spawned process group and waits for its end (SIGKILL after the limit).
 inline ProcessResult stop_process(Spawned& p, int signal = SIGINT, double time_limit_s = 60) {
+  time_limit_s *= kTestTimeScale;
   ProcessResult r;
   if (p.pid < 0) return r;
   kill(-p.pid, signal);
