@@ -37,7 +37,7 @@ const std::string kHitArm = std::string(SELFMOTION_SOURCE_DIR) + "/configs/robot
 // The built-in laws, or the comma-separated names in $SELFMOTION_CONFORMANCE_LAWS.
 std::vector<std::string> laws_under_test() {
   const char* env = std::getenv("SELFMOTION_CONFORMANCE_LAWS");
-  if (!env || !*env) return {"nullspace_avoidance", "inverse_dynamics", "joint_trajectory"};
+  if (!env || !*env) return {"nullspace_avoidance", "inverse_dynamics", "joint_trajectory", "gradient_projection"};
   std::vector<std::string> laws;
   std::stringstream list(env);
   for (std::string name; std::getline(list, name, ',');) {
