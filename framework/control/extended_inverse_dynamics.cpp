@@ -7,7 +7,7 @@
 
 namespace selfmotion::control {
 
-void ExtendedInverseDynamics::declare_params(ManifestBuilder& m) {
+void ExtendedInverseDynamics::declare_inner_loop_params(ManifestBuilder& m) {
   m.param_double("kp_position", 2500.0, 0.0, 1e7, "1/s^2", "inner-loop position stiffness K_P")
       .param_double("kd_position", 100.0, 0.0, 1e5, "1/s", "inner-loop position damping K_D")
       .param_double("ki_position", 0.0, 0.0, 1e9, "1/s^3", "inner-loop position integral gain K_I")
@@ -15,10 +15,14 @@ void ExtendedInverseDynamics::declare_params(ManifestBuilder& m) {
       .param_double("kd_orientation", 100.0, 0.0, 1e5, "1/s", "inner-loop orientation damping")
       .param_double("ki_orientation", 0.0, 0.0, 1e9, "1/s^3", "inner-loop orientation integral gain")
       .param_double("integral_limit", 0.01, 0.0, 1.0, "m", "anti-windup bound of the integrated pose error")
-      .param_string("decoupling", std::string("exact"), {"exact", "paper"},
-                    "exact: (I - n_q J_N) J# keeps the task out of the arm angle; paper: eq. 24 as printed")
       .param_double("damping_max", 0.05, 0.0, 1.0, "", "damped pseudo-inverse: lambda at zero manipulability")
-      .param_double("manipulability_min", 0.005, 0.0, 1.0, "", "damping starts below this sqrt(det(J J^T))")
+      .param_double("manipulability_min", 0.005, 0.0, 1.0, "", "damping starts below this sqrt(det(J J^T))");
+}
+
+void ExtendedInverseDynamics::declare_params(ManifestBuilder& m) {
+  declare_inner_loop_params(m);
+  m.param_string("decoupling", std::string("exact"), {"exact", "paper"},
+                 "exact: (I - n_q J_N) J# keeps the task out of the arm angle; paper: eq. 24 as printed")
       .param_double("null_damping", 10.0, 0.0, 1e4, "1/s", "null-space joint damping when the arm angle is degenerate");
 }
 

@@ -64,17 +64,9 @@ class GradientProjection final : public control::ControlLaw {
         .param_double("joint_damping", 50.0, 0.0, 1e3, "1/s",
                       "D_q: null-space joint damping, q_ddot_0 -= D_q q_dot (50 = D_N / M_N of nullspace_avoidance)")
         .param_double("emergency_ramp_ms", 30.0, 1.0, 1000.0, "ms", "task stiffness ramps to zero / back within this")
-        .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this")
-        // The inner loop: the names, defaults and ranges of ExtendedInverseDynamics::declare_params.
-        .param_double("kp_position", 2500.0, 0.0, 1e7, "1/s^2", "inner-loop position stiffness K_P")
-        .param_double("kd_position", 100.0, 0.0, 1e5, "1/s", "inner-loop position damping K_D")
-        .param_double("ki_position", 0.0, 0.0, 1e9, "1/s^3", "inner-loop position integral gain K_I")
-        .param_double("kp_orientation", 2500.0, 0.0, 1e7, "1/s^2", "inner-loop orientation stiffness")
-        .param_double("kd_orientation", 100.0, 0.0, 1e5, "1/s", "inner-loop orientation damping")
-        .param_double("ki_orientation", 0.0, 0.0, 1e9, "1/s^3", "inner-loop orientation integral gain")
-        .param_double("integral_limit", 0.01, 0.0, 1.0, "m", "anti-windup bound of the integrated pose error")
-        .param_double("damping_max", 0.05, 0.0, 1.0, "", "damped pseudo-inverse: lambda at zero manipulability")
-        .param_double("manipulability_min", 0.005, 0.0, 1.0, "", "damping starts below this sqrt(det(J J^T))");
+        .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this");
+    // The inner loop: the core's parameters (names, defaults, ranges), without the arm angle's.
+    control::ExtendedInverseDynamics::declare_inner_loop_params(m);
     m.rule_less("d_lim", "d_safe", "d_lim < d_safe (the emergency distance inside the repulsion's reach)");
     ParamRule damped;
     damped.param = "joint_damping";

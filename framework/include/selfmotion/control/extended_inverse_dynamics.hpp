@@ -32,6 +32,9 @@ class ExtendedInverseDynamics {
  public:
   // Adds the parameters this core reads (gains, damping, decoupling) to a law's manifest.
   static void declare_params(ManifestBuilder& m);
+  // Only the inner loop's and the pseudo-inverse's (gains, integral_limit, damping_max,
+  // manipulability_min): for a law that realises its null space without the arm angle.
+  static void declare_inner_loop_params(ManifestBuilder& m);
 
   ExtendedInverseDynamics() = default;
   Status configure(const arm::ArmModel& model, const Parameters& params);
