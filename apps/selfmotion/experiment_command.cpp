@@ -23,6 +23,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "experiment_spec.hpp"
+#include "study.hpp"
 
 namespace selfmotion::cli {
 
@@ -31,7 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr const char* kUsage = R"(usage: selfmotion experiment SPEC [--out DIR] [--only RUN]... [--set NODE.PARAM=V]...
+constexpr const char* kUsage = R"(usage: selfmotion experiment SPEC [--out DIR] [--only RUN]... [--jobs N] [--scenes-only] [--set NODE.PARAM=V]...
 
 Runs every run of the experiment SPEC one after the other (each a `selfmotion run` of its
 graph with its overrides), writes OUT/summary.json (all runs) and OUT/<run>/summary.json, the
@@ -43,6 +44,9 @@ expectation, an agreement or a plot fails.
   --out DIR     output folder (default: results/<experiment name>)
   --only RUN    run only these runs (repeatable); plots show the runs that exist in OUT
   --set ...     an override applied to every run (after the run's own)
+  --jobs N      a study (a spec with scenes:, docs/BENCHMARK.md): N runs side by side, run k of
+                them in DDS domain $SELFMOTION_DOMAIN + 1 + k with every *_port parameter + 100 k
+  --scenes-only a study: run the reference run, draw the scenes into OUT/scenes/ and stop
 )";
 
 std::string self_exe() {
@@ -136,7 +140,7 @@ bool plot(const Plot& p, const std::vector<ExperimentRun>& runs, const fs::path&
 }  // namespace
 
 int experiment_command(int argc, char** argv) {
-  Args args(argc, argv, {"--out", "--only", "--set"}, {});
+  Args args(argc, argv, {"--out", "--only", "--set", "--jobs"}, {"--scenes-only"});
   if (args.help()) return std::fputs(kUsage, stdout), 0;
   if (!args.error().empty()) return usage_error("experiment", args.error(), kUsage);
   if (args.positional().size() != 1) return usage_error("experiment", "expected one SPEC file", kUsage);
@@ -164,6 +168,41 @@ int experiment_command(int argc, char** argv) {
   std::string error;
   if (!env_domain(env, error)) return usage_error("experiment", error, kUsage);
   const std::uint32_t domain_base = env.value_or(0);
+  long jobs = 1;
+  if (const auto j = args.value("--jobs")) {
+    if (!parse_count("--jobs", *j, jobs, error)) return usage_error("experiment", error, kUsage);
+    if (!spec.study.present && jobs > 1)
+      return usage_error("experiment", "--jobs: only for a study (a spec with scenes:); a spec's runs go one after another", kUsage);
+  }
+  if (!spec.study.present && args.has("--scenes-only"))
+    return usage_error("experiment", "--scenes-only: only for a study (a spec with scenes:)", kUsage);
+  if (spec.study.present) {
+    if (!only.empty()) return usage_error("experiment", "--only: not for a study (every run goes on every scene)", kUsage);
+    if (domain_base + static_cast<std::uint64_t>(jobs) > kMaxDomain)
+      return usage_error("experiment", "slot k of --jobs takes DDS domain $SELFMOTION_DOMAIN + 1 + k: " + std::to_string(domain_base) +
+                                           " + " + std::to_string(jobs) + " passes the last domain, " + std::to_string(kMaxDomain), kUsage);
+    for (const auto& r : spec.runs) {
+      for (const auto& [param, port] : r.ports) {
+        if (port + 100LL * (jobs - 1) > 65535)
+          return usage_error("experiment", "--jobs " + std::to_string(jobs) + ": run '" + r.name + "' " + param + " = " +
+                                               std::to_string(port) + " shifted by 100 per slot passes 65535", kUsage);
+      }
+    }
+    const fs::path study_out = args.value("--out").value_or("results/" + spec.name);
+    if (const std::string why = output_dir_problem(study_out.string()); !why.empty()) {
+      std::fprintf(stderr, "selfmotion experiment: %s %s: %s\n", args.has("--out") ? "--out" : "output folder",
+                   study_out.c_str(), why.c_str());
+      return 2;
+    }
+    StudyOptions options;
+    options.out = study_out;
+    options.jobs = static_cast<int>(jobs);
+    options.domain_base = domain_base;
+    options.self = self_exe();
+    options.sets = args.values("--set");
+    options.scenes_only = args.has("--scenes-only");
+    return run_study(spec, options);
+  }
   if (domain_base + spec.runs.size() > kMaxDomain) {
     return usage_error("experiment",
                        "run i takes DDS domain $SELFMOTION_DOMAIN + i: " + std::to_string(domain_base) + " + " +

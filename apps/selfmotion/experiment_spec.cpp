@@ -143,6 +143,51 @@ class SpecReader {
     return ok;
   }
 
+  // [lo, hi] with lo <= hi, or one number (lo = hi).
+  bool range(const YAML::Node& n, const std::string& what, Range& out) {
+    double v = 0;
+    if (n.IsScalar()) {
+      if (!number(n, what, v)) return false;
+      out = {v, v};
+      return true;
+    }
+    if (!n.IsSequence() || n.size() != 2) {
+      error(n, what + ": expected [LO, HI] or a number");
+      return false;
+    }
+    double lo = 0, hi = 0;
+    if (!number(n[0], what + "[0]", lo) || !number(n[1], what + "[1]", hi)) return false;
+    if (lo > hi) {
+      error(n, what + ": the range is empty (LO > HI)");
+      return false;
+    }
+    out = {lo, hi};
+    return true;
+  }
+
+  bool vector3(const YAML::Node& n, const std::string& what, Eigen::Vector3d& out) {
+    if (!n.IsSequence() || n.size() != 3) {
+      error(n, what + ": expected [x, y, z]");
+      return false;
+    }
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!number(n[i], what + "[" + std::to_string(i) + "]", out[static_cast<int>(i)])) return false;
+    }
+    return true;
+  }
+
+  // A number that must lie in [lo, hi].
+  bool bounded(const YAML::Node& n, const std::string& what, double lo, double hi, double& out) {
+    if (!number(n, what, out)) return false;
+    if (out < lo || out > hi) {
+      std::ostringstream m;
+      m << what << ": expected a value in [" << lo << ", " << hi << "], got " << out;
+      error(n, m.str());
+      return false;
+    }
+    return true;
+  }
+
   // A name that can be a folder of OUT.
   bool folder_name(const YAML::Node& n, const std::string& what, const std::string& name) {
     if (name == "." || name == ".." || name.find('/') != std::string::npos || name.find('\0') != std::string::npos) {
@@ -206,6 +251,131 @@ class SpecReader {
   std::vector<Diagnostic> found_;
 };
 
+// The `scenes:` section (docs/BENCHMARK.md, "The spec"). Paths resolve against the spec's folder.
+void read_study(SpecReader& r, const YAML::Node& n, const std::string& file, SceneStudy& study) {
+  study.present = true;
+  study.where = r.at(n);
+  if (!r.keys(n, "scenes",
+              {"seed", "base", "urdf", "geometry", "reference", "classify", "d_safe", "d_lim", "wrist_clear_m",
+               "tool_error_moving_m", "tool_error_rest_m", "families"},
+              {"seed", "base", "geometry", "reference", "classify", "families"})) {
+    return;
+  }
+  const fs::path dir = fs::path(file).parent_path();
+  auto path = [&](const char* key, std::string& out) {
+    if (!n[key] || !r.string(n[key], std::string("scenes.") + key, out)) return;
+    out = fs::absolute(dir / out).lexically_normal().string();
+    std::error_code ec;
+    if (!fs::is_regular_file(out, ec)) r.error(n[key], std::string("scenes.") + key + ": " + out + ": no such file");
+  };
+  if (n["seed"]) {
+    double seed = 0;
+    if (r.bounded(n["seed"], "scenes.seed", 0, 9007199254740992.0, seed)) {
+      if (seed != std::floor(seed)) r.error(n["seed"], "scenes.seed: expected a whole number");
+      study.seed = static_cast<std::uint64_t>(seed);
+    }
+  }
+  path("base", study.base_scene);
+  path("urdf", study.urdf);
+  path("geometry", study.geometry);
+  if (n["reference"]) r.string(n["reference"], "scenes.reference", study.reference);
+  if (n["classify"]) r.string(n["classify"], "scenes.classify", study.classify);
+  if (n["d_safe"]) r.bounded(n["d_safe"], "scenes.d_safe", 0, 1, study.d_safe);
+  if (n["d_lim"]) r.bounded(n["d_lim"], "scenes.d_lim", 0, 1, study.d_lim);
+  if (n["wrist_clear_m"]) r.bounded(n["wrist_clear_m"], "scenes.wrist_clear_m", 0, 1, study.wrist_clear_m);
+  if (n["tool_error_moving_m"]) r.bounded(n["tool_error_moving_m"], "scenes.tool_error_moving_m", 0, 1, study.tool_error_moving_m);
+  if (n["tool_error_rest_m"]) r.bounded(n["tool_error_rest_m"], "scenes.tool_error_rest_m", 0, 1, study.tool_error_rest_m);
+  const YAML::Node fams = n["families"];
+  if (!fams) return;
+  if (!fams.IsSequence() || fams.size() == 0) {
+    r.error(fams, "scenes.families: expected a list of families (at least one)");
+    return;
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < fams.size(); ++i) {
+    const YAML::Node f = fams[i];
+    const std::string what = "scenes.families[" + std::to_string(i) + "]";
+    if (!r.keys(f, what,
+                {"name", "kind", "count", "position", "normal", "thickness_m", "edge_m", "offset_m", "turn_deg",
+                 "tilt_deg", "radius_m", "length_m", "time_s", "clearance_m", "moving", "speed_m_s", "dwell_s",
+                 "travel_m"},
+                {"name", "kind", "count"})) {
+      continue;
+    }
+    SceneFamily fam;
+    fam.where = r.at(f);
+    if (f["name"] && r.string(f["name"], what + ".name", fam.name)) {
+      if (!names.insert(fam.name).second) r.error(f["name"], what + ".name: family '" + fam.name + "' is named twice");
+      else r.folder_name(f["name"], what + ".name", fam.name);
+    }
+    const std::string label = "family '" + (fam.name.empty() ? what : fam.name) + "'";
+    std::string kind;
+    if (f["kind"] && r.string(f["kind"], label + ": kind", kind)) {
+      if (kind == "panel") fam.kind = FamilyKind::kPanel;
+      else if (kind == "sphere") fam.kind = FamilyKind::kSphere;
+      else if (kind == "capsule") fam.kind = FamilyKind::kCapsule;
+      else r.error(f["kind"], label + ": kind: expected panel, sphere or capsule, got '" + kind + "'");
+    }
+    double count = 0;
+    if (f["count"] && r.bounded(f["count"], label + ": count", 0, 10000, count)) {
+      if (count != std::floor(count)) r.error(f["count"], label + ": count: expected a whole number");
+      fam.count = static_cast<int>(count);
+    }
+    const bool panel = fam.kind == FamilyKind::kPanel;
+    // Keys that belong to the other kind are refused, not ignored.
+    for (const char* key : {"position", "normal", "thickness_m", "edge_m", "offset_m", "turn_deg", "tilt_deg"}) {
+      if (f[key] && !panel) r.error(f[key], label + ": '" + key + "' is a panel's key (this family is a " + kind + ")");
+    }
+    for (const char* key : {"radius_m", "length_m", "time_s", "clearance_m", "moving", "speed_m_s", "dwell_s", "travel_m"}) {
+      if (f[key] && panel) r.error(f[key], label + ": '" + key + "' is a sphere's or capsule's key (this family is a panel)");
+    }
+    if (f["length_m"] && fam.kind == FamilyKind::kSphere) r.error(f["length_m"], label + ": 'length_m' is a capsule's key");
+    if (panel) {
+      if (!f["position"] || !f["normal"]) r.error(f, label + ": a panel family needs position and normal (its reference pose)");
+      if (f["position"]) r.vector3(f["position"], label + ": position", fam.position);
+      if (f["normal"] && r.vector3(f["normal"], label + ": normal", fam.normal) && fam.normal.norm() < 1e-9) {
+        r.error(f["normal"], label + ": normal: must not be zero");
+      }
+      if (f["thickness_m"]) r.bounded(f["thickness_m"], label + ": thickness_m", 1e-4, 10, fam.thickness_m);
+      if (f["edge_m"] && r.range(f["edge_m"], label + ": edge_m", fam.edge_m) && fam.edge_m.lo <= 0) {
+        r.error(f["edge_m"], label + ": edge_m: edges must be > 0");
+      }
+      if (f["offset_m"]) r.bounded(f["offset_m"], label + ": offset_m", 0, 10, fam.offset_m);
+      if (f["turn_deg"]) r.bounded(f["turn_deg"], label + ": turn_deg", 0, 180, fam.turn_deg);
+      if (f["tilt_deg"]) r.bounded(f["tilt_deg"], label + ": tilt_deg", 0, 90, fam.tilt_deg);
+      study.families.push_back(fam);
+      continue;
+    }
+    auto positive_range = [&](const char* key, Range& out) {
+      if (f[key] && r.range(f[key], label + ": " + key, out) && out.lo <= 0) {
+        r.error(f[key], label + ": " + key + ": must be > 0");
+      }
+    };
+    positive_range("radius_m", fam.radius_m);
+    positive_range("length_m", fam.length_m);
+    if (f["time_s"] && r.range(f["time_s"], label + ": time_s", fam.time_s) && fam.time_s.lo < 0) {
+      r.error(f["time_s"], label + ": time_s: must not be negative");
+    }
+    if (f["clearance_m"]) r.range(f["clearance_m"], label + ": clearance_m", fam.clearance_m);
+    if (f["moving"]) {
+      if (!f["moving"].IsScalar() || (f["moving"].Scalar() != "true" && f["moving"].Scalar() != "false")) {
+        r.error(f["moving"], label + ": moving: expected true or false");
+      } else {
+        fam.moving = f["moving"].Scalar() == "true";
+      }
+    }
+    for (const char* key : {"speed_m_s", "dwell_s", "travel_m"}) {
+      if (f[key] && !fam.moving) r.error(f[key], label + ": '" + key + "' needs moving: true");
+    }
+    positive_range("speed_m_s", fam.speed_m_s);
+    if (f["dwell_s"] && r.range(f["dwell_s"], label + ": dwell_s", fam.dwell_s) && fam.dwell_s.lo < 0) {
+      r.error(f["dwell_s"], label + ": dwell_s: must not be negative");
+    }
+    if (f["travel_m"]) r.bounded(f["travel_m"], label + ": travel_m", 0.05, 10, fam.travel_m);
+    study.families.push_back(fam);
+  }
+}
+
 // The spec's own placement of a `set:` entry, for the diagnostics of the parameter it sets.
 void relocate(GraphSpec& graph, const std::string& assignment, const SourceLocation& where) {
   const std::string file = "--set " + assignment;
@@ -223,7 +393,7 @@ void relocate(GraphSpec& graph, const std::string& assignment, const SourceLocat
 // Loads a run's graph as `selfmotion run` will run it and validates it; what the plots need
 // (the recorder's inputs and their columns) goes into `run`.
 void check_graph(ExperimentRun& run, const std::vector<SourceLocation>& set_where, const std::vector<std::string>& sets,
-                 const PluginRegistry& plugins, std::vector<std::string>& errors) {
+                 const std::string& study_scene, const PluginRegistry& plugins, std::vector<std::string>& errors) {
   const std::string prefix = "run '" + run.name + "': ";
   Diagnostics diag;
   GraphSpec graph = load_graph_file(run.graph, diag);
@@ -242,11 +412,25 @@ void check_graph(ExperimentRun& run, const std::vector<SourceLocation>& set_wher
     if (one.empty()) relocate(graph, run.sets[i], set_where[i]);
   }
   for (const auto& s : sets) apply_override(graph, s, diag);
+  // In a study, the scene parameters get each drawn scene: here, the base scene stands in.
+  for (const auto& p : run.scene_params) {
+    Diagnostics one;
+    apply_override(graph, p + "=" + yaml_quoted(study_scene), one);
+    for (const auto& d : one.list()) diag.error(run.scene_where, "scene: " + p + ": " + d.message);
+  }
   ResolvedGraph resolved;
   if (diag.empty()) resolved = validate_graph(graph, plugins, diag);
   for (const auto& d : diag.list()) errors.push_back(prefix + d.str());
   if (!diag.empty()) return;
   run.validated = true;
+  for (const NodeSpec& node : graph.nodes) {
+    for (const auto& [name, entry] : node.params) {
+      if (name.size() < 5 || name.compare(name.size() - 5, 5, "_port") != 0 || !entry.value.IsScalar()) continue;
+      char* end = nullptr;
+      const long long v = std::strtoll(entry.value.Scalar().c_str(), &end, 10);
+      if (end && *end == '\0' && !entry.value.Scalar().empty()) run.ports.push_back({node.name + "." + name, v});
+    }
+  }
   if (!run.has_recorder) return;
   const ResolvedNode* node = resolved.find("recorder");
   if (!node || !node->library) return;
@@ -262,12 +446,14 @@ void check_graph(ExperimentRun& run, const std::vector<SourceLocation>& set_wher
 
 }  // namespace
 
-std::string recorder_override(const std::string& dir) {
-  // A YAML single-quoted string: the folder name may hold any character.
+std::string yaml_quoted(const std::string& text) {
+  // A YAML single-quoted string: the text may hold any character.
   std::string quoted = "'";
-  for (char c : dir) quoted += c == '\'' ? std::string("''") : std::string(1, c);
-  return "recorder.output_dir=" + quoted + "'";
+  for (char c : text) quoted += c == '\'' ? std::string("''") : std::string(1, c);
+  return quoted + "'";
 }
+
+std::string recorder_override(const std::string& dir) { return "recorder.output_dir=" + yaml_quoted(dir); }
 
 // Why a run did not succeed, from its exit status and its summary ("" when it did): a non-zero
 // exit, an `outcome` other than "done" (unless the run's expect: names the outcome it must have),
@@ -356,7 +542,7 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
     return spec;
   }
   SpecReader r(file, errors);
-  const std::vector<std::string> top = {"experiment", "runs", "agree", "plots"};
+  const std::vector<std::string> top = {"experiment", "runs", "agree", "plots", "scenes"};
   if (!root.IsMap()) {
     r.error(SourceLocation{file, 1, 1}, "expected a map with keys " + join(top));
     r.flush();
@@ -376,7 +562,7 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
     for (std::size_t i = 0; runs.IsSequence() && i < runs.size(); ++i) {
       const YAML::Node n = runs[i];
       const std::string what = "runs[" + std::to_string(i) + "]";
-      if (!r.keys(n, what, {"name", "label", "graph", "set", "expect"}, {"name", "graph"})) continue;
+      if (!r.keys(n, what, {"name", "label", "graph", "set", "expect", "scene"}, {"name", "graph"})) continue;
       ExperimentRun run;
       run.where = r.at(n);
       bool ok = true;
@@ -409,6 +595,18 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
         if (!r.strings(s, label + ": set", run.sets)) ok = false;
         for (std::size_t k = 0; s.IsSequence() && k < s.size(); ++k) places.push_back(r.at(s[k]));
       }
+      if (const YAML::Node sc = n["scene"]) {
+        run.scene_where = r.at(sc);
+        if (r.strings(sc, label + ": scene", run.scene_params)) {
+          for (std::size_t k = 0; k < run.scene_params.size(); ++k) {
+            const auto& p = run.scene_params[k];
+            const auto dot = p.find('.');
+            if (dot == std::string::npos || dot == 0 || dot + 1 == p.size() || p.find('=') != std::string::npos) {
+              r.error(sc[k], label + ": scene[" + std::to_string(k) + "]: expected NODE.PARAM (a parameter that takes the scene file), got '" + p + "'");
+            }
+          }
+        }
+      }
       if (const YAML::Node e = n["expect"]) {
         if (!e.IsMap()) {
           r.error(e, label + ": expect: expected a map of summary keys to expected values");
@@ -435,6 +633,28 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
       }
     }
   };
+
+  // scenes
+  if (const YAML::Node study = root["scenes"]) {
+    read_study(r, study, file, spec.study);
+    auto named_run = [&](const char* key, const std::string& name) {
+      if (!study.IsMap() || !study[key] || name.empty() || names.count(name)) return;
+      std::vector<std::string> all;
+      for (const auto& [n, where] : names) all.push_back(n);
+      r.error(study[key], std::string("scenes.") + key + ": unknown run '" + name + "' (runs: " + join(all) + ")");
+    };
+    named_run("reference", spec.study.reference);
+    named_run("classify", spec.study.classify);
+    for (const ExperimentRun& run : spec.runs) {
+      if (run.scene_params.empty())
+        r.error(run.where, "run '" + run.name + "': a study's run needs scene: [NODE.PARAM, ...], the parameters that take the scene file");
+    }
+    if (!spec.agree.empty() || root["agree"]) r.error(root["agree"], "agree: not in a study (compare the runs' rates in the study's summary)");
+  } else {
+    for (const ExperimentRun& run : spec.runs) {
+      if (!run.scene_params.empty()) r.error(run.scene_where, "run '" + run.name + "': scene: only in a study (a spec with scenes:)");
+    }
+  }
 
   // agree
   if (const YAML::Node agree = root["agree"]) {
@@ -508,7 +728,15 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
     ExperimentRun& run = spec.runs[i];
     std::error_code ec;
     if (run.graph.empty() || !fs::is_regular_file(run.graph, ec)) continue;
-    check_graph(run, set_places[i], sets, plugins, graph_errors);
+    check_graph(run, set_places[i], sets, spec.study.base_scene, plugins, graph_errors);
+  }
+
+  if (spec.study.present) {
+    if (root["plots"]) r.error(root["plots"], "plots: not in a study (it draws its own: docs/BENCHMARK.md, \"Plots\")");
+    for (const ExperimentRun& run : spec.runs) {
+      if (run.name != spec.study.reference || !run.validated || run.recorded.count("joint_state")) continue;
+      r.error(run.where, "run '" + run.name + "': the study's reference run must record joint_state (a node 'recorder' with input joint_state connected): its path places the obstacles");
+    }
   }
 
   // Plots against what the runs record: the input must be recorded, the column must be in it.

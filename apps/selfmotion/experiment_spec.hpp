@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "scene_study.hpp"
 #include "selfmotion/runtime/graph.hpp"
 
 namespace selfmotion::cli {
@@ -37,6 +38,12 @@ struct ExperimentRun {
   // Recorder inputs that are connected in the run's graph, with their CSV columns (empty when
   // the message type has no known CSV layout: the columns are then checked after the run).
   std::map<std::string, std::vector<std::string>> recorded;
+  // Scene studies: the parameters that take the scene file (`scene: [sim.scene, ...]`).
+  std::vector<std::string> scene_params;
+  SourceLocation scene_where;
+  // Integer parameters named *_port in the run's graph, as validated: `--jobs` shifts them for
+  // each parallel slot so that runs side by side never share a bus port.
+  std::vector<std::pair<std::string, long long>> ports;
 };
 
 struct Agreement {
@@ -58,6 +65,7 @@ struct ExperimentSpec {
   std::vector<ExperimentRun> runs;
   std::vector<Agreement> agree;
   std::vector<Plot> plots;
+  SceneStudy study;  // `scenes:`: every run on every drawn scene (docs/BENCHMARK.md)
 };
 
 // Reads and checks `file`; the CLI's --set overrides `sets` apply to every run after its own.
@@ -71,6 +79,9 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
 // present and other than "done" (unless `outcome_expected`: the run's expect: names the outcome,
 // e.g. a baseline that must stall), a non-empty `fault`.
 std::string run_failure(int status, const nlohmann::json* summary, bool outcome_expected = false);
+
+// `text` as a YAML single-quoted scalar (for --set values that may hold any character).
+std::string yaml_quoted(const std::string& text);
 
 // The recorder's output_dir override that `selfmotion experiment` gives a run recording into `dir`.
 std::string recorder_override(const std::string& dir);

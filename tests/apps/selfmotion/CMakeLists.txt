@@ -15,7 +15,7 @@ add_dependencies(cli_errors_test selfmotion_cli)
 # The experiment's verdicts: failed runs (exit status, outcome, fault) and expectations.
 selfmotion_add_test(experiment_spec_test
   SOURCES experiment_spec_test.cpp ${PROJECT_SOURCE_DIR}/apps/selfmotion/experiment_spec.cpp
-  LIBRARIES selfmotion::runtime)
+  LIBRARIES selfmotion::runtime selfmotion::geometry selfmotion::scene)
 # It validates a shipped graph, so it needs the plugins built.
 add_dependencies(experiment_spec_test selfmotion_plugins)
 
@@ -29,3 +29,13 @@ add_dependencies(run_outcome_test selfmotion_cli)
 # Lockstep covers perception: the map-only graph repeats beside two busy cores.
 selfmotion_add_test(lockstep_repeat_test SOURCES lockstep_repeat_test.cpp TIMEOUT 900 LABELS e2e)
 add_dependencies(lockstep_repeat_test selfmotion_cli selfmotion_plugins)
+
+# Scene studies: the drawing, the scene files and the verdicts without a run (fast), and a
+# six-scene study end to end with --jobs 2 (docs/BENCHMARK.md).
+selfmotion_add_test(scene_study_test
+  SOURCES scene_study_test.cpp ${PROJECT_SOURCE_DIR}/apps/selfmotion/scene_study.cpp
+  LIBRARIES selfmotion::runtime selfmotion::arm selfmotion::geometry selfmotion::scene TIMEOUT 120)
+target_include_directories(scene_study_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/selfmotion)
+selfmotion_add_test(study_test SOURCES study_test.cpp TIMEOUT 900 LABELS e2e)
+target_include_directories(study_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(study_test selfmotion_cli selfmotion_plugins)
