@@ -1,0 +1,32 @@
+# The benchmark's arm-angle run (docs/BENCHMARK.md): the paper's graph from sensors only
+# (solar_panel_map_only.yaml: two depth cameras, nothing known in advance), set up for worlds
+# that change: the cameras at 30 Hz with rays without a return free up to 1.5 m, fusion clearing
+# what the scans see through (no ray casting, which keeps up at 30 Hz: docs/PERCEPTION.md,
+# "Real time"), and the monitor's map latency one frame (34 ms). The study sets the scene of the
+# simulator and of the cameras; the controller sees only the map.
+include: solar_panel_map_only.yaml
+graph: benchmark_arm_angle
+nodes:
+  sim:
+    params:
+      local_port: 47322
+      peer_port: 47321
+  driver:
+    params:
+      local_port: 47321
+      peer_port: 47322
+  camera:
+    params:
+      rate_hz: 30
+      clear_range: 1.5
+  fusion:
+    params:
+      cast_rays: false
+      seen_through_bin_mrad: 10.0
+  monitor:
+    params:
+      map_latency_ms: 34
+  recorder:
+    params:
+      output_dir: recordings/benchmark_arm_angle
+      decimation: 10
