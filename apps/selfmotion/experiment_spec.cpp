@@ -415,8 +415,10 @@ void check_graph(ExperimentRun& run, const std::vector<SourceLocation>& set_wher
   // In a study, the scene parameters get each drawn scene: here, the base scene stands in.
   for (const auto& p : run.scene_params) {
     Diagnostics one;
-    apply_override(graph, p + "=" + yaml_quoted(study_scene), one);
+    const std::string assignment = p + "=" + yaml_quoted(study_scene);
+    apply_override(graph, assignment, one);
     for (const auto& d : one.list()) diag.error(run.scene_where, "scene: " + p + ": " + d.message);
+    if (one.empty()) relocate(graph, assignment, run.scene_where);
   }
   ResolvedGraph resolved;
   if (diag.empty()) resolved = validate_graph(graph, plugins, diag);

@@ -36,14 +36,14 @@ scenes:
       kind: sphere
       count: 40
       radius_m: [0.03, 0.07]
-      time_s: [3.0, 7.0]
+      time_s: [5.0, 7.5]
       clearance_m: [-0.03, 0.005]
     - name: capsule
       kind: capsule
       count: 40
       radius_m: [0.02, 0.05]
       length_m: [0.1, 0.3]
-      time_s: [3.0, 7.0]
+      time_s: [5.0, 7.5]
       clearance_m: [-0.03, 0.005]
     - name: moving_ball
       kind: sphere

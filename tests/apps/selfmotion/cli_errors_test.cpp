@@ -235,12 +235,12 @@ TEST(CliErrors, ExperimentSpecSchema) {
   const std::string f = dir() + "/";
   expect_cases({
       {"experiment " + spec("syntax", "runs: [\n") + kNoOut, 2, f + "syntax.yaml:2:1: error: end of sequence flow not found"},
-      {"experiment " + spec("empty", "") + kNoOut, 2, f + "empty.yaml:1:1: error: expected a map with keys experiment, runs, agree, plots"},
+      {"experiment " + spec("empty", "") + kNoOut, 2, f + "empty.yaml:1:1: error: expected a map with keys experiment, runs, agree, plots, scenes"},
       {"experiment " + spec("noruns", "experiment: x\n") + kNoOut, 2, f + "noruns.yaml:1:1: error: experiment spec: missing key 'runs'"},
       {"experiment " + spec("unknown", "experiment: x\nrun: []\nruns:\n  - {name: a, graph: " + kGraph + "}\n") + kNoOut, 2,
-       f + "unknown.yaml:2:1: error: experiment spec: unknown key 'run' (valid: experiment, runs, agree, plots)"},
+       f + "unknown.yaml:2:1: error: experiment spec: unknown key 'run' (valid: experiment, runs, agree, plots, scenes)"},
       {"experiment " + spec("runkeys", "runs:\n  - {grph: x.yaml, name: a, graph: " + kGraph + "}\n") + kNoOut, 2,
-       f + "runkeys.yaml:2:6: error: runs[0]: unknown key 'grph' (valid: name, label, graph, set, expect)"},
+       f + "runkeys.yaml:2:6: error: runs[0]: unknown key 'grph' (valid: name, label, graph, set, expect, scene)"},
       {"experiment " + spec("nograph", "runs:\n  - {name: a, graph: missing.yaml}\n") + kNoOut, 2,
        f + "nograph.yaml:2:22: error: run 'a': graph " + f + "missing.yaml: no such file"},
       {"experiment " + spec("twice", "runs:\n  - {name: a, graph: " + kGraph + "}\n  - {name: a, graph: " + kGraph + "}\n") + kNoOut, 2,
@@ -295,6 +295,46 @@ TEST(CliErrors, ExperimentGraphsAndPlots) {
       {"experiment " + spec("agree", run + "agree:\n  - {runs: [a, c], key: final_distance_m, within: -1}\n") + kNoOut, 2,
        f + "agree.yaml:5:16: error: agree[0].runs: unknown run 'c' (runs: a)"},
   });
+}
+
+// Studies (docs/BENCHMARK.md): the scenes: section and the runs' scene: lists, each error with
+// its place; a study's own options on a spec that is none.
+TEST(CliErrors, ExperimentStudies) {
+  const std::string f = dir() + "/";
+  const std::string c = std::string(SELFMOTION_SOURCE_DIR) + "/configs/";
+  const std::string head = "scenes:\n  seed: 1\n  base: " + c + "scenes/empty.yaml\n  geometry: " + c +
+                           "robots/hit_arm.geometry.yaml\n  reference: a\n  classify: a\n";
+  const std::string ball = "  families:\n    - {name: b, kind: sphere, count: 1}\n";
+  const std::string run = "runs:\n  - {name: a, graph: " + kGraph + ", scene: [sim.scene]}\n";
+  const std::string good = spec("study", head + ball + run);
+  expect_cases({
+      {"experiment " + spec("famkind", head + "  families:\n    - {name: b, kind: cube, count: 1}\n" + run) + kNoOut, 2,
+       f + "famkind.yaml:8:23: error: family 'b': kind: expected panel, sphere or capsule, got 'cube'"},
+      {"experiment " + spec("famkey", head + "  families:\n    - {name: b, kind: sphere, count: 1, tilt_deg: 5}\n" + run) + kNoOut, 2,
+       f + "famkey.yaml:8:51: error: family 'b': 'tilt_deg' is a panel's key (this family is a sphere)"},
+      {"experiment " + spec("famrange", head + "  families:\n    - {name: b, kind: sphere, count: 1, radius_m: [0.07, 0.03]}\n" + run) + kNoOut, 2,
+       f + "famrange.yaml:8:51: error: family 'b': radius_m: the range is empty (LO > HI)"},
+      {"experiment " + spec("famspeed", head + "  families:\n    - {name: b, kind: sphere, count: 1, speed_m_s: 0.1}\n" + run) + kNoOut, 2,
+       f + "famspeed.yaml:8:52: error: family 'b': 'speed_m_s' needs moving: true"},
+      {"experiment " + spec("panelpose", head + "  families:\n    - {name: p, kind: panel, count: 1}\n" + run) + kNoOut, 2,
+       f + "panelpose.yaml:8:7: error: family 'p': a panel family needs position and normal (its reference pose)"},
+      {"experiment " + spec("noref", head.substr(0, head.find("  reference")) + "  reference: z\n  classify: a\n" + ball + run) + kNoOut, 2,
+       f + "noref.yaml:5:14: error: scenes.reference: unknown run 'z' (runs: a)"},
+      {"experiment " + spec("noscene", head + ball + "runs:\n  - {name: a, graph: " + kGraph + "}\n") + kNoOut, 2,
+       f + "noscene.yaml:10:5: error: run 'a': a study's run needs scene: [NODE.PARAM, ...], the parameters that take the scene file"},
+      {"experiment " + spec("nostudy", "runs:\n  - {name: a, graph: " + kGraph + ", scene: [sim.scene]}\n") + kNoOut, 2,
+       f + "nostudy.yaml:2:66: error: run 'a': scene: only in a study (a spec with scenes:)"},
+      {"experiment " + good + " --jobs 0" + kNoOut, 2, "selfmotion experiment: --jobs 0: must be positive"},
+      {"experiment " + good + " --only a" + kNoOut, 2, "selfmotion experiment: --only: not for a study (every run goes on every scene)"},
+      {"experiment " + spec("plain", run.substr(0, run.find(", scene")) + "}\n") + " --jobs 2" + kNoOut, 2,
+       "selfmotion experiment: --jobs: only for a study (a spec with scenes:); a spec's runs go one after another"},
+  });
+  // A scene parameter the graph does not have: placed at the run's scene: list.
+  const std::string bad = spec("sceneparam", head + ball + "runs:\n  - {name: a, graph: " + kGraph + ", scene: [sim.nosuch]}\n");
+  const auto r = run_process(kCli + " experiment " + bad + kNoOut + " 2>&1", 60);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(first_line(r.out).rfind("run 'a': " + f + "sceneparam.yaml:10:", 0), 0u) << r.out;
+  EXPECT_NE(first_line(r.out).find("unknown parameter 'nosuch'"), std::string::npos) << r.out;
 }
 
 // Every error at once, and none of the runs started: the count line names them all.
