@@ -5,8 +5,10 @@
 # bound off) with its three (M_N, D_N) sets; the same sets with the null-space disturbance
 # observer, and set 1 with the self-motion speed bound (two named options of the law,
 # docs/CONTROL_LAWS.md, deviations); a null-space stiffness of 20 N/m, and the stiffness of
-# 90 N/m that gives the paper's hardware steady state (42 mm, 23 N). Last, one row with the
-# panel as a known fixture (its exact geometry from the scene file: ground truth).
+# 90 N/m that gives the paper's hardware steady state (42 mm, 23 N); set 1 with the law's
+# defaults (every deviation on, also the two made for moving obstacles: the acceleration bound
+# and the approach lead, off in every other run). Last, one row with the panel as a known
+# fixture (its exact geometry from the scene file: ground truth).
 #   selfmotion experiment configs/experiments/solar_panel.yaml --out results/solar_panel
 experiment: solar_panel
 runs:
@@ -20,7 +22,7 @@ runs:
   - name: set1
     label: "M_N=0.02 kg, D_N=1 Ns/m"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, &no_obs controller.nullspace_avoidance.observer_ms=0, &no_bound controller.nullspace_avoidance.max_joint_speed_ratio=0]
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, &no_obs controller.nullspace_avoidance.observer_ms=0, &no_bound controller.nullspace_avoidance.max_joint_speed_ratio=0, &no_lead controller.nullspace_avoidance.approach_lead_ms=0, &no_accel controller.nullspace_avoidance.max_joint_acceleration_ratio=0]
     # No collision, the paper's thresholds; perception never overstates (1 mm) nor understates
     # by more than a 5 mm voxel's diagonal; every cloud fused.
     expect: &avoid {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
@@ -30,52 +32,52 @@ runs:
   - name: set2
     label: "M_N=0.02 kg, D_N=2 Ns/m"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=2.0, *no_obs, *no_bound]
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=2.0, *no_obs, *no_bound, *no_lead, *no_accel]
     expect: *avoid
   - name: set3
     label: "M_N=0, D_N=1 Ns/m"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.M_N=0.0, controller.nullspace_avoidance.D_N=1.0, *no_obs, *no_bound]
+    set: [controller.nullspace_avoidance.M_N=0.0, controller.nullspace_avoidance.D_N=1.0, *no_obs, *no_bound, *no_lead, *no_accel]
     expect: *avoid
   # Option: the null-space disturbance observer (observer_ms = 50).
   - name: observer_set1
     label: "observer, M_N=0.02, D_N=1"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, controller.nullspace_avoidance.observer_ms=50, *no_bound]
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, controller.nullspace_avoidance.observer_ms=50, *no_bound, *no_lead, *no_accel]
     expect: *avoid
   - name: observer_set2
     label: "observer, M_N=0.02, D_N=2"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=2.0, controller.nullspace_avoidance.observer_ms=50, *no_bound]
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=2.0, controller.nullspace_avoidance.observer_ms=50, *no_bound, *no_lead, *no_accel]
     expect: *avoid
   - name: observer_set3
     label: "observer, M_N=0, D_N=1"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.M_N=0.0, controller.nullspace_avoidance.D_N=1.0, controller.nullspace_avoidance.observer_ms=50, *no_bound]
+    set: [controller.nullspace_avoidance.M_N=0.0, controller.nullspace_avoidance.D_N=1.0, controller.nullspace_avoidance.observer_ms=50, *no_bound, *no_lead, *no_accel]
     expect: *avoid
   # Option: the self-motion speed bound (half of every joint's limit). With K_N = 0 it never
   # engages in this task: the run is set 1's.
   - name: speed_bound_set1
     label: "speed bound, M_N=0.02, D_N=1"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, *no_obs, controller.nullspace_avoidance.max_joint_speed_ratio=0.5]
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, *no_obs, controller.nullspace_avoidance.max_joint_speed_ratio=0.5, *no_lead, *no_accel]
     expect: *avoid
   # A null-space stiffness needs both options: without the speed bound the stiffness's pull
   # asks joint 1 for more than its limit and the joint faults (measured at K_N = 20 and 90).
   - name: stiff20_set1
     label: "K_N=20 N/m, M_N=0.02, D_N=1"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.K_N=20, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, &obs controller.nullspace_avoidance.observer_ms=50, &bound controller.nullspace_avoidance.max_joint_speed_ratio=0.5]
+    set: [controller.nullspace_avoidance.K_N=20, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, &obs controller.nullspace_avoidance.observer_ms=50, &bound controller.nullspace_avoidance.max_joint_speed_ratio=0.5, *no_lead, *no_accel]
     expect: *avoid
   - name: stiff20_set2
     label: "K_N=20 N/m, M_N=0.02, D_N=2"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.K_N=20, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=2.0, *obs, *bound]
+    set: [controller.nullspace_avoidance.K_N=20, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=2.0, *obs, *bound, *no_lead, *no_accel]
     expect: *avoid
   - name: stiff20_set3
     label: "K_N=20 N/m, M_N=0, D_N=1"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.K_N=20, controller.nullspace_avoidance.M_N=0.0, controller.nullspace_avoidance.D_N=1.0, *obs, *bound]
+    set: [controller.nullspace_avoidance.K_N=20, controller.nullspace_avoidance.M_N=0.0, controller.nullspace_avoidance.D_N=1.0, *obs, *bound, *no_lead, *no_accel]
     expect: *avoid
   # The paper's hardware rests at 42 mm with 23 N pushing: the steady state of K_N = 90 at the
   # distance the controller sees. The map understates the truth by up to a voxel diagonal, so
@@ -83,15 +85,24 @@ runs:
   - name: paper_hardware
     label: "K_N=90 N/m (the paper's hardware steady state)"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.K_N=90, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, *obs, *bound]
+    set: [controller.nullspace_avoidance.K_N=90, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, *obs, *bound, *no_lead, *no_accel]
     expect: {outcome: done, collided: false, controller_final_distance_m: "0.040 .. 0.044", final_repulsion_N: "18 .. 26",
              final_distance_m: "0.040 .. 0.0487", perception_overstated_cycles: "<= 0", fusion.clouds_lost: 0}
+  # The law as it ships (docs/CONTROL_LAWS.md): set 1 with every deviation at its default, the
+  # observer, the speed and acceleration bounds and the approach lead, made for worlds that
+  # move (docs/BENCHMARK.md); at rest they leave the paper's steady state as it is.
+  - name: law_defaults
+    label: "set 1, the law's defaults (observer, bounds, approach lead)"
+    graph: ../solar_panel_map_only.yaml
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
+    expect: {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
+             final_ee_error_m: "<= 0.0001", perception_overstated_cycles: "<= 0", fusion.clouds_lost: 0}
   # Ground truth: the panel's exact geometry from the scene file (a known fixture, the
   # monitor's known_obstacles), one camera; the paper's law as printed, set 1.
   - name: known_fixture_set1
     label: "set 1, the panel a known fixture (ground truth)"
     graph: ../solar_panel.yaml
-    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, *no_obs, *no_bound]
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, *no_obs, *no_bound, *no_lead, *no_accel]
     expect: {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
              final_ee_error_m: "<= 0.0001"}
 plots:

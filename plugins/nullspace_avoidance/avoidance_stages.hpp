@@ -2,11 +2,13 @@
 // plain function or a small struct with its state, so that each is tested on its own
 // (tests/plugins/nullspace_avoidance/avoidance_stages_test.cpp). In the order update() runs them:
 //
+//   (a') ApproachRate     how fast d_min closes in: the lead taken off the distances in (a)
 //   (a) repel             witnesses -> Q (eq. 20), the sum of f(d_i), and the leverage Q could have
 //   (b) null_space_command Q -> f_N and psi_ddot from M_N x_ddot + D_N x_dot + K_N x = f_N (eq. 21),
 //                         or its first-order form when M_N = 0
 //   (c) DisturbanceObserver   subtracts the low-passed psi_ddot_measured - psi_ddot_commanded
 //   (d) bound_self_motion_speed   keeps psi_dot within what the joints allow along n_q
+//   (d') bound_self_motion_acceleration   and psi_ddot within a share of their acceleration limit
 //   (e) hold_psi_limit    past the o-function's range: hold psi at its limit instead
 //   (f) ModeMachine       emergency with hysteresis and the task-gain ramp; the fallback trigger
 //
@@ -14,6 +16,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "avoidance_math.hpp"
@@ -43,13 +46,15 @@ inline bool unmovable_within(const control::WitnessPair* witnesses, int count, d
   return false;
 }
 
+// `lead` [m] is taken off every witness distance before f(d): the distance the nearest obstacle
+// is expected to close in the lead time (ApproachRate); 0 is the paper's eq. 20.
 inline RepulsionSum repel(const Repulsion& f, const control::WitnessPair* witnesses, int count,
-                          const Eigen::Vector3d& u, const Eigen::Vector3d& p_S) noexcept {
+                          const Eigen::Vector3d& u, const Eigen::Vector3d& p_S, double lead = 0.0) noexcept {
   RepulsionSum s;
   for (int i = 0; i < count; ++i) {
     const auto& w = witnesses[i];
     if (!self_motion_moves(w.part)) continue;
-    const double f_i = f(w.distance);
+    const double f_i = f(w.distance - lead);
     s.repulsion += f_i;
     double lever = 0.0;
     s.Q += witness_torque(f_i, w.p_B_arm, w.p_B_obstacle, u, p_S, &lever);
@@ -57,6 +62,51 @@ inline RepulsionSum repel(const Repulsion& f, const control::WitnessPair* witnes
   }
   return s;
 }
+
+// (a') Approach rate -----------------------------------------------------------------------------
+
+// How fast the nearest obstacle closes in: the change of d_min over a window of cycles (at least
+// one camera frame, since the map's distance moves in steps), low-passed with time constant
+// tau_s. The repulsion then acts on the distance lead_s ahead, d - lead_s max(0, -rate) (at most
+// lead_max), so that an obstacle that comes fast is yielded to early and gently instead of all at
+// once at d_safe. Only a closing distance leads; a receding one and one at rest are as measured.
+struct ApproachRate {
+  static constexpr int kMaxWindow = 2048;
+  int window = 100;        // cycles, 2..kMaxWindow
+  double tau_s = 0.02;     // low-pass time constant
+  double lead_s = 0.0;     // 0: off, the paper's law
+  double lead_max = 0.025; // m
+  double range = 0.15;     // m: farther than this (or nothing seen) the history starts again, so
+                           // an obstacle that comes into view is not taken for one closing in
+
+  std::array<double, kMaxWindow> history{};
+  int filled = 0, head = 0;
+  double rate = 0.0;  // m/s, negative while closing in
+
+  void reset() noexcept {
+    filled = 0;
+    head = 0;
+    rate = 0.0;
+  }
+  // One cycle: d_min as the controller sees it, `present` false when there is no distance.
+  // The rate needs a whole window of distances within `range`. Returns the lead [m] for repel().
+  double update(double d_min, double dt, bool present) noexcept {
+    if (lead_s <= 0.0) return 0.0;
+    if (!present || !std::isfinite(d_min) || !(dt > 0) || d_min > range) {
+      reset();
+      return 0.0;
+    }
+    history[static_cast<std::size_t>(head)] = d_min;
+    head = (head + 1) % window;
+    if (filled < window) ++filled;
+    if (filled == window) {
+      // head is now the oldest entry, written window - 1 cycles ago.
+      const double raw = (d_min - history[static_cast<std::size_t>(head)]) / ((window - 1) * dt);
+      rate += std::min(1.0, dt / tau_s) * (raw - rate);
+    }
+    return std::min(lead_max, lead_s * std::max(0.0, -rate));
+  }
+};
 
 // (b) Null-space dynamics, eq. 21 --------------------------------------------------------------
 
@@ -134,6 +184,21 @@ inline double self_motion_speed_limit(const arm::Vector7& n_q, const arm::Vector
 // it; a command that keeps within that passes unchanged.
 inline double bound_self_motion_speed(double command, double psi_dot, double psi_dot_max, double tau_s) noexcept {
   return std::clamp(command, (-psi_dot_max - psi_dot) / tau_s, (psi_dot_max - psi_dot) / tau_s);
+}
+
+// (d') Self-motion acceleration bound ----------------------------------------------------------
+
+// The largest arm-angle acceleration whose self-motion alone, q_ddot = n_q psi_ddot, keeps every
+// joint within `ratio` of the acceleration limit a_max: ratio a_max / max_i |n_q,i| (1e9 where
+// nothing binds).
+inline double self_motion_acceleration_limit(const arm::Vector7& n_q, double a_max, double ratio) noexcept {
+  const double n = n_q.cwiseAbs().maxCoeff();
+  return n > 1e-9 && a_max > 0 ? ratio * a_max / n : 1e9;
+}
+
+// Clamps the command to +-psi_ddot_max; a command within passes unchanged.
+inline double bound_self_motion_acceleration(double command, double psi_ddot_max) noexcept {
+  return std::clamp(command, -psi_ddot_max, psi_ddot_max);
 }
 
 // (e) Psi limits ---------------------------------------------------------------------------------

@@ -65,6 +65,17 @@ class NullspaceAvoidance final : public control::ControlLaw {
         .param_double("max_joint_speed_ratio", 0.5, 0.0, 1.0, "",
                       "share of each joint's velocity limit the self-motion may use (0: unbounded, the paper's law)")
         .param_double("speed_limit_ms", 10.0, 1.0, 1000.0, "ms", "time constant of the self-motion speed bound")
+        .param_double("approach_lead_ms", 300.0, 0.0, 1000.0, "ms",
+                      "repel at the distance the nearest obstacle will have closed in this time (0: off, the paper's law)")
+        .param_double("approach_lead_max", 0.05, 0.0, 1.0, "m", "the most that lead takes off a distance")
+        .param_double("approach_range", 0.15, 0.0, 10.0, "m",
+                      "the approach rate needs a whole window of distances below this (an obstacle coming into view is no approach)")
+        .param_double("approach_window_ms", 100.0, 2.0, 2000.0, "ms",
+                      "window of the approach rate (at least one camera frame: the map's distance moves in steps)")
+        .param_double("max_joint_acceleration_ratio", 1.5, 0.0, 10.0, "",
+                      "share of joint_acceleration_limit the self-motion may ask of each joint (0: unbounded, the paper's law)")
+        .param_double("joint_acceleration_limit", 10.0, 1e-3, 1e4, "rad/s^2",
+                      "the joints' acceleration limit (URDF has none), for max_joint_acceleration_ratio")
         .param_double("observer_ms", 50.0, 0.0, 1e4, "ms",
                       "null-space disturbance observer time constant (0: off, the paper's law)");
     m.rule_less("d_lim", "d_safe", "d_lim < d_safe (the emergency distance inside the repulsion's reach)");
@@ -97,6 +108,12 @@ class NullspaceAvoidance final : public control::ControlLaw {
     observer_.time_constant_s = p.get_double("observer_ms") * 1e-3;
     speed_ratio_ = p.get_double("max_joint_speed_ratio");
     speed_tau_s_ = p.get_double("speed_limit_ms") * 1e-3;
+    accel_ratio_ = p.get_double("max_joint_acceleration_ratio");
+    approach_.lead_s = p.get_double("approach_lead_ms") * 1e-3;
+    approach_.lead_max = p.get_double("approach_lead_max");
+    approach_.range = p.get_double("approach_range");
+    approach_window_s_ = p.get_double("approach_window_ms") * 1e-3;
+    accel_limit_ = p.get_double("joint_acceleration_limit");
     for (int i = 0; i < arm::kDof; ++i) joint_speed_limit_[i] = model.joints()[static_cast<std::size_t>(i)].velocity;
     return Status::Ok();
   }
@@ -104,6 +121,9 @@ class NullspaceAvoidance final : public control::ControlLaw {
   void start(const ControlInput& in, const Vector7&) noexcept override {
     core_.start(in);
     modes_.reset();
+    approach_.reset();
+    approach_.window = std::clamp(static_cast<int>(std::lround(approach_window_s_ / std::max(in.dt, 1e-6))), 2,
+                                  ApproachRate::kMaxWindow);
     observer_.reset();
   }
 
@@ -117,7 +137,9 @@ class NullspaceAvoidance final : public control::ControlLaw {
     const double d_min = in.has_distance ? in.d_min : 1e9;
 
     // (a) The generalised repulsion on the arm angle, eq. 20 summed over the distinct obstacles.
-    const RepulsionSum r = repel(rep_, in.witnesses.data(), in.witness_count, aa.u_B, aa.p_BS);
+    //     (a') on the distances the nearest obstacle is about to close to.
+    const double lead = approach_.update(d_min, in.dt, in.has_distance);
+    const RepulsionSum r = repel(rep_, in.witnesses.data(), in.witness_count, aa.u_B, aa.p_BS, lead);
     // (b) The null space as a mass-damper(-spring) in x_N = rho0 o(psi), eq. 21.
     const ODerivatives o = o_function(o_, std::clamp(psi, -psi_limit_, psi_limit_));
     const NullSpaceCommand n = null_space_command(null_space_, r.Q, rho0, o, psi_dot);
@@ -126,6 +148,9 @@ class NullspaceAvoidance final : public control::ControlLaw {
     if (speed_ratio_ > 0) {
       const double psi_dot_max = self_motion_speed_limit(aa.n_q, joint_speed_limit_, speed_ratio_);
       psi_ddot_des = bound_self_motion_speed(psi_ddot_des, psi_dot, psi_dot_max, speed_tau_s_);
+    }
+    if (accel_ratio_ > 0) {
+      psi_ddot_des = bound_self_motion_acceleration(psi_ddot_des, self_motion_acceleration_limit(aa.n_q, accel_limit_, accel_ratio_));
     }
     psi_ddot_des = hold_psi_limit(psi_ddot_des, psi, psi_dot, psi_limit_);
     // (f) Emergency (the task-gain ramp) and the fallback trigger.
@@ -152,6 +177,9 @@ class NullspaceAvoidance final : public control::ControlLaw {
   NullSpaceDynamics null_space_;
   DisturbanceObserver observer_;
   double speed_ratio_ = 0.5, speed_tau_s_ = 0.01;
+  double accel_ratio_ = 0.0, accel_limit_ = 10.0;
+  ApproachRate approach_;
+  double approach_window_s_ = 0.1;
   Vector7 joint_speed_limit_ = Vector7::Zero();
   ModeMachine modes_;
 };

@@ -224,6 +224,89 @@ TEST(SpeedBound, ClampsExactlyAtTheLimitAndPassesBelowIt) {
   }
 }
 
+// (d') ------------------------------------------------------------------------------------------
+
+TEST(AccelerationBound, LimitIsTheLargestAccelerationEveryJointAllowsByBruteForce) {
+  arm::Vector7 n_q;
+  n_q << 0.9, -2.4, 0.1, 0.0, 1.3, -0.5, 3.1;
+  const double a_max = 10.0, ratio = 1.5;
+  const double limit = self_motion_acceleration_limit(n_q, a_max, ratio);
+  // Oracle: scan upwards until some joint of n_q a passes ratio a_max.
+  double a = 0;
+  while (((n_q * (a + 1e-5)).cwiseAbs().array() <= ratio * a_max).all()) a += 1e-5;
+  EXPECT_NEAR(limit, a, 2e-5);
+  EXPECT_EQ(self_motion_acceleration_limit(arm::Vector7::Zero(), a_max, ratio), 1e9);
+  EXPECT_EQ(bound_self_motion_acceleration(1e6, limit), limit);
+  EXPECT_EQ(bound_self_motion_acceleration(-1e6, limit), -limit);
+  EXPECT_EQ(bound_self_motion_acceleration(0.3 * limit, limit), 0.3 * limit);
+}
+
+// (a') ------------------------------------------------------------------------------------------
+
+// The nearest distance as the controller sees it from a camera's map: d(t) held between frames.
+double framed(double d0, double v, double t, double frame_s) { return d0 + v * frame_s * std::floor(t / frame_s); }
+
+TEST(ApproachRate, AClosingObstacleLeadsByItsSpeedTimesTheLeadTime) {
+  const double dt = 1e-3;
+  for (double frame : {1.0 / 30, 0.1}) {
+    for (double v : {-0.05, -0.2}) {
+      ApproachRate a;
+      a.window = 120;  // longer than a 10 Hz frame
+      a.lead_s = 0.3;
+      a.lead_max = 0.05;
+      double lead = 0;
+      a.range = 1.0;
+      for (int k = 0; k < 1000; ++k) lead = a.update(framed(0.3, v, k * dt, frame), dt, true);
+      // The window sees whole frames only: within one frame's step over the window of the speed.
+      EXPECT_NEAR(a.rate, v, std::abs(v) * frame / (119 * dt) + 1e-9) << "frame " << frame << " v " << v;
+      EXPECT_NEAR(lead, std::min(0.05, 0.3 * -a.rate), 1e-12);
+    }
+  }
+}
+
+TEST(ApproachRate, RecedingRestingAbsentOrOffGiveNoLead) {
+  const double dt = 1e-3;
+  ApproachRate a;
+  a.window = 50;
+  a.range = 1.0;
+  a.lead_s = 0.3;
+  for (int k = 0; k < 500; ++k) EXPECT_EQ(a.update(0.1 + 0.1 * k * dt, dt, true), 0.0);  // receding
+  EXPECT_NEAR(a.rate, 0.1, 1e-9);
+  for (int k = 0; k < 500; ++k) a.update(0.04, dt, true);  // at rest
+  EXPECT_NEAR(a.rate, 0.0, 1e-9);
+  for (int k = 0; k < 200; ++k) a.update(0.2 - 0.2 * k * dt, dt, true);
+  EXPECT_GT(a.update(0.16, dt, true), 0.0);
+  EXPECT_EQ(a.update(0.15, dt, false), 0.0);  // no distance: the history starts again
+  EXPECT_EQ(a.rate, 0.0);
+  EXPECT_EQ(a.filled, 0);
+  // An obstacle coming into view (nothing within range, then 70 mm) is no approach: the rate
+  // waits for a whole window of distances in range.
+  ApproachRate view;
+  view.window = 50;
+  view.lead_s = 0.3;
+  for (int k = 0; k < 100; ++k) EXPECT_EQ(view.update(0.2, dt, true), 0.0);
+  for (int k = 0; k < 100; ++k) EXPECT_EQ(view.update(0.07, dt, true), 0.0);
+  EXPECT_EQ(view.rate, 0.0);
+  ApproachRate off;  // lead_s = 0: the paper's law
+  for (int k = 0; k < 500; ++k) EXPECT_EQ(off.update(0.3 - 0.3 * k * dt, dt, true), 0.0);
+}
+
+TEST(Repel, ALeadActsAsTheDistanceThatMuchNearer) {
+  const Repulsion f;
+  const Eigen::Vector3d S(0, 0, -0.1), u = Eigen::Vector3d(0.2, -0.3, -1).normalized();
+  std::array<WitnessPair, 1> w;
+  w[0].p_B_arm = {0.05, 0.1, -0.2};
+  w[0].distance = 0.06;
+  w[0].p_B_obstacle = w[0].p_B_arm - 0.06 * Eigen::Vector3d(1, 0.2, 0).normalized();
+  w[0].part = ArmPart::kUpperArm;
+  EXPECT_EQ(repel(f, w.data(), 1, u, S).repulsion, 0.0);
+  EXPECT_NEAR(repel(f, w.data(), 1, u, S, 0.02).repulsion, f(0.04), 1e-9);
+  EXPECT_DOUBLE_EQ(repel(f, w.data(), 1, u, S, 0.055).repulsion, f.f_max());
+  // The direction is the witness's own: Q scales with the force.
+  const double q1 = repel(f, w.data(), 1, u, S, 0.02).Q, q2 = repel(f, w.data(), 1, u, S, 0.03).Q;
+  EXPECT_NEAR(q1 / q2, f(0.04) / f(0.03), 1e-9);
+}
+
 // (e) -------------------------------------------------------------------------------------------
 
 TEST(PsiLimit, InsideTheRangeTheCommandPassesBeyondItPsiIsPulledBack) {
