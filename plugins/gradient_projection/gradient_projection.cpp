@@ -31,11 +31,13 @@
 //
 // Real time: update() and start() allocate nothing, lock nothing, throw nothing; every matrix is
 // fixed-size and the workspace is built in configure().
+#include <algorithm>
 #include <cmath>
 
 #include "gradient_projection.hpp"
 #include "selfmotion/arm/arm_angle.hpp"
 #include "selfmotion/arm/dynamics.hpp"
+#include "selfmotion/control/approach_rate.hpp"
 #include "selfmotion/control/extended_inverse_dynamics.hpp"
 
 namespace selfmotion::plugins {
@@ -64,7 +66,15 @@ class GradientProjection final : public control::ControlLaw {
         .param_double("joint_damping", 50.0, 0.0, 1e3, "1/s",
                       "D_q: null-space joint damping, q_ddot_0 -= D_q q_dot (50 = D_N / M_N of nullspace_avoidance)")
         .param_double("emergency_ramp_ms", 30.0, 1.0, 1000.0, "ms", "task stiffness ramps to zero / back within this")
-        .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this");
+        .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this")
+        // The arm-angle law's approach lead, the same names and defaults: both laws repel on the
+        // same potential (selfmotion/control/approach_rate.hpp).
+        .param_double("approach_lead_ms", 300.0, 0.0, 1000.0, "ms",
+                      "repel at the distance the nearest obstacle will have closed in this time (0: off)")
+        .param_double("approach_lead_max", 0.05, 0.0, 1.0, "m", "the most that lead takes off a distance")
+        .param_double("approach_range", 0.15, 0.0, 10.0, "m",
+                      "the approach rate needs a whole window of distances below this")
+        .param_double("approach_window_ms", 100.0, 2.0, 2000.0, "ms", "window of the approach rate");
     // The inner loop: the core's parameters (names, defaults, ranges), without the arm angle's.
     control::ExtendedInverseDynamics::declare_inner_loop_params(m);
     m.rule_less("d_lim", "d_safe", "d_lim < d_safe (the emergency distance inside the repulsion's reach)");
@@ -91,6 +101,10 @@ class GradientProjection final : public control::ControlLaw {
     model_ = &model;
     data_ = std::make_unique<arm::ArmData>(model);
     rep_ = {p.get_double("K"), p.get_double("d_safe"), p.get_double("d_lim")};
+    approach_.lead_s = p.get_double("approach_lead_ms") * 1e-3;
+    approach_.lead_max = p.get_double("approach_lead_max");
+    approach_.range = p.get_double("approach_range");
+    approach_window_s_ = p.get_double("approach_window_ms") * 1e-3;
     gradient_gain_ = p.get_double("gradient_gain");
     joint_damping_ = p.get_double("joint_damping");
     ramp_.d_lim = rep_.d_lim;
@@ -105,7 +119,10 @@ class GradientProjection final : public control::ControlLaw {
     return Status::Ok();
   }
 
-  void start(const ControlInput&, const Vector7&) noexcept override {
+  void start(const ControlInput& in, const Vector7&) noexcept override {
+    approach_.reset();
+    approach_.window = std::clamp(static_cast<int>(std::lround(approach_window_s_ / std::max(in.dt, 1e-6))), 2,
+                                  control::ApproachRate::kMaxWindow);
     integral_.setZero();
     ramp_.reset();
     psi_reference_.active = false;  // the next update measures psi from the arm plane it finds
@@ -128,14 +145,16 @@ class GradientProjection final : public control::ControlLaw {
     control::damped_pseudo_inverse(J, manipulability, damping_max_, manipulability_min_, J_pinv);
     auto project = [&](const Vector7& x) -> Vector7 { return x - J_pinv * (J * x); };
 
-    // Repulsion gradient: sum_i J_p(p_i)^T f(d_i) n_i over every witness, whatever its part.
+    // Repulsion gradient: sum_i J_p(p_i)^T f(d_i - lead) n_i over every witness, whatever its
+    // part; the lead is the approach rate's, as in the arm-angle law.
+    const double lead = approach_.update(in.has_distance ? in.d_min : 1e9, in.dt, in.has_distance);
     const gp::ArmPoints points = gp::arm_points(model, d);
     Vector7 gradient = Vector7::Zero();
     double repulsion = 0.0;
     bool unmovable_close = false;
     for (int i = 0; i < std::min(in.witness_count, control::kMaxWitnesses); ++i) {
       const auto& w = in.witnesses[static_cast<std::size_t>(i)];
-      const double f = rep_(w.distance);
+      const double f = rep_(w.distance - lead);
       const Eigen::Vector3d diff = w.p_B_arm - w.p_B_obstacle;
       const double norm = diff.norm();
       if (f == 0.0 || norm < 1e-12) continue;  // touching: no direction to push along
@@ -184,6 +203,8 @@ class GradientProjection final : public control::ControlLaw {
   std::unique_ptr<arm::ArmData> data_;
   arm::ArmAngleReference psi_reference_;
   gp::Repulsion rep_;
+  control::ApproachRate approach_;
+  double approach_window_s_ = 0.1;
   gp::EmergencyRamp ramp_;
   double gradient_gain_ = 650.0, joint_damping_ = 50.0;
   Vector6 kp_ = Vector6::Zero(), kd_ = Vector6::Zero(), ki_ = Vector6::Zero();

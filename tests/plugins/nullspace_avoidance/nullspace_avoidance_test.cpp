@@ -113,8 +113,9 @@ class LawTest : public ::testing::Test {
 };
 
 TEST_F(LawTest, ExactDecouplingRealisesPsiDdotAndTheTask) {
-  // The paper's law exactly: no damping, no speed bound, no observer.
-  auto law = make({{"damping_max", 0.0}, {"max_joint_speed_ratio", 0.0}, {"observer_ms", 0.0}});
+  // The paper's law exactly: no damping, no speed or acceleration bound, no observer, no lead.
+  auto law = make({{"damping_max", 0.0}, {"max_joint_speed_ratio", 0.0}, {"observer_ms", 0.0},
+                   {"max_joint_acceleration_ratio", 0.0}, {"approach_lead_ms", 0.0}});
   control::ControlInput in = input(0.03);
   law->start(in, arm::Vector7::Zero());
   control::ControlOutput out;
