@@ -67,8 +67,15 @@ class GradientProjection final : public control::ControlLaw {
                       "D_q: null-space joint damping, q_ddot_0 -= D_q q_dot (50 = D_N / M_N of nullspace_avoidance)")
         .param_double("emergency_ramp_ms", 30.0, 1.0, 1000.0, "ms", "task stiffness ramps to zero / back within this")
         .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this")
-        // The arm-angle law's approach lead, the same names and defaults: both laws repel on the
-        // same potential (selfmotion/control/approach_rate.hpp).
+        // The arm-angle law's bounds on self-motion and its approach lead, the same names and
+        // defaults: both laws keep their null-space motion within the same joint limits and
+        // repel on the same potential (selfmotion/control/approach_rate.hpp).
+        .param_double("max_joint_speed_ratio", 0.5, 0.0, 1.0, "",
+                      "share of each joint's velocity limit the null-space motion may use (0: unbounded)")
+        .param_double("speed_limit_ms", 10.0, 1.0, 1000.0, "ms", "time constant of the null-space speed bound")
+        .param_double("max_joint_acceleration_ratio", 1.5, 0.0, 10.0, "",
+                      "share of joint_acceleration_limit the null-space motion may ask of each joint (0: unbounded)")
+        .param_double("joint_acceleration_limit", 10.0, 1e-3, 1e4, "rad/s^2", "the joints' acceleration limit (URDF has none)")
         .param_double("approach_lead_ms", 300.0, 0.0, 1000.0, "ms",
                       "repel at the distance the nearest obstacle will have closed in this time (0: off)")
         .param_double("approach_lead_max", 0.05, 0.0, 1.0, "m", "the most that lead takes off a distance")
@@ -107,6 +114,11 @@ class GradientProjection final : public control::ControlLaw {
     approach_window_s_ = p.get_double("approach_window_ms") * 1e-3;
     gradient_gain_ = p.get_double("gradient_gain");
     joint_damping_ = p.get_double("joint_damping");
+    speed_ratio_ = p.get_double("max_joint_speed_ratio");
+    speed_tau_s_ = p.get_double("speed_limit_ms") * 1e-3;
+    accel_ratio_ = p.get_double("max_joint_acceleration_ratio");
+    accel_limit_ = p.get_double("joint_acceleration_limit");
+    for (int i = 0; i < arm::kDof; ++i) joint_speed_limit_[i] = model.joints()[static_cast<std::size_t>(i)].velocity;
     ramp_.d_lim = rep_.d_lim;
     ramp_.ramp_s = p.get_double("emergency_ramp_ms") * 1e-3;
     ramp_.hysteresis = p.get_double("resume_hysteresis");
@@ -184,7 +196,11 @@ class GradientProjection final : public control::ControlLaw {
 
     // Task, then the projected gradient and damping.
     const Vector7 q_ddot_0 = gradient_gain_ * gradient - joint_damping_ * in.q_dot;
-    out.q_ddot = J_pinv * (a_star - d.tip_bias) + project(q_ddot_0);
+    // Within the joints' limits as the arm-angle law's self-motion is (null_space_scale).
+    const Vector7 a_N = project(q_ddot_0);
+    const double scale =
+        gp::null_space_scale(a_N, project(in.q_dot), joint_speed_limit_, speed_ratio_, speed_tau_s_, accel_limit_, accel_ratio_);
+    out.q_ddot = J_pinv * (a_star - d.tip_bias) + scale * a_N;
     out.tau.noalias() = d.M * out.q_ddot;
     out.tau += d.nle;
 
@@ -207,6 +223,8 @@ class GradientProjection final : public control::ControlLaw {
   double approach_window_s_ = 0.1;
   gp::EmergencyRamp ramp_;
   double gradient_gain_ = 650.0, joint_damping_ = 50.0;
+  double speed_ratio_ = 0.5, speed_tau_s_ = 0.01, accel_ratio_ = 1.5, accel_limit_ = 10.0;
+  Vector7 joint_speed_limit_ = Vector7::Zero();
   Vector6 kp_ = Vector6::Zero(), kd_ = Vector6::Zero(), ki_ = Vector6::Zero();
   double integral_limit_ = 0.01, damping_max_ = 0.05, manipulability_min_ = 0.005;
   Vector6 integral_ = Vector6::Zero();

@@ -108,4 +108,26 @@ struct EmergencyRamp {
   }
 };
 
+// The arm-angle law's speed and acceleration bounds on self-motion, for a null-space command
+// in joint space: the largest s in [0, 1] such that s a_N asks no joint to take its null-space
+// velocity v_N past speed_ratio v_max (approached with time constant tau_s, as
+// bound_self_motion_speed does along n_q) nor to accelerate by more than accel_ratio a_max.
+// One scale for the whole vector keeps the command in the null space. A ratio of 0 is no bound.
+inline double null_space_scale(const arm::Vector7& a_N, const arm::Vector7& v_N, const arm::Vector7& v_max,
+                               double speed_ratio, double tau_s, double a_max, double accel_ratio) noexcept {
+  double s = 1.0;
+  for (int i = 0; i < arm::kDof; ++i) {
+    const double a = a_N[i];
+    if (a == 0.0) continue;
+    if (speed_ratio > 0 && v_max[i] > 0) {
+      // Allowed: (-speed_ratio v_max - v_N) / tau <= s a <= (speed_ratio v_max - v_N) / tau.
+      const double hi = (speed_ratio * v_max[i] - v_N[i]) / tau_s, lo = (-speed_ratio * v_max[i] - v_N[i]) / tau_s;
+      const double bound = a > 0 ? hi : lo;
+      s = std::min(s, std::max(0.0, bound / a));
+    }
+    if (accel_ratio > 0 && a_max > 0) s = std::min(s, accel_ratio * a_max / std::abs(a));
+  }
+  return std::max(0.0, s);
+}
+
 }  // namespace selfmotion::plugins::gradient_projection

@@ -15,6 +15,7 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 
 #include "arm_cases.hpp"
+#include "gradient_projection.hpp"
 #include "kdl_chain.hpp"
 #include "selfmotion/arm/data.hpp"
 #include "selfmotion/arm/kinematics.hpp"
@@ -158,7 +159,10 @@ class GradientProjectionTest : public ::testing::Test {
   Eigen::Vector3d phi_, S_, E_, W_;
 };
 
-const std::map<std::string, ParamValue> kUndamped = {{"damping_max", 0.0}};
+// The law's equation as written: no damped pseudo-inverse, no bounds on the null-space motion
+// (those have their own test, NullSpaceScale), no approach lead (static witnesses have none).
+const std::map<std::string, ParamValue> kUndamped = {
+    {"damping_max", 0.0}, {"max_joint_speed_ratio", 0.0}, {"max_joint_acceleration_ratio", 0.0}, {"approach_lead_ms", 0.0}};
 
 // (1) No witness: the task part is the inverse_dynamics plugin's. At rest on the start pose its
 // arm-angle command is 0 and eq. 24 (decoupling: paper) is J# (a* - J_dot q_dot): the torques agree.
@@ -215,7 +219,8 @@ class WitnessMotion : public GradientProjectionTest {
     none.witness_count = 0;
     none.has_distance = false;
     const double gain = 2.0;
-    const std::map<std::string, ParamValue> p = {{"damping_max", 0.0}, {"gradient_gain", gain}};
+    std::map<std::string, ParamValue> p = kUndamped;
+    p["gradient_gain"] = gain;
     const ControlOutput a = once("gradient_projection", p, rest), b = once("gradient_projection", p, none);
     const Vector7 delta = a.q_ddot - b.q_ddot;
     ASSERT_GT(delta.norm(), 1e-3);
@@ -313,7 +318,8 @@ TEST_F(GradientProjectionTest, EmergencyEntryExitHysteresisAndTheStiffnessRamp) 
   in.a_ref.setZero();
   // A small gradient gain keeps the null-space acceleration within what the tool's second
   // differences resolve; that it never reaches the tool is the test above.
-  auto law = make("gradient_projection", {{"damping_max", 0.0}, {"gradient_gain", 1.0}});
+  auto law = make("gradient_projection", {{"damping_max", 0.0}, {"gradient_gain", 1.0}, {"max_joint_speed_ratio", 0.0},
+                                          {"max_joint_acceleration_ratio", 0.0}});
   law->start(in, Vector7::Zero());
   ControlOutput out;
   auto step = [&](double d) {
@@ -385,6 +391,51 @@ TEST_F(GradientProjectionTest, BadParametersAreRefusedByName) {
     EXPECT_NE(diag.str().find("law 'gradient_projection' parameter '" + param + "'"), std::string::npos)
         << diag.str();
   }
+}
+
+// The null-space bounds: brute force over the scale. The command s a_N keeps every joint within
+// its speed and acceleration bound, and any larger s breaks one of them.
+TEST(NullSpaceScale, IsTheLargestScaleWithinEveryJointsBounds) {
+  namespace gp = selfmotion::plugins::gradient_projection;
+  Vector7 v_max;
+  v_max << 2, 2, 2, 2, 2.5, 3, 3;
+  const double ratio = 0.5, tau = 0.01, a_max = 10, a_ratio = 1.5;
+  auto within = [&](const Vector7& a, const Vector7& v, double s) {
+    for (int i = 0; i < 7; ++i) {
+      const double x = s * a[i];
+      if (x != 0.0 && std::abs(x) > a_ratio * a_max + 1e-12) return false;
+      if (x > 0 && v[i] + tau * x > ratio * v_max[i] + 1e-12) return false;
+      if (x < 0 && v[i] + tau * x < -ratio * v_max[i] - 1e-12) return false;
+    }
+    return true;
+  };
+  std::uint64_t state = 12345;
+  auto uniform = [&](double lo, double hi) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + (hi - lo) * static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  int bound = 0;
+  for (int k = 0; k < 500; ++k) {
+    Vector7 a, v;
+    for (int i = 0; i < 7; ++i) {
+      a[i] = uniform(-40, 40);
+      v[i] = uniform(-0.9, 0.9) * ratio * v_max[i];
+    }
+    const double s = gp::null_space_scale(a, v, v_max, ratio, tau, a_max, a_ratio);
+    ASSERT_GE(s, 0.0);
+    ASSERT_LE(s, 1.0);
+    EXPECT_TRUE(within(a, v, s)) << k;
+    if (s < 1.0) {
+      EXPECT_FALSE(within(a, v, s + 1e-6)) << k;
+      ++bound;
+    }
+  }
+  EXPECT_GT(bound, 100);
+  // A command within every bound passes whole; ratios of 0 bound nothing.
+  Vector7 small = Vector7::Constant(0.5), rest = Vector7::Zero();
+  EXPECT_EQ(gp::null_space_scale(small, rest, v_max, ratio, tau, a_max, a_ratio), 1.0);
+  Vector7 huge = Vector7::Constant(1e6);
+  EXPECT_EQ(gp::null_space_scale(huge, rest, v_max, 0.0, tau, a_max, 0.0), 1.0);
 }
 
 }  // namespace
