@@ -64,33 +64,121 @@ VoxelObstacles::VoxelObstacles(double resolution, std::span<const VoxelKey> occu
   while ((1 << block_shift_) < b) ++block_shift_;
   block_edge_ = resolution * b;
 
-  // Unique voxels.
-  KeyIndex voxel_index(occupied.size());
-  std::vector<VoxelKey> keys;
-  keys.reserve(occupied.size());
+  // Unique voxels, in input order (`keys`), and the positions in `occupied` of their first
+  // occurrences sorted by (z, y, x) (`by_zyx`).
+  const std::size_t m = occupied.size();
+  std::int32_t lo[3] = {kKeyLimit, kKeyLimit, kKeyLimit}, hi[3] = {-kKeyLimit, -kKeyLimit, -kKeyLimit};
   for (const VoxelKey& k : occupied) {
     if (std::abs(k.x) > kKeyLimit || std::abs(k.y) > kKeyLimit || std::abs(k.z) > kKeyLimit)
       throw std::invalid_argument("VoxelObstacles: expected voxel keys within +-2^20, got (" + std::to_string(k.x) +
                                   ", " + std::to_string(k.y) + ", " + std::to_string(k.z) + ")");
-    if (voxel_index.insert(pack_key(k.x, k.y, k.z)).second) keys.push_back(k);
+    const std::int32_t c[3] = {k.x, k.y, k.z};
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], c[d]);
+      hi[d] = std::max(hi[d], c[d]);
+    }
   }
-  const std::size_t n = keys.size();
+  int bits[3] = {0, 0, 0};
+  for (int d = 0; d < 3 && m > 0; ++d)
+    while ((static_cast<std::int64_t>(hi[d]) - lo[d]) >> bits[d]) ++bits[d];
+  std::vector<std::uint32_t> by_zyx;
+  by_zyx.reserve(m);
+  if (bits[0] + bits[1] + bits[2] <= 32 && m <= 0xffffffffu) {
+    // The common case: the keys' extent fits in 32 bits, and (key, position) in one word.
+    std::vector<std::uint64_t> words(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      const VoxelKey& k = occupied[i];
+      const std::uint64_t key = (static_cast<std::uint64_t>(k.z - lo[2]) << (bits[0] + bits[1])) |
+                                (static_cast<std::uint64_t>(k.y - lo[1]) << bits[0]) |
+                                static_cast<std::uint64_t>(k.x - lo[0]);
+      words[i] = key << 32 | i;
+    }
+    std::sort(words.begin(), words.end());
+    for (std::size_t s = 0; s < m; ++s)
+      if (s == 0 || (words[s] >> 32) != (words[s - 1] >> 32)) by_zyx.push_back(static_cast<std::uint32_t>(words[s]));
+  } else {
+    // pack_key puts z in the high bits and x in the low ones: it sorts as (z, y, x).
+    struct Entry {
+      std::uint64_t key;
+      std::uint32_t pos;
+    };
+    std::vector<Entry> entries(m);
+    for (std::size_t i = 0; i < m; ++i)
+      entries[i] = {pack_key(occupied[i].x, occupied[i].y, occupied[i].z), static_cast<std::uint32_t>(i)};
+    std::sort(entries.begin(), entries.end(),
+              [](const Entry& a, const Entry& c) { return a.key != c.key ? a.key < c.key : a.pos < c.pos; });
+    for (std::size_t s = 0; s < m; ++s)
+      if (s == 0 || entries[s].key != entries[s - 1].key) by_zyx.push_back(entries[s].pos);
+  }
+  const std::size_t n = by_zyx.size();
+  // A first occurrence's rank among the first occurrences, in input order, is its voxel index.
+  std::vector<std::uint32_t> index_of(m, KeyIndex::kNotFound);
+  for (const std::uint32_t pos : by_zyx) index_of[pos] = 0;
+  std::vector<VoxelKey> keys;
+  keys.reserve(n);
+  for (std::size_t i = 0; i < m; ++i) {
+    if (index_of[i] == KeyIndex::kNotFound) continue;
+    index_of[i] = static_cast<std::uint32_t>(keys.size());
+    keys.push_back(occupied[i]);
+  }
 
-  // Obstacles: connected components over the half of the neighbourhood that comes "after" a voxel.
-  DisjointSets sets(n);
+  // Obstacles: connected components, found row by row. A row is the sorted voxels of one (z, y),
+  // and the rows too are sorted by (z, y). Each row is joined with itself and with the rows
+  // "after" it within the reach: for each dz in 0..r those of plane z + dz with y in
+  // [y - r, y + r] (y + 1 on for dz = 0), a contiguous run of rows whose start only moves on
+  // from one row to the next. Two rows are joined by a sweep along x. The union-find runs over
+  // the sorted positions.
   const int r = options.cluster_reach;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const VoxelKey& k = keys[i];
-    for (int dz = 0; dz <= r; ++dz)
-      for (int dy = (dz == 0 ? 0 : -r); dy <= r; ++dy)
-        for (int dx = (dz == 0 && dy == 0 ? 1 : -r); dx <= r; ++dx) {
-          const std::uint32_t j = voxel_index.find(pack_key(k.x + dx, k.y + dy, k.z + dz));
-          if (j != KeyIndex::kNotFound) sets.unite(i, j);
-        }
+  std::vector<std::int32_t> xs(n);
+  // (z + 2^20) * 2^22 + (y + 2^20): ordered as (z, y), and y +- r never reaches another plane.
+  std::vector<std::int64_t> row_key;
+  std::vector<std::uint32_t> row_begin;
+  row_key.reserve(n / 2 + 1);
+  row_begin.reserve(n / 2 + 2);
+  for (std::size_t s = 0; s < n; ++s) {
+    const VoxelKey& k = occupied[by_zyx[s]];
+    const std::int32_t x = k.x, y = k.y, z = k.z;
+    xs[s] = x;
+    const std::int64_t rk = ((static_cast<std::int64_t>(z) + (1 << 20)) << 22) + (y + (1 << 20));
+    if (row_key.empty() || rk != row_key.back()) {
+      row_key.push_back(rk);
+      row_begin.push_back(static_cast<std::uint32_t>(s));
+    }
   }
+  const std::size_t row_count = row_key.size();
+  row_begin.push_back(static_cast<std::uint32_t>(n));
+  DisjointSets sets(n);
+  std::uint32_t next_row[5] = {0, 0, 0, 0, 0};  // per dz: the first row not below the run
+  // Within a row: neighbours in x order within the reach, so that a row's runs (voxels with
+  // gaps of at most r between them) are joined first and a voxel of another row needs joining
+  // with one voxel per run only.
+  for (std::uint32_t a = 0; a < row_count; ++a)
+    for (std::uint32_t s = row_begin[a] + 1; s < row_begin[a + 1]; ++s)
+      if (xs[s] - xs[s - 1] <= r) sets.unite(s - 1, s);
+  for (std::uint32_t a = 0; a < row_count; ++a) {
+    const std::uint32_t a0 = row_begin[a], a1 = row_begin[a + 1];
+    for (int dz = 0; dz <= r; ++dz) {
+      const std::int64_t plane = row_key[a] + (static_cast<std::int64_t>(dz) << 22);
+      const std::int64_t from = dz == 0 ? plane + 1 : plane - r, to = plane + r;
+      std::uint32_t& first = next_row[dz];
+      while (first < row_count && row_key[first] < from) ++first;
+      for (std::uint32_t c = first; c < row_count && row_key[c] <= to; ++c) {
+        const std::uint32_t c1 = row_begin[c + 1];
+        std::uint32_t t0 = row_begin[c];
+        for (std::uint32_t s = a0; s < a1 && t0 < c1; ++s) {
+          while (t0 < c1 && xs[t0] < xs[s] - r) ++t0;
+          for (std::uint32_t t = t0; t < c1 && xs[t] <= xs[s] + r; ++t)
+            if (t == t0 || xs[t] - xs[t - 1] > r) sets.unite(s, t);
+        }
+      }
+    }
+  }
+  std::vector<std::uint32_t> sorted_of(n);
+  for (std::uint32_t s = 0; s < n; ++s) sorted_of[index_of[by_zyx[s]]] = s;
+  // Obstacles are numbered in the order their first voxel comes in the input.
   std::vector<std::uint32_t> label(n, KeyIndex::kNotFound), cluster(n);
   for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t root = sets.find(i);
+    const std::uint32_t root = sets.find(sorted_of[i]);
     if (label[root] == KeyIndex::kNotFound) label[root] = static_cast<std::uint32_t>(cluster_count_++);
     cluster[i] = label[root];
   }
@@ -101,16 +189,24 @@ VoxelObstacles::VoxelObstacles(double resolution, std::span<const VoxelKey> occu
     return pack_key(k.x >> block_shift_, k.y >> block_shift_, k.z >> block_shift_);
   };
   auto super_key = [&](const VoxelKey& k) { return pack_key(k.x >> super_shift, k.y >> super_shift, k.z >> super_shift); };
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::vector<std::uint64_t> bkey(n), skey(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    bkey[i] = block_key(keys[i]);
-    skey[i] = super_key(keys[i]);
-  }
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t c) {
-    return skey[a] != skey[c] ? skey[a] < skey[c] : bkey[a] < bkey[c];
+  // The keys travel with the indices: the same comparisons as on indices into key arrays, so
+  // the same (unstable) order, without an indirection per comparison.
+  struct BlockOrder {
+    std::uint64_t skey, bkey;
+    std::uint32_t index;
+  };
+  std::vector<BlockOrder> sorted_blocks(n);
+  for (std::uint32_t i = 0; i < n; ++i) sorted_blocks[i] = {super_key(keys[i]), block_key(keys[i]), i};
+  std::sort(sorted_blocks.begin(), sorted_blocks.end(), [](const BlockOrder& a, const BlockOrder& c) {
+    return a.skey != c.skey ? a.skey < c.skey : a.bkey < c.bkey;
   });
+  std::vector<std::uint32_t> order(n);
+  std::vector<std::uint64_t> bkey(n), skey(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    order[i] = sorted_blocks[i].index;
+    bkey[order[i]] = sorted_blocks[i].bkey;
+    skey[order[i]] = sorted_blocks[i].skey;
+  }
 
   centers_.resize(n);
   clusters_.resize(n);

@@ -3,7 +3,7 @@
 find_package(fcl REQUIRED)
 
 selfmotion_add_test(test_geometry
-  SOURCES test_primitives.cpp test_distance_query.cpp test_arm_geometry.cpp
+  SOURCES test_primitives.cpp test_distance_query.cpp test_arm_geometry.cpp test_voxel_clusters.cpp
   LIBRARIES selfmotion::geometry fcl
   TIMEOUT 120)
 
