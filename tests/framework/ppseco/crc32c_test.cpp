@@ -42,6 +42,14 @@ TEST(Crc32c, AgreesWithTheBitwiseDefinitionOnRandomData) {
     std::vector<std::uint8_t> bytes(length);
     for (auto& byte : bytes) byte = static_cast<std::uint8_t>(rng());
     EXPECT_EQ(crc32c(bytes), test::bitwise_crc32c(bytes)) << "length " << length;
+    EXPECT_EQ(crc32c_portable(bytes), test::bitwise_crc32c(bytes)) << "length " << length;
+  }
+  // Unaligned starts, for the eight-byte steps.
+  std::vector<std::uint8_t> bytes(300);
+  for (auto& byte : bytes) byte = static_cast<std::uint8_t>(rng());
+  for (std::size_t start = 0; start < 9; ++start) {
+    const std::span<const std::uint8_t> part(bytes.data() + start, bytes.size() - start);
+    EXPECT_EQ(crc32c(part), test::bitwise_crc32c(part)) << "start " << start;
   }
 }
 
