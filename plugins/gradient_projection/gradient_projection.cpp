@@ -76,7 +76,7 @@ class GradientProjection final : public control::ControlLaw {
         .param_double("max_joint_acceleration_ratio", 1.5, 0.0, 10.0, "",
                       "share of joint_acceleration_limit the null-space motion may ask of each joint (0: unbounded)")
         .param_double("joint_acceleration_limit", 10.0, 1e-3, 1e4, "rad/s^2", "the joints' acceleration limit (URDF has none)")
-        .param_double("approach_lead_ms", 300.0, 0.0, 1000.0, "ms",
+        .param_double("approach_lead_ms", 200.0, 0.0, 1000.0, "ms",
                       "repel at the distance the nearest obstacle will have closed in this time (0: off)")
         .param_double("approach_lead_max", 0.05, 0.0, 1.0, "m", "the most that lead takes off a distance")
         .param_double("approach_range", 0.15, 0.0, 10.0, "m",
@@ -166,7 +166,8 @@ class GradientProjection final : public control::ControlLaw {
     bool unmovable_close = false;
     for (int i = 0; i < std::min(in.witness_count, control::kMaxWitnesses); ++i) {
       const auto& w = in.witnesses[static_cast<std::size_t>(i)];
-      const double f = rep_(w.distance - lead);
+      // As the arm-angle law's repel(): at most half of what is left to d_lim.
+      const double f = rep_(w.distance - std::clamp(0.5 * (w.distance - rep_.d_lim), 0.0, lead));
       const Eigen::Vector3d diff = w.p_B_arm - w.p_B_obstacle;
       const double norm = diff.norm();
       if (f == 0.0 || norm < 1e-12) continue;  // touching: no direction to push along

@@ -47,15 +47,18 @@ inline bool unmovable_within(const control::WitnessPair* witnesses, int count, d
   return false;
 }
 
-// `lead` [m] is taken off every witness distance before f(d): the distance the nearest obstacle
-// is expected to close in the lead time (ApproachRate); 0 is the paper's eq. 20.
+// `lead` [m] is taken off every witness distance before f(d), up to half of its distance to
+// d_lim: the distance the nearest obstacle is expected to close in the lead time
+// (ApproachRate); 0 is the paper's eq. 20.
 inline RepulsionSum repel(const Repulsion& f, const control::WitnessPair* witnesses, int count,
                           const Eigen::Vector3d& u, const Eigen::Vector3d& p_S, double lead = 0.0) noexcept {
   RepulsionSum s;
   for (int i = 0; i < count; ++i) {
     const auto& w = witnesses[i];
     if (!self_motion_moves(w.part)) continue;
-    const double f_i = f(w.distance - lead);
+    // The lead takes at most half of what is left to d_lim: it never saturates f at f_max
+    // before the distance itself is at d_lim, so the forces of two obstacles keep their order.
+    const double f_i = f(w.distance - std::clamp(0.5 * (w.distance - f.d_lim), 0.0, lead));
     s.repulsion += f_i;
     double lever = 0.0;
     s.Q += witness_torque(f_i, w.p_B_arm, w.p_B_obstacle, u, p_S, &lever);
@@ -156,8 +159,13 @@ inline double self_motion_acceleration_limit(const arm::Vector7& n_q, double a_m
   return n > 1e-9 && a_max > 0 ? ratio * a_max / n : 1e9;
 }
 
-// Clamps the command to +-psi_ddot_max; a command within passes unchanged.
-inline double bound_self_motion_acceleration(double command, double psi_ddot_max) noexcept {
+// Clamps a command that speeds the self-motion up to +-psi_ddot_max; one that slows it down
+// passes, as does any command within. Braking is left free: between two obstacles (an elbow
+// trapped in the arm plane, AVOIDANCE.md section 5) a bounded brake against the stiff barrier
+// makes the elbow bounce from one to the other instead of coming to rest, and the stall that
+// asks for the planner is never seen.
+inline double bound_self_motion_acceleration(double command, double psi_dot, double psi_ddot_max) noexcept {
+  if (command * psi_dot < 0.0) return command;
   return std::clamp(command, -psi_ddot_max, psi_ddot_max);
 }
 

@@ -65,7 +65,7 @@ class NullspaceAvoidance final : public control::ControlLaw {
         .param_double("max_joint_speed_ratio", 0.5, 0.0, 1.0, "",
                       "share of each joint's velocity limit the self-motion may use (0: unbounded, the paper's law)")
         .param_double("speed_limit_ms", 10.0, 1.0, 1000.0, "ms", "time constant of the self-motion speed bound")
-        .param_double("approach_lead_ms", 300.0, 0.0, 1000.0, "ms",
+        .param_double("approach_lead_ms", 200.0, 0.0, 1000.0, "ms",
                       "repel at the distance the nearest obstacle will have closed in this time (0: off, the paper's law)")
         .param_double("approach_lead_max", 0.05, 0.0, 1.0, "m", "the most that lead takes off a distance")
         .param_double("approach_range", 0.15, 0.0, 10.0, "m",
@@ -150,7 +150,8 @@ class NullspaceAvoidance final : public control::ControlLaw {
       psi_ddot_des = bound_self_motion_speed(psi_ddot_des, psi_dot, psi_dot_max, speed_tau_s_);
     }
     if (accel_ratio_ > 0) {
-      psi_ddot_des = bound_self_motion_acceleration(psi_ddot_des, self_motion_acceleration_limit(aa.n_q, accel_limit_, accel_ratio_));
+      psi_ddot_des = bound_self_motion_acceleration(psi_ddot_des, psi_dot,
+                                                    self_motion_acceleration_limit(aa.n_q, accel_limit_, accel_ratio_));
     }
     psi_ddot_des = hold_psi_limit(psi_ddot_des, psi, psi_dot, psi_limit_);
     // (f) Emergency (the task-gain ramp) and the fallback trigger.

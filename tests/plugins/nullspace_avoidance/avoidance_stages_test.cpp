@@ -236,9 +236,14 @@ TEST(AccelerationBound, LimitIsTheLargestAccelerationEveryJointAllowsByBruteForc
   while (((n_q * (a + 1e-5)).cwiseAbs().array() <= ratio * a_max).all()) a += 1e-5;
   EXPECT_NEAR(limit, a, 2e-5);
   EXPECT_EQ(self_motion_acceleration_limit(arm::Vector7::Zero(), a_max, ratio), 1e9);
-  EXPECT_EQ(bound_self_motion_acceleration(1e6, limit), limit);
-  EXPECT_EQ(bound_self_motion_acceleration(-1e6, limit), -limit);
-  EXPECT_EQ(bound_self_motion_acceleration(0.3 * limit, limit), 0.3 * limit);
+  // Speeding up (or from rest) is clamped; slowing down passes; a command within passes.
+  EXPECT_EQ(bound_self_motion_acceleration(1e6, 0.0, limit), limit);
+  EXPECT_EQ(bound_self_motion_acceleration(-1e6, 0.0, limit), -limit);
+  EXPECT_EQ(bound_self_motion_acceleration(1e6, 0.2, limit), limit);
+  EXPECT_EQ(bound_self_motion_acceleration(-1e6, -0.2, limit), -limit);
+  EXPECT_EQ(bound_self_motion_acceleration(-1e6, 0.2, limit), -1e6);
+  EXPECT_EQ(bound_self_motion_acceleration(1e6, -0.2, limit), 1e6);
+  EXPECT_EQ(bound_self_motion_acceleration(0.3 * limit, 0.2, limit), 0.3 * limit);
 }
 
 // (a') ------------------------------------------------------------------------------------------
@@ -301,10 +306,14 @@ TEST(Repel, ALeadActsAsTheDistanceThatMuchNearer) {
   w[0].part = ArmPart::kUpperArm;
   EXPECT_EQ(repel(f, w.data(), 1, u, S).repulsion, 0.0);
   EXPECT_NEAR(repel(f, w.data(), 1, u, S, 0.02).repulsion, f(0.04), 1e-9);
-  EXPECT_DOUBLE_EQ(repel(f, w.data(), 1, u, S, 0.055).repulsion, f.f_max());
+  // At most half of what is left to d_lim: 60 mm with a lead of 55 mm acts as 35 mm, not f_max.
+  EXPECT_NEAR(repel(f, w.data(), 1, u, S, 0.055).repulsion, f(0.035), 1e-9);
+  w[0].distance = 0.008;  // below d_lim: f_max, with or without a lead
+  EXPECT_DOUBLE_EQ(repel(f, w.data(), 1, u, S, 0.02).repulsion, f.f_max());
+  w[0].distance = 0.06;
   // The direction is the witness's own: Q scales with the force.
   const double q1 = repel(f, w.data(), 1, u, S, 0.02).Q, q2 = repel(f, w.data(), 1, u, S, 0.03).Q;
-  EXPECT_NEAR(q1 / q2, f(0.04) / f(0.03), 1e-9);
+  EXPECT_NEAR(q1 / q2, f(0.04) / f(0.035), 1e-9);  // 30 mm capped at 25 mm
 }
 
 // (e) -------------------------------------------------------------------------------------------
