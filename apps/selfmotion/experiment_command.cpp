@@ -23,6 +23,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "experiment_spec.hpp"
+#include "gnuplot.hpp"
 #include "study.hpp"
 
 namespace selfmotion::cli {
@@ -55,12 +56,6 @@ std::string self_exe() {
   return ec ? std::string("selfmotion") : p.string();
 }
 
-std::string quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 int column_of(const fs::path& csv, const std::string& column) {
   std::ifstream f(csv);
   std::string header;
@@ -79,16 +74,6 @@ long long first_time(const fs::path& csv) {
   std::getline(f, line);
   if (!std::getline(f, line)) return 0;
   return std::strtoll(line.substr(0, line.find(',')).c_str(), nullptr, 10);
-}
-
-// A gnuplot string literal.
-std::string gp_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
 }
 
 // One PNG with every run's series overlaid.
@@ -128,13 +113,7 @@ bool plot(const Plot& p, const std::vector<ExperimentRun>& runs, const fs::path&
   gp << "plot ";
   for (std::size_t i = 0; i < series.size(); ++i) gp << (i ? ", \\\n     " : "") << series[i];
   gp << "\n";
-  const fs::path script = out / (fs::path(p.file).stem().string() + ".gp");
-  std::ofstream(script) << gp.str();
-  if (std::system(("gnuplot " + quote(script.string()) + " 2>&1").c_str()) != 0) {
-    error = "gnuplot failed on " + script.string();
-    return false;
-  }
-  return true;
+  return run_gnuplot(out, p.file, gp.str(), error);
 }
 
 }  // namespace
@@ -239,10 +218,10 @@ int experiment_command(int argc, char** argv) {
       std::printf("== run %d/%zu: %s (%s)\n", index, runs.size(), r.name.c_str(), r.label.c_str());
       std::fflush(stdout);
       std::string cmd = "SELFMOTION_DOMAIN=" + std::to_string(domain_base + static_cast<std::uint32_t>(index)) + " " +
-                        quote(self_exe()) + " run " + quote(r.graph) + " --summary " + quote(summary_file.string());
-      if (r.has_recorder) cmd += " --set " + quote(recorder_override(dir.string()));
-      for (const auto& s : r.sets) cmd += " --set " + quote(s);
-      for (const auto& s : args.values("--set")) cmd += " --set " + quote(s);
+                        shell_quote(self_exe()) + " run " + shell_quote(r.graph) + " --summary " + shell_quote(summary_file.string());
+      if (r.has_recorder) cmd += " --set " + shell_quote(recorder_override(dir.string()));
+      for (const auto& s : r.sets) cmd += " --set " + shell_quote(s);
+      for (const auto& s : args.values("--set")) cmd += " --set " + shell_quote(s);
       status = std::system(cmd.c_str());
     }
     if (!fs::exists(summary_file, ec)) {

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "gnuplot.hpp"
 #include "scene_study.hpp"
 
 namespace selfmotion::cli {
@@ -32,21 +33,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-std::string quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string gp_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
 
 std::string fmt(double v, int digits = 4) {
   if (!std::isfinite(v)) return "";
@@ -147,17 +133,17 @@ class Pool {
     fs::create_directories(job.dir, ec);
     fs::remove(job.dir / "summary.json", ec);
     std::string cmd = "SELFMOTION_DOMAIN=" + std::to_string(options_.domain_base + 1 + static_cast<std::uint32_t>(slot)) +
-                      " exec " + quote(options_.self) + " run " + quote(r.graph) + " --summary " +
-                      quote((job.dir / "summary.json").string());
-    if (r.has_recorder) cmd += " --set " + quote(recorder_override(job.dir.string()));
-    for (const auto& p : r.scene_params) cmd += " --set " + quote(p + "=" + yaml_quoted(job.scene_file.string()));
-    for (const auto& s : r.sets) cmd += " --set " + quote(s);
-    for (const auto& s : options_.sets) cmd += " --set " + quote(s);
+                      " exec " + shell_quote(options_.self) + " run " + shell_quote(r.graph) + " --summary " +
+                      shell_quote((job.dir / "summary.json").string());
+    if (r.has_recorder) cmd += " --set " + shell_quote(recorder_override(job.dir.string()));
+    for (const auto& p : r.scene_params) cmd += " --set " + shell_quote(p + "=" + yaml_quoted(job.scene_file.string()));
+    for (const auto& s : r.sets) cmd += " --set " + shell_quote(s);
+    for (const auto& s : options_.sets) cmd += " --set " + shell_quote(s);
     // Side by side, every bus port of slot k is shifted by 100 k.
     for (const auto& [param, port] : r.ports) {
-      if (slot > 0) cmd += " --set " + quote(param + "=" + std::to_string(port + 100LL * slot));
+      if (slot > 0) cmd += " --set " + shell_quote(param + "=" + std::to_string(port + 100LL * slot));
     }
-    cmd += " > " + quote((job.dir / "log.txt").string()) + " 2>&1";
+    cmd += " > " + shell_quote((job.dir / "log.txt").string()) + " 2>&1";
     std::fflush(stdout);
     const pid_t pid = ::fork();
     if (pid == 0) {
@@ -193,13 +179,7 @@ bool gnuplot(const fs::path& out, const std::string& file, const std::string& bo
   gp << "set terminal pngcairo size 1000,600 font 'sans,11'\nset output " << gp_string((out / file).string())
      << "\nset termoption noenhanced\nset grid\nset key below box\n"
      << body;
-  const fs::path script = out / (fs::path(file).stem().string() + ".gp");
-  std::ofstream(script) << gp.str();
-  if (std::system(("gnuplot " + quote(script.string()) + " 2>&1").c_str()) != 0) {
-    error = "gnuplot failed on " + script.string();
-    return false;
-  }
-  return true;
+  return run_gnuplot(out, file, gp.str(), error);
 }
 
 }  // namespace
