@@ -2,8 +2,9 @@
 # (solar_panel_map_only.yaml: two depth cameras, nothing known in advance), set up for worlds
 # that change: the cameras at 30 Hz with rays without a return free up to 1.5 m, fusion clearing
 # what the scans see through (no ray casting, which keeps up at 30 Hz: docs/PERCEPTION.md,
-# "Real time"), and the monitor's map latency one frame (34 ms). The study sets the scene of the
-# simulator and of the cameras; the controller sees only the map.
+# "Real time"), the monitor's map latency one frame (34 ms), and the law's two options for
+# moving obstacles. The study sets the scene of the simulator and of the cameras; the
+# controller sees only the map.
 include: solar_panel_map_only.yaml
 graph: benchmark_arm_angle
 nodes:
@@ -26,6 +27,14 @@ nodes:
   monitor:
     params:
       map_latency_ms: 34
+  # The law's two options for moving obstacles (docs/CONTROL_LAWS.md, deviations): repel on the
+  # distance the nearest obstacle will have closed in 200 ms, and speed the self-motion up by no
+  # more than 15 rad/s^2 at any joint. Off by default: see there why.
+  controller:
+    laws:
+      nullspace_avoidance:
+        approach_lead_ms: 200
+        max_joint_acceleration_ratio: 1.5
   recorder:
     params:
       output_dir: recordings/benchmark_arm_angle

@@ -13,6 +13,9 @@ nodes:
         d_safe: 0.05
         d_lim: 0.01
         gradient_gain: 650.0
+        # The same options for moving obstacles as the arm-angle run.
+        approach_lead_ms: 200
+        max_joint_acceleration_ratio: 1.5
         joint_damping: 50.0
         kp_position: 7500
         kd_position: 150

@@ -15,10 +15,8 @@ runs:
   - name: ball_cross
     label: "ball toward the elbow, 0.2 m/s"
     graph: ../moving_ball.yaml
-    # The law's approach lead (docs/CONTROL_LAWS.md) yields to the ball before it is within d_safe:
-    # there is no reaction time to measure, the truth never goes below d_safe.
-    expect: {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
-             final_ee_error_m: "<= 0.0001", perception_overstatement_max_m: "<= 0.04",
+    expect: {outcome: done, collided: false, min_distance_m: ">= 0.01", max_ee_error_m: "<= 0.001",
+             final_ee_error_m: "<= 0.0001", perception_overstatement_max_m: "<= 0.04", reaction_ms: "<= 200",
              fusion.clouds_lost: 0, fusion.clouds_dropped_no_pose: 0}
   # The same ball with the cameras at 30 Hz and L = 34 ms (a frame): seen up to
   # 0.2 m/s x (34 + 33) ms = 13.5 mm farther than it is. Fusion clears only what the scans saw
@@ -27,15 +25,15 @@ runs:
     label: "ball toward the elbow, cameras at 30 Hz"
     graph: ../moving_ball.yaml
     set: [camera.rate_hz=30, monitor.map_latency_ms=34, fusion.cast_rays=false]
-    expect: {outcome: done, collided: false, min_distance_m: ">= 0.05", max_ee_error_m: "<= 0.001",
-             final_ee_error_m: "<= 0.0001", perception_overstatement_max_m: "<= 0.0135",
+    expect: {outcome: done, collided: false, min_distance_m: ">= 0.01", max_ee_error_m: "<= 0.001",
+             final_ee_error_m: "<= 0.0001", perception_overstatement_max_m: "<= 0.0135", reaction_ms: "<= 67",
              fusion.clouds_lost: 0, fusion.clouds_dropped_no_pose: 0}
   # A forearm-sized capsule sweeping in at 0.3 m/s, 2 s beside the elbow, then away: the elbow
   # yields and, with K_N = 20, comes back once the map has cleared it.
   - name: capsule_sweep
     label: "capsule in and out, 0.3 m/s (K_N = 20)"
     graph: ../capsule_sweep.yaml
-    expect: {outcome: done, collided: false, min_distance_m: ">= 0.03", max_ee_error_m: "<= 0.001",
+    expect: {outcome: done, collided: false, min_distance_m: ">= 0.01", max_ee_error_m: "<= 0.001",
              final_ee_error_m: "<= 0.0001", perception_overstatement_max_m: "<= 0.06", reaction_ms: "<= 200",
              arm_angle_max_deg: ">= 5", arm_angle_change_deg: "-1 .. 1", controller_final_distance_m: ">= 0.199",
              fusion.clouds_lost: 0, fusion.clouds_dropped_no_pose: 0}

@@ -5,9 +5,9 @@
 # bound off) with its three (M_N, D_N) sets; the same sets with the null-space disturbance
 # observer, and set 1 with the self-motion speed bound (two named options of the law,
 # docs/CONTROL_LAWS.md, deviations); a null-space stiffness of 20 N/m, and the stiffness of
-# 90 N/m that gives the paper's hardware steady state (42 mm, 23 N); set 1 with the law's
-# defaults (every deviation on, also the two made for moving obstacles: the acceleration bound
-# and the approach lead, off in every other run). Last, one row with the panel as a known
+# 90 N/m that gives the paper's hardware steady state (42 mm, 23 N); set 1 with every option
+# on, also the two made for moving obstacles (the acceleration bound and the approach lead, off
+# by default and in every other run). Last, one row with the panel as a known
 # fixture (its exact geometry from the scene file: ground truth).
 #   selfmotion experiment configs/experiments/solar_panel.yaml --out results/solar_panel
 experiment: solar_panel
@@ -88,13 +88,14 @@ runs:
     set: [controller.nullspace_avoidance.K_N=90, controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, *obs, *bound, *no_lead, *no_accel]
     expect: {outcome: done, collided: false, controller_final_distance_m: "0.040 .. 0.044", final_repulsion_N: "18 .. 26",
              final_distance_m: "0.040 .. 0.0487", perception_overstated_cycles: "<= 0", fusion.clouds_lost: 0}
-  # The law as it ships (docs/CONTROL_LAWS.md): set 1 with every deviation at its default, the
-  # observer, the speed and acceleration bounds and the approach lead, made for worlds that
-  # move (docs/BENCHMARK.md); at rest they leave the paper's steady state as it is.
-  - name: law_defaults
-    label: "set 1, the law's defaults (observer, bounds, approach lead)"
+  # Set 1 with every option of the law on (docs/CONTROL_LAWS.md): the observer, the speed bound,
+  # and the two made for worlds that move, the acceleration bound and the approach lead, as the
+  # benchmark runs them (docs/BENCHMARK.md); at rest they leave the paper's steady state as it is.
+  - name: all_options
+    label: "set 1, every option on (observer, bounds, approach lead)"
     graph: ../solar_panel_map_only.yaml
-    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0]
+    set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0,
+          controller.nullspace_avoidance.approach_lead_ms=200, controller.nullspace_avoidance.max_joint_acceleration_ratio=1.5]
     expect: {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
              final_ee_error_m: "<= 0.0001", perception_overstated_cycles: "<= 0", fusion.clouds_lost: 0}
   # Ground truth: the panel's exact geometry from the scene file (a known fixture, the

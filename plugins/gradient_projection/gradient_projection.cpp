@@ -73,10 +73,10 @@ class GradientProjection final : public control::ControlLaw {
         .param_double("max_joint_speed_ratio", 0.5, 0.0, 1.0, "",
                       "share of each joint's velocity limit the null-space motion may use (0: unbounded)")
         .param_double("speed_limit_ms", 10.0, 1.0, 1000.0, "ms", "time constant of the null-space speed bound")
-        .param_double("max_joint_acceleration_ratio", 1.5, 0.0, 10.0, "",
+        .param_double("max_joint_acceleration_ratio", 0.0, 0.0, 10.0, "",
                       "share of joint_acceleration_limit the null-space motion may ask of each joint (0: unbounded)")
         .param_double("joint_acceleration_limit", 10.0, 1e-3, 1e4, "rad/s^2", "the joints' acceleration limit (URDF has none)")
-        .param_double("approach_lead_ms", 200.0, 0.0, 1000.0, "ms",
+        .param_double("approach_lead_ms", 0.0, 0.0, 1000.0, "ms",
                       "repel at the distance the nearest obstacle will have closed in this time (0: off)")
         .param_double("approach_lead_max", 0.05, 0.0, 1.0, "m", "the most that lead takes off a distance")
         .param_double("approach_range", 0.15, 0.0, 10.0, "m",
@@ -224,7 +224,7 @@ class GradientProjection final : public control::ControlLaw {
   double approach_window_s_ = 0.1;
   gp::EmergencyRamp ramp_;
   double gradient_gain_ = 650.0, joint_damping_ = 50.0;
-  double speed_ratio_ = 0.5, speed_tau_s_ = 0.01, accel_ratio_ = 1.5, accel_limit_ = 10.0;
+  double speed_ratio_ = 0.5, speed_tau_s_ = 0.01, accel_ratio_ = 0.0, accel_limit_ = 10.0;
   Vector7 joint_speed_limit_ = Vector7::Zero();
   Vector6 kp_ = Vector6::Zero(), kd_ = Vector6::Zero(), ki_ = Vector6::Zero();
   double integral_limit_ = 0.01, damping_max_ = 0.05, manipulability_min_ = 0.005;

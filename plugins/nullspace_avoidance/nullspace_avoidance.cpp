@@ -65,14 +65,14 @@ class NullspaceAvoidance final : public control::ControlLaw {
         .param_double("max_joint_speed_ratio", 0.5, 0.0, 1.0, "",
                       "share of each joint's velocity limit the self-motion may use (0: unbounded, the paper's law)")
         .param_double("speed_limit_ms", 10.0, 1.0, 1000.0, "ms", "time constant of the self-motion speed bound")
-        .param_double("approach_lead_ms", 200.0, 0.0, 1000.0, "ms",
+        .param_double("approach_lead_ms", 0.0, 0.0, 1000.0, "ms",
                       "repel at the distance the nearest obstacle will have closed in this time (0: off, the paper's law)")
         .param_double("approach_lead_max", 0.05, 0.0, 1.0, "m", "the most that lead takes off a distance")
         .param_double("approach_range", 0.15, 0.0, 10.0, "m",
                       "the approach rate needs a whole window of distances below this (an obstacle coming into view is no approach)")
         .param_double("approach_window_ms", 100.0, 2.0, 2000.0, "ms",
                       "window of the approach rate (at least one camera frame: the map's distance moves in steps)")
-        .param_double("max_joint_acceleration_ratio", 1.5, 0.0, 10.0, "",
+        .param_double("max_joint_acceleration_ratio", 0.0, 0.0, 10.0, "",
                       "share of joint_acceleration_limit the self-motion may ask of each joint (0: unbounded, the paper's law)")
         .param_double("joint_acceleration_limit", 10.0, 1e-3, 1e4, "rad/s^2",
                       "the joints' acceleration limit (URDF has none), for max_joint_acceleration_ratio")
