@@ -46,12 +46,10 @@ class WakeWord {
 
   // Lock-free and allocation-free: callable from any thread, the real-time ones included.
   void signal() noexcept {
-    if (mark()) wake();
+    if (word_.exchange(kSignalled, std::memory_order_acq_rel) == kSleeping) {
+      syscall(SYS_futex, &word_, FUTEX_WAKE_PRIVATE, 1, nullptr, nullptr, 0);
+    }
   }
-  // The two halves of signal(): mark() sets the signal and says whether the thread sleeps and
-  // needs wake() (which may come later: the thread then sees the signal when it next looks).
-  bool mark() noexcept { return word_.exchange(kSignalled, std::memory_order_acq_rel) == kSleeping; }
-  void wake() noexcept { syscall(SYS_futex, &word_, FUTEX_WAKE_PRIVATE, 1, nullptr, nullptr, 0); }
 
   // Consumes the signal; false when none came by `deadline_ns` (CLOCK_MONOTONIC).
   bool wait_until(std::int64_t deadline_ns) noexcept {
@@ -80,25 +78,6 @@ class WakeWord {
 
 // The node's name on its thread (top, perf, gdb), cut to the 15 characters Linux keeps.
 void name_thread(const std::string& name) { pthread_setname_np(pthread_self(), name.substr(0, 15).c_str()); }
-
-// Wake-ups a step owes: the threads of triggered nodes that its writes signalled while they
-// slept. They are woken when the outermost step on this thread returns (or when it waits, see
-// NodeContext::stopping()) rather than at each write, so that a node fed several inputs by one
-// step (the controller: joint state, distance and reference from the driver's step and its
-// inline nodes) wakes once, and the writing thread is not preempted in the middle of its step.
-// Only the timing of a wake-up moves: the signal itself is set at the write.
-struct DeferredWakes {
-  static constexpr int kCapacity = 32;
-  int depth = 0;  // steps running on this thread (inline steps nest)
-  int count = 0;
-  WakeWord* pending[kCapacity];
-
-  void flush() noexcept {
-    for (int i = 0; i < count; ++i) pending[i]->wake();
-    count = 0;
-  }
-};
-thread_local DeferredWakes deferred_wakes;
 
 std::shared_ptr<spdlog::sinks::sink> shared_sink() {
   static auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
@@ -244,8 +223,6 @@ const Parameters& NodeContext::params() const { return runner_.resolved->params;
 std::shared_ptr<spdlog::logger> NodeContext::logger() const { return runner_.logger; }
 void NodeContext::request_stop() { runner_.runtime->stop_requested = true; }
 bool NodeContext::stopping() const {
-  // A step that asks is waiting for something: the nodes its writes signalled must run now.
-  deferred_wakes.flush();
   return runner_.runtime->stop_requested.load(std::memory_order_acquire) ||
          !runner_.runtime->running.load(std::memory_order_acquire);
 }
@@ -302,14 +279,12 @@ void NodeRunner::run_step(std::int64_t period_ns, bool timed_out) {
   const std::int64_t t0 = monotonic_ns();
   StepInfo info{t0, steps.load(std::memory_order_relaxed), period_ns, timed_out};
   StepResult result;
-  ++deferred_wakes.depth;
   try {
     result = instance->step(info);
   } catch (const std::exception& e) {
     runtime->set_fault("node '" + spec().name + "' threw from step(): " + e.what());
     result = StepResult::kFault;
   }
-  if (--deferred_wakes.depth == 0) deferred_wakes.flush();
   const std::int64_t dt = monotonic_ns() - t0;
   if (dt > step_time_max_ns.load(std::memory_order_relaxed)) step_time_max_ns.store(dt, std::memory_order_relaxed);
   steps.fetch_add(1, std::memory_order_relaxed);
@@ -330,10 +305,8 @@ void NodeRunner::notify() {
       seen = inline_pending.load(std::memory_order_acquire);
       if (active.load(std::memory_order_acquire)) run_step(0);
     } while (inline_pending.fetch_sub(seen, std::memory_order_acq_rel) != seen);
-  } else if (wake.mark()) {
-    DeferredWakes& d = deferred_wakes;
-    if (d.depth > 0 && d.count < DeferredWakes::kCapacity) d.pending[d.count++] = &wake;
-    else wake.wake();
+  } else {
+    wake.signal();
   }
 }
 

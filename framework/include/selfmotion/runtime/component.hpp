@@ -76,9 +76,7 @@ class Context {
   // Asks the runtime to stop the whole graph (e.g. a finished task); returns at once.
   virtual void request_stop() = 0;
   // True once the graph is asked to stop (or is stopping): a step that waits for an input in
-  // lockstep gives up then instead of holding the stop back. The runtime wakes the threaded
-  // nodes a step's writes feed when the step returns; a call to stopping() wakes them at once,
-  // so a step that waits for an answer to what it wrote must call it in its wait loop.
+  // lockstep gives up then instead of holding the stop back.
   virtual bool stopping() const { return false; }
   // Marks the run faulted (the first reason is kept: the run's summary `fault`, exit code 1) and
   // stops the graph. For a component that detects a fault of the robot or its own (a joint
