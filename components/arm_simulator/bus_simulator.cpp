@@ -97,9 +97,7 @@ void BusSimulator::physics_step() noexcept {
     joints_.set_silent(faults_.silent_joint, faults_.silent_mode, plant_);
   }
   send_due_frames();
-  if (!observer_) return;
-  if (observe_after_answer_) observation_due_ = true;
-  else observer_->on_step(host_cycle(), sim_time_ns());
+  if (observer_) observer_->on_step(host_cycle(), sim_time_ns());
 }
 
 void BusSimulator::tick() noexcept { physics_step(); }
@@ -173,18 +171,10 @@ void BusSimulator::handle(std::span<const std::uint8_t> bytes) noexcept {
       }
     }
     if (clocking_ == Clocking::kLockstep && command.cycle > last_cycle_) {
-      // The observer (the ground truth) of this step runs once the host has its answer: the
-      // host waits for the answer, nobody for the truth, and the plant does not move in between.
-      observe_after_answer_ = true;
       physics_step();
-      observe_after_answer_ = false;
       last_cycle_ = command.cycle;
     }
     answer_command(command);
-    if (observation_due_) {
-      observation_due_ = false;
-      observer_->on_step(host_cycle(), sim_time_ns());
-    }
   } else if (header.type == ppseco::FrameType::enumeration_request) {
     ppseco::EnumerationRequest request;
     if (ppseco::decode(frame, request) != ppseco::FrameStatus::ok) {

@@ -67,8 +67,7 @@ struct BusCounters {
   std::uint64_t late_ticks = 0;     // realtime: ticks that ran behind their deadline
 };
 
-// Called by the bus thread after every physics step (e.g. to publish the ground truth); in
-// lockstep the step a command asked for is observed right after its status frame is sent.
+// Called by the bus thread after every physics step (e.g. to publish the ground truth).
 class StepObserver {
  public:
   virtual ~StepObserver() = default;
@@ -126,8 +125,6 @@ class BusSimulator {
   FaultInjection faults_;
   Clocking clocking_;
   StepObserver* observer_ = nullptr;
-  bool observe_after_answer_ = false;  // lockstep: the command's step is observed after the answer
-  bool observation_due_ = false;
   std::mt19937_64 rng_;
   std::uint32_t sequence_ = 0;
   bool started_ = false;             // lockstep: a frame has set the clock
