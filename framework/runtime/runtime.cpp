@@ -1,20 +1,18 @@
 #include "selfmotion/runtime/runtime.hpp"
 
-#include <linux/futex.h>
 #include <pthread.h>
 #include <sched.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <sys/mman.h>
-#include <sys/syscall.h>
 #include <time.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <semaphore>
 #include <stdexcept>
 #include <thread>
 
@@ -34,50 +32,6 @@ std::int64_t monotonic_ns() {
 timespec to_timespec(std::int64_t ns) {
   return timespec{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
 }
-
-// A triggered thread's wake-up: idle, signalled, or its thread asleep on the word's futex. The
-// signalling side makes a system call only when the thread sleeps, and the thread sleeps in the
-// kernel until it is woken or its deadline passes. (libstdc++ 12's counting_semaphore polls
-// instead: its timed acquire spins with sched_yield, then sleeps half the time waited so far, so
-// a wake-up came up to that late and every waiting thread kept a core busy.)
-class WakeWord {
- public:
-  static constexpr std::uint32_t kIdle = 0, kSignalled = 1, kSleeping = 2;
-
-  // Lock-free and allocation-free: callable from any thread, the real-time ones included.
-  void signal() noexcept {
-    if (word_.exchange(kSignalled, std::memory_order_acq_rel) == kSleeping) {
-      syscall(SYS_futex, &word_, FUTEX_WAKE_PRIVATE, 1, nullptr, nullptr, 0);
-    }
-  }
-
-  // Consumes the signal; false when none came by `deadline_ns` (CLOCK_MONOTONIC).
-  bool wait_until(std::int64_t deadline_ns) noexcept {
-    for (;;) {
-      std::uint32_t w = word_.load(std::memory_order_acquire);
-      if (w == kSignalled) break;
-      if (w == kIdle && !word_.compare_exchange_strong(w, kSleeping, std::memory_order_acq_rel)) {
-        if (w == kSignalled) break;
-      }
-      if (monotonic_ns() >= deadline_ns) {
-        // Back to idle unless a signal came in between.
-        std::uint32_t expected = kSleeping;
-        if (word_.compare_exchange_strong(expected, kIdle, std::memory_order_acq_rel)) return false;
-        break;
-      }
-      const timespec ts = to_timespec(deadline_ns);
-      syscall(SYS_futex, &word_, FUTEX_WAIT_BITSET_PRIVATE, kSleeping, &ts, nullptr, FUTEX_BITSET_MATCH_ANY);
-    }
-    word_.store(kIdle, std::memory_order_release);
-    return true;
-  }
-
- private:
-  std::atomic<std::uint32_t> word_{kIdle};
-};
-
-// The node's name on its thread (top, perf, gdb), cut to the 15 characters Linux keeps.
-void name_thread(const std::string& name) { pthread_setname_np(pthread_self(), name.substr(0, 15).c_str()); }
 
 std::shared_ptr<spdlog::sinks::sink> shared_sink() {
   static auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
@@ -171,7 +125,8 @@ struct NodeRunner {
   std::thread thread;
   std::atomic<bool> active{false};       // steps may run
   std::atomic<int> inline_pending{0};    // inline dispatch: requests seen by the running step
-  WakeWord wake;                         // thread dispatch: a wake-up is pending
+  std::atomic<bool> signalled{false};    // thread dispatch: a wake-up is pending
+  std::counting_semaphore<> wake{0};
   bool configured = false;
   bool activated = false;
 
@@ -305,13 +260,12 @@ void NodeRunner::notify() {
       seen = inline_pending.load(std::memory_order_acquire);
       if (active.load(std::memory_order_acquire)) run_step(0);
     } while (inline_pending.fetch_sub(seen, std::memory_order_acq_rel) != seen);
-  } else {
-    wake.signal();
+  } else if (!signalled.exchange(true, std::memory_order_acq_rel)) {
+    wake.release();
   }
 }
 
 void NodeRunner::periodic_loop() {
-  name_thread(spec().name);
   if (auto w = apply_realtime(spec().realtime); !w.empty()) logger->warn("{}", w);
   const std::int64_t period = static_cast<std::int64_t>(1e9 / spec().rate_hz);
   std::int64_t next = monotonic_ns();
@@ -339,14 +293,16 @@ void NodeRunner::periodic_loop() {
 }
 
 void NodeRunner::triggered_loop() {
-  name_thread(spec().name);
   if (auto w = apply_realtime(spec().realtime); !w.empty()) logger->warn("{}", w);
   // Without timeout_ms the thread still wakes every 100 ms to notice stop().
-  const std::int64_t wait_ns = static_cast<std::int64_t>((spec().timeout_s > 0 ? spec().timeout_s : 0.1) * 1e9);
+  const auto timeout = spec().timeout_s > 0 ? std::chrono::duration<double>(spec().timeout_s)
+                                             : std::chrono::duration<double>(0.1);
+  const auto wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout);
   while (runtime->running.load(std::memory_order_acquire)) {
-    const bool woken = wake.wait_until(monotonic_ns() + wait_ns);
+    const bool woken = wake.try_acquire_for(wait);
     if (!runtime->running.load(std::memory_order_acquire) || !active.load(std::memory_order_acquire)) break;
     if (woken) {
+      signalled.store(false, std::memory_order_release);
       run_step(0);
     } else if (spec().timeout_s > 0) {
       run_step(0, true);
@@ -554,7 +510,7 @@ void Runtime::stop() {
   for (auto& n : I.nodes) n->active.store(false, std::memory_order_release);
   for (auto it = I.nodes.rbegin(); it != I.nodes.rend(); ++it) {
     auto& n = **it;
-    n.wake.signal();
+    n.wake.release();
     if (n.thread.joinable()) n.thread.join();
     // An inline step may still be running on a DDS thread: let it finish.
     while (n.inline_pending.load(std::memory_order_acquire) != 0) std::this_thread::sleep_for(std::chrono::microseconds(100));

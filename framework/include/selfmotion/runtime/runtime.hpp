@@ -3,7 +3,7 @@
 //
 // Threads: one per periodic node (absolute deadlines with clock_nanosleep TIMER_ABSTIME; a step
 // that overruns its deadline counts a miss and the schedule skips ahead, never bursts); one per
-// triggered node with dispatch: thread (woken through a futex by the DDS listener); triggered
+// triggered node with dispatch: thread (woken by a semaphore from the DDS listener); triggered
 // nodes with dispatch: inline step on the thread that delivered the sample (lowest latency).
 // One service thread answers NodeRequests. stop() deactivates in reverse order, then cleans up.
 #pragma once
