@@ -87,6 +87,7 @@ class FileReader {
   void check_keys(const YAML::Node& map, const std::string& what, const std::set<std::string>& allowed);
 
   void read_hosts(const YAML::Node& hosts);
+  void read_section(const std::string& section, const YAML::Node& body);
   void read_nodes(const YAML::Node& nodes);
   void read_node(NodeSpec& node, const YAML::Node& body);
   void read_connections(const YAML::Node& list);
@@ -162,7 +163,8 @@ void FileReader::read(const std::string& file, const SourceLocation& included_fr
     return;
   }
   check_keys(root, "the graph",
-             {"graph", "include", "clock", "domain", "lock_memory", "hosts", "security", "nodes", "connections"});
+             {"graph", "include", "clock", "domain", "lock_memory", "hosts", "security", "robot", "world", "known", "nodes",
+              "connections"});
 
   if (const auto inc = root["include"]) {
     std::vector<YAML::Node> items;
@@ -212,6 +214,9 @@ void FileReader::read(const std::string& file, const SourceLocation& included_fr
   }
   if (const auto n = root["security"]) g_.security = detail::parse_security(n, "security", file_, diag_);
   if (const auto n = root["hosts"]) read_hosts(n);
+  for (const char* section : {"robot", "world", "known"}) {
+    if (const auto n = root[section]) read_section(section, n);
+  }
   if (const auto n = root["nodes"]) read_nodes(n);
   if (const auto n = root["connections"]) read_connections(n);
   file_ = saved_file;
@@ -246,6 +251,40 @@ void FileReader::read_hosts(const YAML::Node& hosts) {
   }
 }
 
+void FileReader::read_section(const std::string& section, const YAML::Node& body) {
+  if (body.IsNull()) return;
+  std::set<std::string> keys;
+  for (const auto& e : section_entries()) {
+    const std::string name = e.name;
+    if (name.compare(0, section.size() + 1, section + ".") == 0) keys.insert(name.substr(section.size() + 1));
+  }
+  if (!body.IsMap()) {
+    std::string known;
+    for (const auto& k : keys) known += (known.empty() ? "" : ", ") + k;
+    return error(body, section + ": expected a mapping with " + known);
+  }
+  check_keys(body, section + ":", keys);
+  for (auto it = body.begin(); it != body.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (!keys.count(key)) continue;
+    const std::string name = section + "." + key;
+    YAML::Node value = it->second;
+    // A file named in an included graph is taken from that graph's folder (unlike a node
+    // parameter, which is taken from the top graph's): the value is rewritten relative to the
+    // top graph's folder, so an included robot: or world: keeps naming the same files.
+    const SectionEntry* entry = find_section_entry(name);
+    if (entry && entry->path && value.IsScalar() && !value.Scalar().empty() && value.Scalar().front() != '/' &&
+        fs::path(file_).lexically_normal() != fs::path(g_.file).lexically_normal()) {
+      const fs::path written = (fs::path(file_).parent_path() / value.Scalar()).lexically_normal();
+      const fs::path top = fs::path(g_.file).parent_path().empty() ? fs::path(".") : fs::path(g_.file).parent_path();
+      fs::path rel = written.lexically_relative(top.lexically_normal());
+      if (rel.empty()) rel = fs::absolute(written).lexically_normal();
+      value = YAML::Node(rel.string());
+    }
+    g_.sections[name] = ParamEntry{value, at(it->second)};
+  }
+}
+
 void FileReader::read_nodes(const YAML::Node& nodes) {
   if (!nodes.IsMap()) return error(nodes, "nodes: expected a mapping of node names");
   g_.nodes.reserve(g_.nodes.size() + nodes.size());  // no reallocation (a copy of every node) on the way
@@ -262,6 +301,10 @@ void FileReader::read_nodes(const YAML::Node& nodes) {
     in_this_file[name] = where;
     if (name.empty() || name.find_first_of("./ \t") != std::string::npos) {
       diag_.error(where, "node name '" + name + "': expected letters, digits, '_' or '-'");
+      continue;
+    }
+    if (name == "robot" || name == "world" || name == "known") {
+      diag_.error(where, "node name '" + name + "' is reserved for the graph's " + name + ": section");
       continue;
     }
     if (!it->second.IsMap()) {
@@ -510,11 +553,26 @@ void apply_override(GraphSpec& graph, const std::string& assignment, Diagnostics
   const auto eq = assignment.find('=');
   const auto dot = assignment.find('.');
   if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq) {
-    diag.error(where, "expected NODE.PARAM=VALUE");
+    diag.error(where, "expected NODE.PARAM=VALUE (or SECTION.ENTRY=VALUE: robot., world., known.)");
     return;
   }
   const std::string node_name = assignment.substr(0, dot);
   std::string param = assignment.substr(dot + 1, eq - dot - 1);
+  if (node_name == "robot" || node_name == "world" || node_name == "known") {
+    const std::string entry = node_name + "." + param;
+    if (!find_section_entry(entry)) {
+      std::string known;
+      for (const auto& e : section_entries()) known += (known.empty() ? "" : ", ") + std::string(e.name);
+      diag.error(where, "unknown section entry '" + entry + "' (known: " + known + ")");
+      return;
+    }
+    try {
+      graph.sections[entry] = ParamEntry{YAML::Load(assignment.substr(eq + 1)), where};
+    } catch (const YAML::Exception& e) {
+      diag.error(where, "value is not valid YAML: " + e.msg);
+    }
+    return;
+  }
   NodeSpec* node = graph.find_node(node_name);
   if (!node) {
     diag.error(where, "unknown node '" + node_name + "'");

@@ -96,8 +96,11 @@ Parameters resolve_params(const std::string& owner, const std::map<std::string, 
   for (const auto& spec : m.params) {
     if (values.count(spec.name) || given.count(spec.name)) continue;
     if (spec.required()) {
+      const std::string section =
+          spec.section.empty() ? "" : "; or the graph's " + spec.section.substr(0, spec.section.find('.')) + ": " +
+                                          spec.section.substr(spec.section.find('.') + 1);
       diag.error(owner_where, owner + ": missing required parameter '" + spec.name + "' (" + to_string(spec.type) +
-                                  ": " + spec.description + ")");
+                                  ": " + spec.description + section + ")");
     } else {
       values[spec.name] = *spec.default_value;
     }
@@ -129,7 +132,77 @@ void report_violations(const std::string& owner, const std::vector<ParamRule>& r
   }
 }
 
+// The truth firewall: the world: file (the section's, and whatever the simulation nodes read
+// through their world.* parameters) may reach no control-side node, neither through a section
+// nor through a parameter naming the same file.
+void check_truth_firewall(const GraphSpec& graph, const ResolvedGraph& resolved, Diagnostics& diag) {
+  namespace fs = std::filesystem;
+  auto canonical = [&graph](const std::string& p) {
+    const std::string path = resolve_graph_path(graph, p);
+    std::error_code ec;
+    const fs::path c = fs::weakly_canonical(path, ec);
+    return ec ? path : c.string();
+  };
+  std::map<std::string, std::string> world;  // canonical path -> as written
+  if (const auto it = graph.sections.find("world.scene");
+      it != graph.sections.end() && it->second.value.IsScalar() && !it->second.value.Scalar().empty()) {
+    world.emplace(canonical(it->second.value.Scalar()), resolve_graph_path(graph, it->second.value.Scalar()));
+  }
+  for (const auto& r : resolved.nodes) {
+    if (!r.library || !r.library->manifest().simulation) continue;
+    for (const auto& spec : r.library->manifest().params) {
+      if (spec.section.rfind("world.", 0) != 0) continue;
+      const ParamValue* v = r.params.find(spec.name);
+      if (const auto* text = v ? std::get_if<std::string>(v) : nullptr; text && !text->empty()) {
+        world.emplace(canonical(*text), resolve_graph_path(graph, *text));
+      }
+    }
+  }
+  if (world.empty()) return;
+  auto check = [&](const std::string& owner, const std::map<std::string, ParamEntry>& given) {
+    for (const auto& [name, entry] : given) {
+      std::vector<std::string> values;
+      if (entry.value.IsScalar()) {
+        values.push_back(entry.value.Scalar());
+      } else if (entry.value.IsSequence()) {
+        for (const auto& e : entry.value) {
+          if (e.IsScalar()) values.push_back(e.Scalar());
+        }
+      }
+      for (const auto& v : values) {
+        if (v.empty()) continue;
+        const auto hit = world.find(canonical(v));
+        if (hit == world.end()) continue;
+        diag.error(entry.where, owner + " parameter '" + name + "' reads the world: file '" + hit->second +
+                                    "', but the node is on the control side: the simulated world reaches it only "
+                                    "through sensors, or through fixtures declared under known: in a file of their own");
+      }
+    }
+  };
+  for (const auto& r : resolved.nodes) {
+    if (!r.library || r.library->manifest().simulation) continue;
+    const std::string owner = "node '" + r.spec->name + "' (plugin '" + r.spec->plugin + "')";
+    check(owner, effective_params(graph, r.spec->params, r.library->manifest()));
+    for (const auto& law : r.laws) {
+      if (!law.library) continue;
+      for (const auto& h : r.spec->laws) {
+        if (h.plugin == law.name) check(owner + " law '" + law.name + "'", effective_params(graph, h.params, law.library->manifest()));
+      }
+    }
+  }
+}
+
 }  // namespace
+
+std::map<std::string, ParamEntry> effective_params(const GraphSpec& graph, const std::map<std::string, ParamEntry>& own,
+                                                   const PluginManifest& manifest) {
+  std::map<std::string, ParamEntry> out = own;
+  for (const auto& spec : manifest.params) {
+    if (spec.section.empty() || out.count(spec.name)) continue;
+    if (const auto it = graph.sections.find(spec.section); it != graph.sections.end()) out[spec.name] = it->second;
+  }
+  return out;
+}
 
 std::string resolve_graph_path(const GraphSpec& graph, const std::string& path) {
   if (path.empty() || path.front() == '/') return path;
@@ -141,8 +214,8 @@ void check_node_rules(const GraphSpec& graph, const ResolvedNode& node, Diagnost
   const std::string owner = "node '" + node.spec->name + "'";
   if (node.library) {
     const auto& rules = node.library->manifest().rules;
-    report_violations(owner, rules, check_rules(rules, node.params, resolve), node.spec->params, node.spec->where,
-                      diag);
+    report_violations(owner, rules, check_rules(rules, node.params, resolve),
+                      effective_params(graph, node.spec->params, node.library->manifest()), node.spec->where, diag);
   }
   for (const auto& law : node.laws) {
     if (!law.library) continue;
@@ -195,7 +268,7 @@ ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugi
     ResolvedNode r;
     r.spec = &node;
     r.library = lib;
-    r.params = resolve_params("node '" + node.name + "'", node.params, node.where, m, diag);
+    r.params = resolve_params("node '" + node.name + "'", effective_params(graph, node.params, m), node.where, m, diag);
     for (const auto& law : node.laws) {
       std::string law_error;
       auto law_lib = plugins.find(law.plugin, PluginKind::kControlLaw, law_error);
@@ -204,7 +277,9 @@ ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugi
         continue;
       }
       const std::string owner = "node '" + node.name + "' law '" + law.plugin + "'";
-      r.laws.push_back({law.plugin, law_lib, resolve_params(owner, law.params, law.where, law_lib->manifest(), diag)});
+      r.laws.push_back({law.plugin, law_lib,
+                        resolve_params(owner, effective_params(graph, law.params, law_lib->manifest()), law.where,
+                                       law_lib->manifest(), diag)});
     }
     check_node_rules(graph, r, diag);
     resolved.index.emplace(node.name, resolved.nodes.size());
@@ -239,6 +314,8 @@ ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugi
       wired[key] = c.where;
     }
   }
+
+  check_truth_firewall(graph, resolved, diag);
 
   for (const auto& r : resolved.nodes) {
     for (const auto& in : r.library->manifest().inputs) {

@@ -117,7 +117,29 @@ ManifestBuilder& ManifestBuilder::rule_count_matches(std::string list, std::stri
   return rule(selfmotion::rule_count_matches(std::move(list), std::move(other), per, offset, std::move(message)));
 }
 
+ManifestBuilder& ManifestBuilder::from_section(std::string entry) {
+  if (m_.params.empty()) throw std::logic_error(m_.name + ": from_section(\"" + entry + "\") before any parameter");
+  m_.params.back().section = std::move(entry);
+  return *this;
+}
+
+ManifestBuilder& ManifestBuilder::simulation() {
+  m_.simulation = true;
+  return *this;
+}
+
 PluginManifest ManifestBuilder::build() const {
+  for (const auto& p : m_.params) {
+    if (p.section.empty()) continue;
+    const SectionEntry* entry = find_section_entry(p.section);
+    if (!entry) throw std::logic_error(m_.name + ": parameter '" + p.name + "' takes unknown section entry '" + p.section + "'");
+    if (entry->type != p.type)
+      throw std::logic_error(m_.name + ": parameter '" + p.name + "' is " + to_string(p.type) + ", section entry '" +
+                             p.section + "' is " + to_string(entry->type));
+    if (entry->world && !m_.simulation)
+      throw std::logic_error(m_.name + ": parameter '" + p.name + "' takes '" + p.section +
+                             "', but only a simulation() plugin may read the world: section");
+  }
   for (const auto& r : m_.rules) {
     if (!m_.find_param(r.param)) throw std::logic_error(m_.name + ": a rule names unknown parameter '" + r.param + "'");
     for (const auto& other : r.reads) {

@@ -20,6 +20,27 @@ const char* to_string(ParamType type) {
   return "?";
 }
 
+const std::vector<SectionEntry>& section_entries() {
+  static const std::vector<SectionEntry> kEntries = {
+      {"robot.urdf", ParamType::kString, true, false, "the robot description (URDF)"},
+      {"robot.tip", ParamType::kString, false, false, "the tool's frame in the URDF (empty: the end of the chain)"},
+      {"robot.geometry", ParamType::kString, true, false, "the arm's collision capsules (configs/robots/NAME.geometry.yaml)"},
+      {"robot.q0_deg", ParamType::kDoubleList, false, false, "the arm's start configuration, degrees"},
+      {"world.scene", ParamType::kString, true, true,
+       "the simulated world (a scene file): read by the simulator and simulated sensors only"},
+      {"known.fixtures", ParamType::kString, true, false,
+       "fixtures the deployment declares in advance (a scene file of its own, e.g. from CAD); empty: none"},
+  };
+  return kEntries;
+}
+
+const SectionEntry* find_section_entry(const std::string& name) {
+  for (const auto& e : section_entries()) {
+    if (name == e.name) return &e;
+  }
+  return nullptr;
+}
+
 namespace {
 
 std::string number_text(double v) {

@@ -118,7 +118,8 @@ TEST(CliErrors, ValidateGraphPlugins) {
   expect_cases({
       {"validate", 2, "selfmotion validate: expected one GRAPH file"},
       {"validate /no/such/graph.yaml", 2, "/no/such/graph.yaml: error: cannot read graph file '/no/such/graph.yaml'"},
-      {"validate " + kGraph + " --set=controller", 2, "--set controller: error: expected NODE.PARAM=VALUE"},
+      {"validate " + kGraph + " --set=controller", 2,
+       "--set controller: error: expected NODE.PARAM=VALUE (or SECTION.ENTRY=VALUE: robot., world., known.)"},
       {"validate " + kGraph + " --set", 2, "selfmotion validate: --set needs a value"},
       {"graph", 2, "selfmotion graph: expected one GRAPH file"},
       {"graph /no/such/graph.yaml", 2, "/no/such/graph.yaml: error: cannot read graph file '/no/such/graph.yaml'"},

@@ -41,6 +41,12 @@ selfmotion_add_test(runtime_rules_test SOURCES rules_test.cpp LIBRARIES selfmoti
 add_dependencies(runtime_rules_test selfmotion_cli selfmotion_plugins)
 set_tests_properties(runtime_rules_test PROPERTIES LABELS runtime)
 
+# The graph's robot:, world:, known: sections and the truth firewall, on the project's plugins
+# and configs/.
+selfmotion_add_test(runtime_sections_test SOURCES sections_test.cpp LIBRARIES selfmotion::runtime TIMEOUT 240)
+add_dependencies(runtime_sections_test selfmotion_cli selfmotion_plugins)
+set_tests_properties(runtime_sections_test PROPERTIES LABELS runtime)
+
 # --- graph loader fuzzing (libFuzzer + ASan + UBSan) ---
 # Not in a SELFMOTION_SANITIZE build: the fuzzer links this build's runtime library, and clang's
 # ASan runtime refuses a library instrumented by GCC's ("incompatible ASan runtimes"). It is an

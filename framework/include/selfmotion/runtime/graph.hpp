@@ -10,6 +10,13 @@
 //            max_participants: 40, security: {certificate: F, private_key: F, ...}}
 //     (docs/DISTRIBUTED.md; without address, interface and peers: the loopback-only default)
 //   security: {identity_ca: F, permissions_ca: F, governance: F, permissions: F}  # every host's
+//   robot: {urdf: F, geometry: F, q0_deg: [..]}  # the arm, shared by every node that needs it
+//   world: {scene: F}                # the simulated world: read by simulation nodes only
+//   known: {fixtures: F}             # fixtures the deployment declares (a file of its own)
+//     A node parameter bound to a section entry (ParamSpec::section) takes it unless the node
+//     sets the parameter itself. A control-side node (its manifest not marked simulation) that
+//     reads the world: file, through a section or a parameter naming the same file, is refused:
+//     the truth firewall (docs/ARCHITECTURE.md). robot, world and known are not node names.
 //   nodes:
 //     NAME: {plugin: P, host: H, rate: HZ | trigger: [inputs], timeout_ms: T,
 //            dispatch: thread | inline,
@@ -136,6 +143,9 @@ struct GraphSpec {
   std::optional<dds::SecurityConfig> security;  // top-level security: defaults of every host
   std::vector<NodeSpec> nodes;
   std::vector<ConnectionSpec> connections;
+  // The robot:, world: and known: sections, by entry ("robot.urdf"); a later file or an
+  // override (--set world.scene=F) replaces an entry.
+  std::map<std::string, ParamEntry> sections;
 
   // Hash lookup (an index kept beside `nodes`, rebuilt when nodes were added or removed).
   const NodeSpec* find_node(const std::string& name) const;
@@ -157,7 +167,8 @@ GraphSpec load_graph_file(const std::string& file, Diagnostics& diag);
 // security: leaves out. An empty or unknown host gives the loopback-only default.
 dds::NetworkConfig host_network(const GraphSpec& graph, const std::string& host);
 
-// Applies one "node.param=value" or "node.law.param=value" override (value parsed as YAML).
+// Applies one "node.param=value", "node.law.param=value" or "section.entry=value" (robot., world.,
+// known.) override (value parsed as YAML).
 void apply_override(GraphSpec& graph, const std::string& assignment, Diagnostics& diag);
 
 // A node whose plugin and parameters passed validation.
@@ -185,6 +196,11 @@ struct ResolvedGraph {
 // A path parameter made usable, as Context::resolve_path gives it to a node: absolute paths
 // stay, relative ones are taken from the folder of the graph's file.
 std::string resolve_graph_path(const GraphSpec& graph, const std::string& path);
+
+// The parameters a node (or one of its laws) is given: its own, plus the section entries its
+// manifest binds (ParamSpec::section) that it does not set, each with its place in the graph.
+std::map<std::string, ParamEntry> effective_params(const GraphSpec& graph, const std::map<std::string, ParamEntry>& own,
+                                                   const PluginManifest& manifest);
 
 // The rules of the node's manifest and of its hosted laws' manifests (ManifestBuilder::rule_*,
 // files they name opened and parsed), each violation at the place of its parameter in the graph

@@ -20,7 +20,7 @@
 #include "selfmotion/runtime/status.hpp"
 
 #ifndef SELFMOTION_PLUGIN_ABI_VERSION
-#define SELFMOTION_PLUGIN_ABI_VERSION 2
+#define SELFMOTION_PLUGIN_ABI_VERSION 3
 #endif
 
 namespace selfmotion {
@@ -46,6 +46,10 @@ struct PluginManifest {
   std::vector<PortSpec> outputs;
   std::vector<ParamSpec> params;
   std::vector<ParamRule> rules;  // cross-parameter and file checks (parameters.hpp)
+  // The simulation side (the simulated arm, simulated sensors): the only nodes that may read the
+  // graph's world: file. Every other node is control side and knows the world only through its
+  // inputs and the known: fixtures (the validator's truth firewall, docs/ARCHITECTURE.md).
+  bool simulation = false;
 
   const PortSpec* find_input(const std::string& port) const;
   const PortSpec* find_output(const std::string& port) const;
@@ -79,6 +83,13 @@ class ManifestBuilder {
   ManifestBuilder& param_doubles(std::string name, std::optional<std::vector<double>> def,
                                  std::optional<std::size_t> size, double min, double max,
                                  std::string unit, std::string description);
+
+  // The last declared parameter takes this graph section entry when a node leaves it unset
+  // ("robot.urdf"; ParamSpec::section). A name outside the known sections, or a world.* entry
+  // of a manifest not marked simulation(), is a programming error: build() throws.
+  ManifestBuilder& from_section(std::string entry);
+  // Marks the plugin as part of the simulation (PluginManifest::simulation).
+  ManifestBuilder& simulation();
 
   // Rules over the parameters (parameters.hpp): checked by `selfmotion validate` at the
   // parameter's place and by the runtime before configure. A rule naming a parameter the

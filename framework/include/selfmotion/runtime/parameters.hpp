@@ -36,9 +36,26 @@ struct ParamSpec {
   // For strings naming a file: what the file is ("URDF", "arm geometry", "scene"); a rule of
   // the manifest opens and parses it (see ParamRule). Empty: not a file.
   std::string file_kind;
+  // The graph section entry this parameter takes when the node does not set it ("robot.urdf", "robot.tip",
+  // "robot.geometry", "robot.q0_deg", "world.scene", "known.fixtures"; graph.hpp). Empty: none.
+  // Only a manifest marked simulation() may take a world.* entry (the truth firewall).
+  std::string section;
 
   bool required() const { return !default_value.has_value(); }
 };
+
+// The entries of a graph's shared sections (robot:, world:, known:; graph.hpp) that a parameter
+// may take (ParamSpec::section). `world` entries describe the simulated world: only simulation
+// plugins may read them.
+struct SectionEntry {
+  const char* name;  // "robot.urdf"
+  ParamType type;
+  bool path;         // a file, resolved like path parameters
+  bool world;
+  const char* description;
+};
+const std::vector<SectionEntry>& section_entries();
+const SectionEntry* find_section_entry(const std::string& name);
 
 // Checks a value against its spec; returns an empty string when it fits, else the reason.
 std::string check_param(const ParamSpec& spec, const ParamValue& value);
