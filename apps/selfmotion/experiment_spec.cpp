@@ -384,6 +384,7 @@ void relocate(GraphSpec& graph, const std::string& assignment, const SourceLocat
       if (entry.where.file == file && entry.where.line == 0) entry.where = where;
     }
   };
+  fix(graph.sections);
   for (NodeSpec& n : graph.nodes) {
     fix(n.params);
     for (HostedSpec& h : n.laws) fix(h.params);
@@ -604,7 +605,7 @@ ExperimentSpec load_experiment_spec(const std::string& file, const std::vector<s
             const auto& p = run.scene_params[k];
             const auto dot = p.find('.');
             if (dot == std::string::npos || dot == 0 || dot + 1 == p.size() || p.find('=') != std::string::npos) {
-              r.error(sc[k], label + ": scene[" + std::to_string(k) + "]: expected NODE.PARAM (a parameter that takes the scene file), got '" + p + "'");
+              r.error(sc[k], label + ": scene[" + std::to_string(k) + "]: expected NODE.PARAM or world.scene (what takes the scene file), got '" + p + "'");
             }
           }
         }

@@ -74,14 +74,19 @@ class ArmSimulator final : public Component, private sim::StepObserver {
   static PluginManifest manifest() {
     return ManifestBuilder("arm_simulator", PluginKind::kComponent,
                            "the arm on the PPSeCo bus, simulated with MuJoCo; ground truth on DDS")
+        .simulation()
         .output<msg::SimTruth>("truth", "true arm-obstacle distances and contacts")
         .output<msg::JointState>("joint_state_truth", "the simulated joints, for tests and recorders")
         .param_string("urdf", "", {}, "robot description (relative: to the graph's folder); empty: the scene's robot.urdf")
+        .from_section("robot.urdf")
         .param_string("scene", "", {}, "scene file, docs/SCENES.md (relative: to the graph's folder); empty: no obstacles")
+        .from_section("world.scene")
         .param_string("geometry", "", {},
                       "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
+        .from_section("robot.geometry")
         .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
         .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg", "initial joint positions")
+        .from_section("robot.q0_deg")
         .param_int("local_port", ppseco::kDefaultJointPort, 1, 65535, "UDP port of the joints on 127.0.0.1")
         .param_int("peer_port", ppseco::kDefaultHostPort, 1, 65535, "UDP port of the driver on 127.0.0.1")
         .param_double("timestep", 0.001, 1e-4, 0.01, "s", "integration step, one bus cycle")

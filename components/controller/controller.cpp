@@ -66,7 +66,9 @@ PluginManifest Controller::manifest() {
       .output<msg::JointCommand>("command", "joint torques, or a safe hold")
       .output<msg::ControllerStatus>("status", "mode and diagnostics, every cycle")
       .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file)")
+      .from_section("robot.urdf")
       .param_string("tip", std::string(), {}, "tip frame (empty: the end of the chain)")
+      .from_section("robot.tip")
       .param_string("law", std::nullopt, {}, "the control law active at start; one of the node's laws:")
       .param_string("path_law", std::string(), {},
                     "law that follows joint paths: switched to while a joint reference moves, back when it is done "

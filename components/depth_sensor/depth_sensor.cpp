@@ -69,12 +69,16 @@ class DepthSensor final : public Component {
   static PluginManifest manifest() {
     return ManifestBuilder("depth_sensor", PluginKind::kComponent,
                            "simulated depth camera ray-casting the scene and the arm (MuJoCo)")
+        .simulation()
         .input<msg::JointState>("joint_state", "arm pose; the arm is at q0_deg until one arrives", false)
         .output<msg::PointCloud>("points", "hits in the sensor frame, with the sensor pose")
         .param_string("urdf", "", {}, "robot description (relative: to the graph's folder); empty: the scene's robot.urdf")
+        .from_section("robot.urdf")
         .param_string("scene", "", {}, "scene file, docs/SCENES.md (relative: to the graph's folder); empty: no obstacles")
+        .from_section("world.scene")
         .param_string("geometry", "", {},
                       "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
+        .from_section("robot.geometry")
         .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
         .param_doubles("position", std::vector<double>{1.5, 0.0, 0.0}, std::nullopt, -100, 100, "m",
                        "sensor origin in the base frame, 3 values per camera")
@@ -94,6 +98,7 @@ class DepthSensor final : public Component {
         .param_bool("see_arm", true, "the arm blocks rays")
         .param_double("rate_hz", 10.0, 0.01, 1000.0, "Hz", "triggered: scans per second of simulated time")
         .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg", "arm pose before a joint state")
+        .from_section("robot.q0_deg")
         .rule(file_rules::urdf_file_rule("urdf"))
         .rule(file_rules::scene_file_rule("scene"))
         .build();

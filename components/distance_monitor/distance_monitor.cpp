@@ -7,7 +7,7 @@
 //                                       and up to max_witnesses witness pairs, nearest first;
 //                                       map_stamp_ns = the newest frame in the map measured
 // Params:  geometry (arm capsules), urdf (empty: the geometry file's urdf:), arm_plane,
-//          d_max, max_witnesses, known_obstacles + scene, block_size, cluster_reach,
+//          d_max, max_witnesses, fixtures (known:), block_size, cluster_reach,
 //          wait_for_map, map_poll_ms, map_latency_ms and map_wait_ms (lockstep).
 // Trigger: `trigger: [joint_state]`, dispatch inline or thread.
 // Threading: the step is the real-time path (no allocation, no locks, no exceptions): forward
@@ -70,12 +70,16 @@ class DistanceMonitor final : public Component {
         .input<msg::MapUpdate>("map", "occupancy map from octomap_fusion", false)
         .output<msg::DistanceReport>("distance", "minimum distance and one witness pair per obstacle")
         .param_string("geometry", std::nullopt, {}, "arm capsules, configs/robots/NAME.geometry.yaml")
+        .from_section("robot.geometry")
         .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
+        .from_section("robot.urdf")
         .param_bool("arm_plane", true, "include the triangle S-E-W between upper arm and forearm")
         .param_double("d_max", 0.2, 1e-3, 10.0, "m", "report range: obstacles farther away are not reported")
         .param_int("max_witnesses", 8, 0, 8, "K: witness pairs per report, one per obstacle")
-        .param_bool("known_obstacles", false, "also measure the scene's primitives exactly")
-        .param_string("scene", std::string(), {}, "scene file with the known obstacles")
+        .param_string("fixtures", std::string(), {},
+                      "fixtures the deployment declares (a scene file of their own), measured exactly and dropped "
+                      "from the map; empty: the map only")
+        .from_section("known.fixtures")
         .param_int("block_size", 8, 1, 64, "voxels per broad-phase block edge (a power of two)")
         .param_int("cluster_reach", 2, 1, 4, "voxels this close (Chebyshev, in voxels) are one obstacle")
         .param_bool("wait_for_map", false, "publish nothing until the first map has arrived")
@@ -86,7 +90,7 @@ class DistanceMonitor final : public Component {
                       "lockstep: how long (wall clock) a step waits for its map before the run faults")
         .rule(file_rules::urdf_file_rule("urdf"))
         .rule(file_rules::geometry_file_rule("geometry", "urdf", true))
-        .rule(file_rules::scene_file_rule("scene"))
+        .rule(file_rules::scene_file_rule("fixtures"))
         .build();
   }
 
@@ -122,15 +126,13 @@ class DistanceMonitor final : public Component {
     if (!p.get_bool("arm_plane")) geometry_.arm_plane = false;
     data_ = std::make_unique<arm::ArmData>(*model_);
 
-    if (p.get_bool("known_obstacles")) {
-      const std::string scene_path = p.get_string("scene");
-      if (scene_path.empty()) return Status::Error("parameter 'scene': expected a scene file with known_obstacles, got none");
+    if (const std::string fixtures = p.get_string("fixtures"); !fixtures.empty()) {
       try {
-        known_ = geometry::known_obstacles(scene::load_scene_file(ctx.resolve_path(scene_path)));
+        known_ = geometry::known_obstacles(scene::load_scene_file(ctx.resolve_path(fixtures)));
       } catch (const std::exception& e) {
-        return Status::Error("parameter 'scene': " + std::string(e.what()));
+        return Status::Error("parameter 'fixtures': " + std::string(e.what()));
       }
-      log_->info("{} known obstacles from the scene", known_.size());
+      log_->info("{} declared fixtures (known obstacles)", known_.size());
     }
     current_ = new Snapshot{nullptr, geometry::DistanceQuery(nullptr, known_), 0, 0};
     return Status::Ok();

@@ -9,10 +9,11 @@
 //          or the request "plan" (`selfmotion request NODE plan`); none while the controller runs
 //          path_law, within cooldown_s of a path's end, after max_plans, or with enabled false.
 //          A trigger waits until the arm is nearly at rest (settle_speed, at most settle_timeout_s).
-// Plan:    the goal configuration reaches goal_position / goal_orientation_wxyz, chosen along the
+//          goal        (CartesianReference) in, optional; the task's goal pose (trajectory.goal)
+// Plan:    the goal configuration reaches the goal (or goal_position / goal_orientation_wxyz), along the
 //          goal's self-motion family by clearance; OMPL `planner` from the measured joint state
 //          within time_budget_s, every motion certified at `margin` against the map's voxels (as
-//          whole cubes) and the scene's obstacles; simplified; timed within velocity_ratio x the
+//          whole cubes) and the declared fixtures (known:); simplified; timed within velocity_ratio x the
 //          URDF speed limits and max_acceleration (arm_planner.hpp).
 // Reports: every outcome (solved, timeout, failed and why) in the log, and the last one in the
 //          run summary (NODE.plans, NODE.last_status, NODE.last_reason, NODE.last_solve_ms, ...).
@@ -55,12 +56,19 @@ class FallbackPlanner final : public Component {
         .input<msg::ControllerStatus>("status", "controller status; triggers the step")
         .input<msg::JointState>("joint_state", "measured joint state (the plan's start)")
         .input<msg::MapUpdate>("map", "fused occupancy map", false)
+        .input<msg::CartesianReference>("goal", "the task's goal pose, from the trajectory's goal output", false)
         .output<msg::JointPath>("path", "timed joint path to the goal")
         .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file)")
+        .from_section("robot.urdf")
         .param_string("tip", std::string(), {}, "tip frame (empty: the end of the chain)")
+        .from_section("robot.tip")
         .param_string("geometry", std::nullopt, {}, "arm capsules (configs/robots/NAME.geometry.yaml)")
-        .param_string("scene", std::string(), {}, "scene whose obstacles are known exactly (empty: map only)")
-        .param_doubles("goal_position", std::nullopt, 3, -100.0, 100.0, "m", "the task's goal tool point in B")
+        .from_section("robot.geometry")
+        .param_string("fixtures", std::string(), {},
+                      "fixtures the deployment declares (a scene file of their own), known exactly; empty: the map only")
+        .from_section("known.fixtures")
+        .param_doubles("goal_position", std::vector<double>{}, std::nullopt, -100.0, 100.0, "m",
+                       "a fixed goal tool point in B (3 values); empty: the goal input (the trajectory's task)")
         .param_doubles("goal_orientation_wxyz", std::vector<double>{0.0, 1.0, 0.0, 0.0}, 4, -1.0, 1.0, "",
                        "the task's goal tool orientation, unit quaternion w,x,y,z")
         .param_string("planner", std::string("RRTConnect"), planning::planner_names(), "OMPL geometric planner")
@@ -92,7 +100,7 @@ class FallbackPlanner final : public Component {
                       "lockstep: how long (wall clock) a plan waits for its map or joint state before the run faults")
         .rule(file_rules::urdf_file_rule("urdf", {.tip_param = "tip", .required = true}))
         .rule(file_rules::geometry_file_rule("geometry", "urdf", true))
-        .rule(file_rules::scene_file_rule("scene"))
+        .rule(file_rules::scene_file_rule("fixtures"))
         .build();
   }
 
@@ -117,14 +125,25 @@ class FallbackPlanner final : public Component {
     } catch (const std::exception& e) {
       return Status::Error("parameter 'geometry': " + std::string(e.what()));
     }
-    if (const std::string s = p.get_string("scene"); !s.empty()) {
+    if (const std::string s = p.get_string("fixtures"); !s.empty()) {
       try {
         known_ = geometry::known_obstacles(scene::load_scene_file(ctx.resolve_path(s)));
       } catch (const std::exception& e) {
-        return Status::Error("parameter 'scene': " + std::string(e.what()));
+        return Status::Error("parameter 'fixtures': " + std::string(e.what()));
       }
     }
+    goal_in_ = ctx.input<msg::CartesianReference>("goal");
+    // The task is declared once, in the trajectory: its goal output gives the goal, unless the
+    // graph fixes one here.
     const auto gp = p.get_doubles("goal_position");
+    if (!gp.empty() && gp.size() != 3)
+      return Status::Error("parameter 'goal_position': expected 3 values (or none: the goal input), got " +
+                           std::to_string(gp.size()));
+    if (gp.empty() && !goal_in_->connected())
+      return Status::Error("no goal: connect the trajectory's goal output to this node's goal input (or set "
+                           "goal_position)");
+    if (!gp.empty() && goal_in_->connected())
+      return Status::Error("parameter 'goal_position': the goal input is connected too; give one goal, not two");
     const auto gq = p.get_doubles("goal_orientation_wxyz");
     const Eigen::Quaterniond quat(gq[0], gq[1], gq[2], gq[3]);
     if (std::abs(quat.norm() - 1.0) > 1e-3) {
@@ -132,8 +151,11 @@ class FallbackPlanner final : public Component {
                            std::to_string(quat.norm()));
     }
     X_goal_.setIdentity();
-    X_goal_.linear() = quat.normalized().toRotationMatrix();
-    X_goal_.translation() = Eigen::Vector3d(gp[0], gp[1], gp[2]);
+    have_goal_ = !gp.empty();
+    if (have_goal_) {
+      X_goal_.linear() = quat.normalized().toRotationMatrix();
+      X_goal_.translation() = Eigen::Vector3d(gp[0], gp[1], gp[2]);
+    }
 
     planning::PlannerOptions o;
     o.planner = p.get_string("planner");
@@ -187,6 +209,7 @@ class FallbackPlanner final : public Component {
   }
 
   StepResult step(const StepInfo&) override {
+    take_goal();
     if (lockstep_) {
       step_lockstep();
       return StepResult::kOk;
@@ -397,10 +420,25 @@ class FallbackPlanner final : public Component {
     log_->info("trigger '{}' at t = {:.3f} s; planning once the arm is at rest", why, now_s_);
   }
 
+  // The newest task goal from the trajectory (a pose; the rest of the sample is unused).
+  void take_goal() {
+    msg::CartesianReference g;
+    if (!goal_in_->connected() || !goal_in_->take(g)) return;
+    const Eigen::Quaterniond quat(g.quat_B[0], g.quat_B[1], g.quat_B[2], g.quat_B[3]);
+    if (!(std::abs(quat.norm() - 1.0) <= 1e-3) || !std::isfinite(g.p_B[0] + g.p_B[1] + g.p_B[2])) {
+      log_->warn("goal {}: not a pose (quaternion norm {:.4f}); keeping the previous goal", g.stamp.cycle, quat.norm());
+      return;
+    }
+    X_goal_.linear() = quat.normalized().toRotationMatrix();
+    X_goal_.translation() = Eigen::Vector3d(g.p_B[0], g.p_B[1], g.p_B[2]);
+    have_goal_ = true;
+  }
+
   // due_ns: lockstep, the simulated time the path takes effect; 0 on arrival (realtime).
   void plan_now(std::int64_t due_ns = 0) {
     armed_ = false;
     ++plans_;
+    if (!have_goal_) return finish("failed", "goal: no task goal received from the trajectory yet");
     Vector7 q;
     for (int i = 0; i < arm::kDof; ++i) q[i] = state_.q[i];
     const auto t0 = std::chrono::steady_clock::now();
@@ -496,6 +534,8 @@ class FallbackPlanner final : public Component {
   std::unique_ptr<planning::ArmPlanner> planner_;
   geometry::OccupiedMap map_;  // the map's occupied voxels, read from its stream without an OcTree
   Eigen::Isometry3d X_goal_ = Eigen::Isometry3d::Identity();
+  InputPort<msg::CartesianReference>* goal_in_ = nullptr;
+  bool have_goal_ = false;
   Vector7 v_max_ = Vector7::Ones(), a_max_ = Vector7::Ones();
 
   double budget_s_ = 1.0, emergency_s_ = 0.5, cooldown_s_ = 1.0, settle_speed_ = 0.05, settle_timeout_s_ = 1.5;

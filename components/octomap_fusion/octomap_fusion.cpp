@@ -79,7 +79,9 @@ class OctomapFusion final : public Component {
         .param_string("prior_map", std::string(), {}, "map to start from, .bt or .ot (empty: none)")
         .param_string("save_path", std::string(), {}, ".bt written at cleanup and on 'save' (empty: none)")
         .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
+        .from_section("robot.urdf")
         .param_string("geometry", std::string(), {}, "arm capsules for the self-filter (empty: no filter)")
+        .from_section("robot.geometry")
         .param_double("seen_through_bin_mrad", 0.0, 0.0, 100.0, "mrad",
                       "clear occupied voxels a scan saw through, with rays binned this finely (0: off; about 1.5 pixels)")
         .param_bool("cast_rays", true,

@@ -62,6 +62,7 @@ PluginManifest PpsecoDriver::manifest() {
       .param_string("urdf", std::string(), {},
                     "robot description giving effort and position limits (relative to the graph file); "
                     "empty: effort_limits only")
+      .from_section("robot.urdf")
       .param_doubles("effort_limits", std::vector<double>{}, std::nullopt, 0.0, 1e6, "N m",
                      "7 torque limits; with urdf the smaller of the two applies")
       .param_int("max_state_age_cycles", 3, 1, 1000, "K: a torque command is sent only if built on a state this recent")

@@ -74,7 +74,9 @@ class TaskMonitor final : public Component {
         .input<msg::SimTruth>("truth", "the simulator's ground truth", false)
         .input<msg::CartesianReference>("reference", "the task reference (pose, phase, progress)", false)
         .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file), as the controller's")
+        .from_section("robot.urdf")
         .param_string("tip", std::string(), {}, "tool frame (empty: the end of the chain), as the controller's")
+        .from_section("robot.tip")
         .param_double("settle_s", 4.0, 0.0, 1e4, "s", "done: at the goal and at rest this long; then the run stops")
         .param_double("done_tolerance_m", 0.001, 1e-6, 10.0, "m", "at the goal: tool point this close to the final pose")
         .param_double("done_orientation_tolerance_rad", 0.01, 1e-6, 3.2, "rad",

@@ -9,6 +9,8 @@
 //
 // Ports:   reference        (CartesianReference) out: p_B, quat_B (w x y z), v_B, w_B, a_B,
 //                           alpha_B, progress, phase kPhaseMoving | kPhaseHolding | kPhaseDone
+//          goal             (CartesianReference) out: the task's goal (last waypoint, phase
+//                           kPhaseDone) at the first step and every 1000 steps: the planner's goal
 //          joint_reference  (JointState) out, once a joint path has arrived: q, q_dot in their
 //                           fields, joint accelerations in tau_measured, the path's phase
 //                           (kPhaseMoving, then kPhaseDone) in driver_state
@@ -74,6 +76,9 @@ class Trajectory final : public Component {
     return ManifestBuilder("trajectory", PluginKind::kComponent,
                            "rest-to-rest Cartesian reference through waypoints; hold/resume; joint paths")
         .output<msg::CartesianReference>("reference", "tool-point pose, twist, acceleration, progress, phase")
+        .output<msg::CartesianReference>("goal",
+                                         "the task's goal: the last waypoint's pose (phase done, no motion), at the "
+                                         "first step and every 1000 steps; the fallback planner's goal")
         .output<msg::JointState>("joint_reference",
                                  "joint path reference: q, q_dot, accelerations in tau_measured, phase in "
                                  "driver_state")
@@ -105,7 +110,9 @@ class Trajectory final : public Component {
         .param_string("urdf", std::string(), {},
                       "robot description (relative to the graph file); given: the task is checked against the arm "
                       "before the first reference (reach, start, feasibility: docs/PREFLIGHT.md); empty: no checks")
+        .from_section("robot.urdf")
         .param_string("tip", std::string(), {}, "with urdf: the tool frame (empty: the end of the chain)")
+        .from_section("robot.tip")
         .param_double("start_tolerance", 0.01, 0.0, 10.0, "m",
                       "with urdf: the measured tool position may be this far from the first waypoint, else refused")
         .param_double("start_orientation_tolerance_deg", 5.0, 0.0, 180.0, "deg",
@@ -199,6 +206,15 @@ class Trajectory final : public Component {
     ctx_ = &ctx;
 
     reference_ = ctx.output<msg::CartesianReference>("reference");
+    goal_out_ = ctx.output<msg::CartesianReference>("goal");
+    // The task's goal: the last waypoint, with the last orientation (4 values, or 4 per waypoint).
+    goal_ = msg::CartesianReference{};
+    for (int i = 0; i < 3; ++i) goal_.p_B[i] = c.waypoints[c.waypoints.size() - 3 + static_cast<std::size_t>(i)];
+    for (int i = 0; i < 4; ++i) {
+      goal_.quat_B[i] = c.orientation_wxyz[c.orientation_wxyz.size() - 4 + static_cast<std::size_t>(i)];
+    }
+    goal_.progress = 1.0;
+    goal_.phase = selfmotion_msgs_kPhaseDone;
     joint_reference_ = ctx.output<msg::JointState>("joint_reference");
     joint_state_ = ctx.input<msg::JointState>("joint_state");
     status_ = ctx.input<msg::ControllerStatus>("status");
@@ -230,6 +246,7 @@ class Trajectory final : public Component {
 
   Status activate() override {
     started_ = false;
+    goal_steps_ = 0;
     pending_ = false;
     path_watermark_ns_ = 0;
     path_wait_max_ns_ = 0;
@@ -314,6 +331,11 @@ class Trajectory final : public Component {
       started_ = true;
     }
     const double t = static_cast<double>(stamp.time_ns - t0_ns_) * 1e-9;
+    if (goal_steps_ == 0) {
+      goal_.stamp = stamp;
+      goal_out_->write(goal_);
+    }
+    goal_steps_ = goal_steps_ + 1 == kGoalEvery ? 0 : goal_steps_ + 1;
     const unsigned holds_before = generator_.hold_sources();
     take_inputs(t, stamp.time_ns);
     tj::Phase phase;
@@ -453,6 +475,10 @@ class Trajectory final : public Component {
   tj::CartesianSample cartesian_;
   tj::JointSample joint_;
   OutputPort<msg::CartesianReference>* reference_ = nullptr;
+  OutputPort<msg::CartesianReference>* goal_out_ = nullptr;
+  static constexpr unsigned kGoalEvery = 1000;  // steps between two goal samples (late joiners)
+  msg::CartesianReference goal_{};
+  unsigned goal_steps_ = 0;
   OutputPort<msg::JointState>* joint_reference_ = nullptr;
   InputPort<msg::JointState>* joint_state_ = nullptr;
   InputPort<msg::ControllerStatus>* status_ = nullptr;

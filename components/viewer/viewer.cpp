@@ -65,6 +65,8 @@ class Viewer final : public Component {
   static PluginManifest manifest() {
     return ManifestBuilder("viewer", PluginKind::kComponent,
                            "live 3D view in the browser (arm, map, witnesses, paths, status) or a replay of a recording")
+        // A display: it shows the simulated world's true obstacles and feeds no other node.
+        .simulation()
         .input<msg::JointState>("joint_state", "arm pose", false)
         .input<msg::MapUpdate>("map", "occupancy map (full or incremental)", false)
         .input<msg::DistanceReport>("distance", "witness pairs and the minimum distance", false)
@@ -74,8 +76,11 @@ class Viewer final : public Component {
         .param_int("port", 8765, 1, 65535, "HTTP and WebSocket port")
         .param_string("web_root", std::string(), {}, "folder of the page (empty: viewer_web/ beside the plugin)")
         .param_string("geometry", std::string(), {}, "arm capsules, configs/robots/NAME.geometry.yaml (empty: no arm)")
+        .from_section("robot.geometry")
         .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
+        .from_section("robot.urdf")
         .param_string("scene", std::string(), {}, "scene file: its true obstacles (empty: none)")
+        .from_section("world.scene")
         .param_double("d_safe", 0.05, 0.0, 10.0, "m", "witness lines nearer than this are drawn amber")
         .param_double("d_lim", 0.01, 0.0, 10.0, "m", "witness lines nearer than this are drawn red")
         .param_double("map_period_s", 0.2, 0.0, 60.0, "s", "send the map's changes at most this often")

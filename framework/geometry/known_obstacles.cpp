@@ -36,7 +36,7 @@ std::vector<KnownObstacle> known_obstacles(const scene::Scene& scene) {
     if (o.motion.changes())
       throw std::runtime_error(o.where.str() + ": obstacle '" + o.name +
                                "' has a motion: a known obstacle must stay where the scene puts it (take a moving one "
-                               "from the map: known_obstacles false, or a scene of the fixed ones)");
+                               "from the map, and declare only the fixed ones under known:)");
     known.push_back(to_known(o, X_BW));
   }
   return known;
