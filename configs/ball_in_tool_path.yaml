@@ -2,13 +2,9 @@
 # obstacles"): sensors only, in lockstep.
 include: moving_ball.yaml
 graph: ball_in_tool_path
+world:
+  scene: scenes/ball_in_tool_path.yaml
 nodes:
-  sim:
-    params:
-      scene: scenes/ball_in_tool_path.yaml
-  camera:
-    params:
-      scene: scenes/ball_in_tool_path.yaml
   # The task waits for the ball: up to 30 s.
   task:
     params:

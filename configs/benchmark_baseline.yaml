@@ -6,14 +6,17 @@
 graph: benchmark_baseline
 clock: lockstep
 domain: 0
+robot:
+  urdf: robots/hit_arm.urdf
+  geometry: robots/hit_arm.geometry.yaml
+  q0_deg: [100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3]
+world:
+  scene: scenes/empty.yaml
 nodes:
   sim:
     plugin: arm_simulator
     rate: 1
     params:
-      scene: scenes/empty.yaml
-      geometry: robots/hit_arm.geometry.yaml
-      q0_deg: [100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3]
       mass_scale: 1.05
       inertia_scale: 1.05
       viscous_friction: 0.5
@@ -25,7 +28,6 @@ nodes:
     trigger: [command]
     timeout_ms: 1000
     params:
-      urdf: robots/hit_arm.urdf
       local_port: 47311
       peer_port: 47312
   trajectory:
@@ -37,12 +39,10 @@ nodes:
       durations: [6.0]
       orientation_wxyz: [0.0, 1.0, 0.0, 0.0]
       start_hold_s: 2.0
-      urdf: robots/hit_arm.urdf
   controller:
     plugin: controller
     trigger: [joint_state, reference]
     params:
-      urdf: robots/hit_arm.urdf
       law: inverse_dynamics
     laws:
       inverse_dynamics:
@@ -56,7 +56,6 @@ nodes:
     plugin: task_monitor
     trigger: [status]
     params:
-      urdf: robots/hit_arm.urdf
       settle_s: 4.0
       max_duration_s: 20.0
   recorder:

@@ -2,13 +2,9 @@
 # obstacles"): sensors only, in lockstep.
 include: moving_ball.yaml
 graph: capsule_sweep
+world:
+  scene: scenes/capsule_sweep.yaml
 nodes:
-  sim:
-    params:
-      scene: scenes/capsule_sweep.yaml
-  camera:
-    params:
-      scene: scenes/capsule_sweep.yaml
   # A null-space stiffness (with the observer and the speed bound it needs) brings the elbow back
   # once the capsule has gone.
   controller:

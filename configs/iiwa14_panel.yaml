@@ -5,43 +5,24 @@
 # frame), while the elbow swings away from the panel above it.
 include: solar_panel.yaml
 graph: iiwa14_panel
+robot:
+  urdf: ../../shared/robots/iiwa14_no_collision.urdf
+  tip: iiwa_link_ee
+  geometry: robots/iiwa14.geometry.yaml
+  q0_deg: [0.0, 58.25, 0.0, -62.9, 0.0, 58.85, 0.0]
+world:
+  scene: scenes/iiwa14_panel.yaml
+known:
+  fixtures: known/iiwa14_panel.yaml
 nodes:
-  sim:
-    params:
-      scene: scenes/iiwa14_panel.yaml
-      geometry: robots/iiwa14.geometry.yaml
-      q0_deg: [0.0, 58.25, 0.0, -62.9, 0.0, 58.85, 0.0]
-  driver:
-    params:
-      urdf: ../../shared/robots/iiwa14_no_collision.urdf
   camera:
     params:
-      scene: scenes/iiwa14_panel.yaml
-      geometry: robots/iiwa14.geometry.yaml
-      q0_deg: [0.0, 58.25, 0.0, -62.9, 0.0, 58.85, 0.0]
       position: [1.3, -0.8, 1.0]
       look_at: [0.3, 0.0, 0.6]
-  fusion:
-    params:
-      geometry: robots/iiwa14.geometry.yaml
-  monitor:
-    params:
-      geometry: robots/iiwa14.geometry.yaml
-      scene: scenes/iiwa14_panel.yaml
   trajectory:
     params:
       waypoints: [0.69947, 0.0, 0.24810, 0.49947, 0.0, 0.24810]
       orientation_wxyz: [0.70710678, 0.0, 0.70710678, 0.0]
-      urdf: ../../shared/robots/iiwa14_no_collision.urdf
-      tip: iiwa_link_ee
-  controller:
-    params:
-      urdf: ../../shared/robots/iiwa14_no_collision.urdf
-      tip: iiwa_link_ee
-  task:
-    params:
-      urdf: ../../shared/robots/iiwa14_no_collision.urdf
-      tip: iiwa_link_ee
   recorder:
     params:
       output_dir: recordings/iiwa14_panel

@@ -2,7 +2,7 @@
 # (scenes/in_plane_obstacle.yaml) closes the elbow's way out between it and the panel. The
 # controller reports "fallback requested" (d < d_safe, no leverage, d not growing), the
 # trajectory holds, and the fallback planner plans with OMPL from the measured joint state to a
-# configuration of the goal pose chosen along its self-motion family by clearance. The
+# configuration of the task's goal pose (the trajectory's goal output) chosen along its self-motion family by clearance. The
 # trajectory follows the path, the controller hands over to joint_trajectory while it moves and
 # back to nullspace_avoidance at its end; the path ends at the goal, so the task is then done
 # (trajectory joint_path_end: finish) and settles there.
@@ -14,22 +14,20 @@
 # the task holds where it stalled: the summary says stalled: true.
 include: solar_panel.yaml
 graph: in_plane_obstacle
+world:
+  scene: scenes/in_plane_obstacle.yaml
+# The cell declares both fixtures, the panel and the post (a file of its own).
+known:
+  fixtures: known/in_plane_obstacle.yaml
 nodes:
   sim:
     params:
-      scene: scenes/in_plane_obstacle.yaml
       local_port: 47502
       peer_port: 47501
   driver:
     params:
       local_port: 47501
       peer_port: 47502
-  camera:
-    params:
-      scene: scenes/in_plane_obstacle.yaml
-  monitor:
-    params:
-      scene: scenes/in_plane_obstacle.yaml
   trajectory:
     params:
       hold_on_fallback_request: true
@@ -59,11 +57,6 @@ nodes:
     trigger: [status]
     dispatch: thread
     params:
-      urdf: robots/hit_arm.urdf
-      geometry: robots/hit_arm.geometry.yaml
-      scene: scenes/in_plane_obstacle.yaml
-      goal_position: [0.0, 0.0, -0.5]
-      goal_orientation_wxyz: [0.0, 1.0, 0.0, 0.0]
       planner: RRTConnect
       time_budget_s: 2.0
       margin: 0.02
@@ -85,4 +78,6 @@ connections:
   - {from: driver.joint_state, to: planner.joint_state, qos: {depth: 2000}}
   - {from: fusion.map, to: planner.map, qos: {depth: 64}}
   - {from: planner.path, to: trajectory.joint_path, qos: {depth: 64, durability: transient_local}}
+  # The task's goal, declared once by the trajectory's waypoints; the planner plans to it.
+  - {from: trajectory.goal, to: planner.goal, qos: {depth: 1, durability: transient_local}}
   - trajectory.joint_reference -> controller.joint_reference

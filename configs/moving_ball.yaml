@@ -5,15 +5,13 @@
 # so that the space the ball has left is cleared.
 include: solar_panel_map_only.yaml
 graph: moving_ball
+world:
+  scene: scenes/moving_ball.yaml
 nodes:
-  sim:
-    params:
-      scene: scenes/moving_ball.yaml
   # A third camera, from the other side (-x, -y), sees what the tool hides from the first two when
   # it stops in front of an obstacle in its own path (configs/ball_in_tool_path.yaml).
   camera:
     params:
-      scene: scenes/moving_ball.yaml
       position: [0.45, -0.55, 0.05, 0.68, 0.03, 0.10, -0.45, -0.45, -0.10]
       look_at: [-0.12, 0.22, -0.30, -0.12, 0.22, -0.30, 0.05, 0.0, -0.45]
       clear_range: 1.5

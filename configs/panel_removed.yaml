@@ -2,13 +2,9 @@
 # obstacles"): sensors only, in lockstep.
 include: moving_ball.yaml
 graph: panel_removed
+world:
+  scene: scenes/panel_removed.yaml
 nodes:
-  sim:
-    params:
-      scene: scenes/panel_removed.yaml
-  camera:
-    params:
-      scene: scenes/panel_removed.yaml
   recorder:
     params:
       output_dir: recordings/panel_removed

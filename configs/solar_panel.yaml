@@ -4,7 +4,7 @@
 #
 #   arm_simulator (MuJoCo) --PPSeCo/UDP--> driver --joint_state--> controller --command--> driver
 #   depth camera --points--> octomap_fusion --map--> distance_monitor --distance--> controller
-#   (the monitor also measures the scene's panel exactly: a known fixture)
+#   (the monitor also measures the panel exactly: a fixture the deployment declares under known:)
 #   trajectory --reference--> controller --status--> trajectory (holds in emergencies), task, recorder
 #
 # Plant: 5 % more mass and inertia than the controller's model, joint friction 0.5 N m s/rad
@@ -14,6 +14,20 @@
 graph: solar_panel
 clock: lockstep
 domain: 0
+# The arm, for every node that needs it (a node may still set its own urdf:, geometry:, q0_deg:).
+robot:
+  urdf: robots/hit_arm.urdf
+  geometry: robots/hit_arm.geometry.yaml
+  q0_deg: [100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3]
+# The simulated world: read by the simulator and the simulated camera only. The control side
+# sees it through the camera's map, and through the fixtures below.
+world:
+  scene: scenes/solar_panel.yaml
+# What the deployment declares in advance, as a cell's CAD would give it: the fixed panel, in a
+# file of its own. The monitor measures it exactly and drops its voxels from the map; with the
+# map alone the elbow hides the panel's nearest part from the camera (docs/PERCEPTION.md).
+known:
+  fixtures: known/solar_panel.yaml
 nodes:
   sim:
     plugin: arm_simulator
@@ -21,9 +35,6 @@ nodes:
     # stalls do not count as deadline misses of a lockstep run.
     rate: 1
     params:
-      scene: scenes/solar_panel.yaml
-      geometry: robots/hit_arm.geometry.yaml
-      q0_deg: [100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3]
       mass_scale: 1.05
       inertia_scale: 1.05
       viscous_friction: 0.5
@@ -35,16 +46,12 @@ nodes:
     trigger: [command]
     timeout_ms: 1000
     params:
-      urdf: robots/hit_arm.urdf
       local_port: 47301
       peer_port: 47302
   camera:
     plugin: depth_sensor
     trigger: [joint_state]
     params:
-      scene: scenes/solar_panel.yaml
-      geometry: robots/hit_arm.geometry.yaml
-      q0_deg: [100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3]
       position: [0.45, -0.55, 0.05]
       look_at: [-0.12, 0.22, -0.30]
       width: 160
@@ -56,20 +63,13 @@ nodes:
     trigger: [cloud]
     params:
       resolution: 0.005
-      geometry: robots/hit_arm.geometry.yaml
       self_filter_padding: 0.02
   monitor:
     plugin: distance_monitor
     trigger: [joint_state]
     dispatch: inline
     params:
-      geometry: robots/hit_arm.geometry.yaml
       d_max: 0.2
-      # The fixed panel is a known fixture: measured exactly from the scene, its voxels dropped
-      # from the map. Everything else the camera sees comes from the map. With the map alone the
-      # elbow hides the panel's nearest part from the camera (docs/PERCEPTION.md).
-      known_obstacles: true
-      scene: scenes/solar_panel.yaml
   trajectory:
     plugin: trajectory
     trigger: [joint_state]
@@ -79,14 +79,13 @@ nodes:
       durations: [6.0]
       orientation_wxyz: [0.0, 1.0, 0.0, 0.0]
       start_hold_s: 2.0
-      # Pre-flight against the arm (docs/PREFLIGHT.md): waypoints in reach, the task starting at
-      # the measured tool, every segment within the joints' velocity and acceleration limits.
-      urdf: robots/hit_arm.urdf
+      # With the robot's urdf (robot:), a pre-flight against the arm (docs/PREFLIGHT.md): waypoints
+      # in reach, the task starting at the measured tool, every segment within the joints'
+      # velocity and acceleration limits.
   controller:
     plugin: controller
     trigger: [joint_state, reference, distance]
     params:
-      urdf: robots/hit_arm.urdf
       law: nullspace_avoidance
     laws:
       nullspace_avoidance:
@@ -115,7 +114,6 @@ nodes:
     plugin: task_monitor
     trigger: [status]
     params:
-      urdf: robots/hit_arm.urdf
       settle_s: 4.0
       max_duration_s: 20.0
   recorder:

@@ -47,11 +47,6 @@ nodes:
     trigger: [status]
     dispatch: thread
     params:
-      urdf: robots/hit_arm.urdf
-      geometry: robots/hit_arm.geometry.yaml
-      scene: scenes/solar_panel.yaml
-      goal_position: [0.0, 0.0, -0.5]
-      goal_orientation_wxyz: [0.0, 1.0, 0.0, 0.0]
       time_budget_s: 2.0
       velocity_ratio: 0.3
       max_acceleration: 1.5
@@ -67,3 +62,5 @@ connections:
   - {from: driver.joint_state, to: planner.joint_state, qos: {depth: 2000}}
   - {from: fusion.map, to: planner.map, qos: {depth: 64}}
   - {from: planner.path, to: trajectory.joint_path, qos: {depth: 64, durability: transient_local}}
+  # The task's goal (the trajectory's last waypoint), for the planner on its own host.
+  - {from: trajectory.goal, to: planner.goal, qos: {depth: 1, durability: transient_local}}

@@ -68,13 +68,13 @@ runs:
   - name: baseline
     label: "baseline (arm angle held)"
     graph: ../benchmark_baseline.yaml
-    scene: [sim.scene]
+    scene: [world.scene]
   - name: arm_angle
     label: "nullspace_avoidance (arm angle)"
     graph: ../benchmark_arm_angle.yaml
-    scene: [sim.scene, camera.scene]
+    scene: [world.scene]
     expect: {hard_success_rate: ">= 0.98"}
   - name: gradient
     label: "gradient_projection (peer law)"
     graph: ../benchmark_gradient.yaml
-    scene: [sim.scene, camera.scene]
+    scene: [world.scene]

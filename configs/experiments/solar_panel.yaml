@@ -7,8 +7,9 @@
 # docs/CONTROL_LAWS.md, deviations); a null-space stiffness of 20 N/m, and the stiffness of
 # 90 N/m that gives the paper's hardware steady state (42 mm, 23 N); set 1 with every option
 # on, also the two made for moving obstacles (the acceleration bound and the approach lead, off
-# by default and in every other run). Last, one row with the panel as a known
-# fixture (its exact geometry from the scene file: ground truth).
+# by default and in every other run). Last, one row with the panel a fixture the deployment
+# declares (configs/known/solar_panel.yaml, the graph's known: section): exact, because the
+# simulated world has the same panel where the cell's file says.
 #   selfmotion experiment configs/experiments/solar_panel.yaml --out results/solar_panel
 experiment: solar_panel
 runs:
@@ -98,10 +99,10 @@ runs:
           controller.nullspace_avoidance.approach_lead_ms=200, controller.nullspace_avoidance.max_joint_acceleration_ratio=1.5]
     expect: {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",
              final_ee_error_m: "<= 0.0001", perception_overstated_cycles: "<= 0", fusion.clouds_lost: 0}
-  # Ground truth: the panel's exact geometry from the scene file (a known fixture, the
-  # monitor's known_obstacles), one camera; the paper's law as printed, set 1.
+  # The panel a declared fixture (known: configs/known/solar_panel.yaml, as a cell's CAD gives
+  # it; the simulation makes it exact), one camera; the paper's law as printed, set 1.
   - name: known_fixture_set1
-    label: "set 1, the panel a known fixture (ground truth)"
+    label: "set 1, the panel a declared fixture (known:)"
     graph: ../solar_panel.yaml
     set: [controller.nullspace_avoidance.M_N=0.02, controller.nullspace_avoidance.D_N=1.0, *no_obs, *no_bound, *no_lead, *no_accel]
     expect: {outcome: done, collided: false, min_distance_m: ">= 0.045", max_ee_error_m: "<= 0.001",

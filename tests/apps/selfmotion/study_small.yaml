@@ -21,10 +21,10 @@ scenes:
 runs:
   - name: baseline
     graph: ../../../configs/benchmark_baseline.yaml
-    scene: [sim.scene]
+    scene: [world.scene]
   - name: arm_angle
     graph: ../../../configs/benchmark_arm_angle.yaml
-    scene: [sim.scene, camera.scene]
+    scene: [world.scene]
   - name: gradient
     graph: ../../../configs/benchmark_gradient.yaml
-    scene: [sim.scene, camera.scene]
+    scene: [world.scene]

@@ -69,7 +69,7 @@ Run run_once(bool perception, int index) {
                     " --set sim.peer_port=" + std::to_string(driver_port) +
                     " --set driver.local_port=" + std::to_string(driver_port) +
                     " --set driver.peer_port=" + std::to_string(sim_port) + " --duration 120";
-  if (!perception) cmd += " --set camera.rate_hz=0.01 --set monitor.known_obstacles=true";
+  if (!perception) cmd += " --set camera.rate_hz=0.01 --set known.fixtures=../../../configs/known/solar_panel.yaml";
   const auto result = run_process(cmd + " 2>" + out + ".log", 300);
   r.wall_s = result.seconds;
   if (result.exit_code != 0) {

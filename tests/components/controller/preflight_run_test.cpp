@@ -77,7 +77,9 @@ selfmotion::arm::Vector7 q0() {
 
 // The solar-panel scene with a ball of `radius` whose surface is `gap` from the elbow's capsules
 // (0.04 m), along the normal of the arm plane (perpendicular to both capsules at E); gap < 0: inside.
-std::string scene_with_ball(double radius, double gap) {
+// `role` names the file: the simulated world, or the fixtures the deployment declares (a file of
+// its own: the validator refuses a control-side node that reads the world's).
+std::string scene_with_ball(double radius, double gap, const std::string& role = "world") {
   using namespace selfmotion::arm;
   const ArmModel m = ArmModel::from_urdf_file(kRoot + "/configs/robots/hit_arm.urdf");
   ArmData d(m);
@@ -91,7 +93,7 @@ std::string scene_with_ball(double radius, double gap) {
   ball.precision(9);
   ball << "  - {name: ball, id: 2, type: sphere, radius: " << radius << ", position: [" << c.x() << ", " << c.y()
        << ", " << c.z() << "]}\n";
-  const std::string path = kDir + "/ball_" + std::to_string(gap) + ".yaml";
+  const std::string path = kDir + "/ball_" + std::to_string(gap) + "_" + role + ".yaml";
   std::filesystem::create_directories(kDir);
   write(path, scene + ball.str());
   return path;
@@ -115,7 +117,7 @@ TEST(PreflightRun, SimulatorStartOutsideTheJointLimits) {
 
 TEST(PreflightRun, SimulatorStartInContactWithItsWorld) {
   const std::string scene = scene_with_ball(0.1, -0.03);
-  const CliRun r = run("--set sim.scene=" + scene + " --set camera.scene=" + scene + " --set monitor.scene=" + scene);
+  const CliRun r = run("--set world.scene=" + scene);
   std::printf("exit %d: %s\n", r.exit_code, r.message.c_str());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_EQ(r.message.rfind("node 'sim' failed to configure: q0_deg: the arm starts in contact with the world: capsule "
@@ -130,7 +132,7 @@ TEST(PreflightRun, SimulatorStartInContactWithItsWorld) {
 TEST(PreflightRun, ControllerStartWithinDLimOfAKnownObstacle) {
   // 4 mm from the elbow's capsules: no contact for the simulator, inside d_lim (10 mm).
   const std::string scene = scene_with_ball(0.1, 0.004);
-  const CliRun r = run("--set sim.scene=" + scene + " --set camera.scene=" + scene + " --set monitor.scene=" + scene);
+  const CliRun r = run("--set world.scene=" + scene + " --set known.fixtures=" + scene_with_ball(0.1, 0.004, "known"));
   std::printf("exit %d: %s\n", r.exit_code, r.message.c_str());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_EQ(r.message.rfind("node 'controller': the first distance report (cycle ", 0), 0u) << r.message;
@@ -142,8 +144,7 @@ TEST(PreflightRun, ControllerStartWithinDLimOfAKnownObstacle) {
 TEST(PreflightRun, ControllerStartInsideAKnownFixtureTheSimulatorDoesNotHave) {
   // The 0.1 m ball on the elbow, declared to the monitor only (a known fixture): the
   // simulated world is clear, the control side's is not.
-  const std::string scene = scene_with_ball(0.1, -0.03);
-  const CliRun r = run("--set monitor.scene=" + scene);
+  const CliRun r = run("--set known.fixtures=" + scene_with_ball(0.1, -0.03, "known"));
   std::printf("exit %d: %s\n", r.exit_code, r.message.c_str());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_EQ(r.message.rfind("node 'controller': the first distance report (cycle ", 0), 0u) << r.message;

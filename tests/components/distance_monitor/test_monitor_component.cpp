@@ -240,9 +240,8 @@ TEST(DistanceMonitor, IncrementalUpdatesAddAndRemoveObstacles) {
   EXPECT_EQ(r.count, 1u);
 }
 
-TEST(DistanceMonitor, KnownObstaclesFromTheSceneAreExact) {
-  Monitor m({{"geometry", kGeometry}, {"d_max", 0.5}, {"known_obstacles", true},
-             {"scene", std::string("configs/scenes/solar_panel.yaml")}},
+TEST(DistanceMonitor, DeclaredFixturesAreExact) {
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.5}, {"fixtures", std::string("configs/known/solar_panel.yaml")}},
             false);
   ASSERT_TRUE(m.start.ok()) << m.start.reason();
   const sg::ArmGeometry g = sg::load_arm_geometry(SELFMOTION_SOURCE_DIR "/" + kGeometry, model());
@@ -295,8 +294,7 @@ TEST(DistanceMonitor, MapVoxelsOfAKnownObstacleGiveWayToIt) {
   const Eigen::Vector3d block = data.X_BL[4].translation() + Eigen::Vector3d(0.0, -0.02, -0.12);
   for (int dx = -2; dx <= 2; ++dx)
     for (int dy = -2; dy <= 2; ++dy) tree.updateNode(octomap::point3d(block.x() + dx * kRes, block.y() + dy * kRes, block.z()), true);
-  Monitor m({{"geometry", kGeometry}, {"d_max", 0.5}, {"known_obstacles", true},
-             {"scene", std::string("configs/scenes/solar_panel.yaml")}});
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.5}, {"fixtures", std::string("configs/known/solar_panel.yaml")}});
   ASSERT_TRUE(m.start.ok()) << m.start.reason();
   msg::DistanceReport before{}, after{};
   ASSERT_TRUE(m.query(paper_q0(), before));
@@ -416,9 +414,9 @@ TEST(DistanceMonitor, ConfigurationErrorsSayWhat) {
   Monitor missing({{"geometry", std::string("configs/robots/nope.geometry.yaml")}});
   EXPECT_FALSE(missing.start.ok());
   EXPECT_NE(missing.start.reason().find("nope.geometry.yaml"), std::string::npos) << missing.start.reason();
-  Monitor no_scene({{"geometry", kGeometry}, {"known_obstacles", true}});
-  EXPECT_FALSE(no_scene.start.ok());
-  EXPECT_NE(no_scene.start.reason().find("scene"), std::string::npos) << no_scene.start.reason();
+  Monitor no_fixtures({{"geometry", kGeometry}, {"fixtures", std::string("configs/known/nope.yaml")}});
+  EXPECT_FALSE(no_fixtures.start.ok());
+  EXPECT_NE(no_fixtures.start.reason().find("nope.yaml"), std::string::npos) << no_fixtures.start.reason();
   Monitor bad_block({{"geometry", kGeometry}, {"block_size", int64_t{6}}});
   EXPECT_FALSE(bad_block.start.ok());
   EXPECT_NE(bad_block.start.reason().find("power of two"), std::string::npos) << bad_block.start.reason();
