@@ -34,6 +34,7 @@ bool all_finite(const double (&a)[N]) {
 }
 
 bool finite(const msg::JointState& s) { return all_finite(s.q) && all_finite(s.q_dot); }
+bool finite(const msg::JointReference& r) { return all_finite(r.q) && all_finite(r.q_dot) && all_finite(r.q_ddot); }
 bool finite(const msg::CartesianReference& r) {
   return all_finite(r.p_B) && all_finite(r.quat_B) && all_finite(r.v_B) && all_finite(r.w_B) &&
          all_finite(r.a_B) && all_finite(r.alpha_B);
@@ -61,7 +62,7 @@ PluginManifest Controller::manifest() {
                          "hosts a control-law plugin and closes the torque loop at the joint-state rate")
       .input<msg::JointState>("joint_state", "measured joint state; triggers the step")
       .input<msg::CartesianReference>("reference", "task reference of the tool point", false)
-      .input<msg::JointState>("joint_reference", "joint reference of a planned path (q_ddot in tau_measured)", false)
+      .input<msg::JointReference>("joint_reference", "joint reference of a planned path (q, q_dot, q_ddot, phase)", false)
       .input<msg::DistanceReport>("distance", "distance witnesses", false)
       .output<msg::JointCommand>("command", "joint torques, or a safe hold")
       .output<msg::ControllerStatus>("status", "mode and diagnostics, every cycle")
@@ -89,7 +90,7 @@ Status Controller::configure(Context& ctx) {
   log_ = ctx.logger();
   joint_state_in_ = ctx.input<msg::JointState>("joint_state");
   reference_in_ = ctx.input<msg::CartesianReference>("reference");
-  joint_reference_in_ = ctx.input<msg::JointState>("joint_reference");
+  joint_reference_in_ = ctx.input<msg::JointReference>("joint_reference");
   distance_in_ = ctx.input<msg::DistanceReport>("distance");
   command_out_ = ctx.output<msg::JointCommand>("command");
   status_out_ = ctx.output<msg::ControllerStatus>("status");
@@ -200,9 +201,9 @@ unsigned Controller::take_inputs(std::int64_t now) {
       errors |= kErrorRejectedReference;
     }
   }
-  msg::JointState jr;
+  msg::JointReference jr;
   if (joint_reference_in_->take(jr)) {
-    if (finite(jr) && all_finite(jr.tau_measured)) {
+    if (finite(jr)) {
       joint_reference_ = jr;
       have_joint_reference_ = true;
     } else {
@@ -289,7 +290,7 @@ void Controller::fill_input() {
     for (int i = 0; i < arm::kDof; ++i) {
       in.q_ref[i] = joint_reference_.q[i];
       in.q_dot_ref[i] = joint_reference_.q_dot[i];
-      in.q_ddot_ref[i] = joint_reference_.tau_measured[i];
+      in.q_ddot_ref[i] = joint_reference_.q_ddot[i];
     }
   }
   in.has_distance = have_distance_;
@@ -307,7 +308,7 @@ void Controller::fill_input() {
 
 void Controller::hand_over() {
   if (path_law_ < 0 || !have_joint_reference_) return;
-  const bool moving = joint_reference_.driver_state == selfmotion_msgs_kPhaseMoving;
+  const bool moving = joint_reference_.phase == selfmotion_msgs_kPhaseMoving;
   if (moving && !following_path_) {
     following_path_ = true;
     return_law_ = active_;

@@ -2,7 +2,7 @@
 //
 // Ports (in)  joint_state      JointState          required; the measured state, triggers the step
 //             reference        CartesianReference  optional; the tool's task reference
-//             joint_reference  JointState          optional; q, q_dot, q_ddot (in tau_measured) of a plan
+//             joint_reference  JointReference      optional; q, q_dot, q_ddot, phase of a plan
 //             distance         DistanceReport      optional; witness pairs of the distance monitor
 // Ports (out) command          JointCommand        torques (mode torque) or a safe hold
 //             status           ControllerStatus    mode, law, psi, x_N, f_N, Q, d_min, pose errors
@@ -86,7 +86,7 @@ class Controller final : public Component {
   // Ports.
   InputPort<msg::JointState>* joint_state_in_ = nullptr;
   InputPort<msg::CartesianReference>* reference_in_ = nullptr;
-  InputPort<msg::JointState>* joint_reference_in_ = nullptr;
+  InputPort<msg::JointReference>* joint_reference_in_ = nullptr;
   InputPort<msg::DistanceReport>* distance_in_ = nullptr;
   OutputPort<msg::JointCommand>* command_out_ = nullptr;
   OutputPort<msg::ControllerStatus>* status_out_ = nullptr;
@@ -114,7 +114,7 @@ class Controller final : public Component {
   // Latest inputs and when they arrived (CLOCK_MONOTONIC).
   msg::JointState state_{};
   msg::CartesianReference reference_{};
-  msg::JointState joint_reference_{};
+  msg::JointReference joint_reference_{};
   msg::DistanceReport distance_{};
   bool have_state_ = false, have_reference_ = false, have_joint_reference_ = false, have_distance_ = false;
   bool new_state_ = false;

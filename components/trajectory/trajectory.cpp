@@ -11,9 +11,8 @@
 //                           alpha_B, progress, phase kPhaseMoving | kPhaseHolding | kPhaseDone
 //          goal             (CartesianReference) out: the task's goal (last waypoint, phase
 //                           kPhaseDone) at the first step and every 1000 steps: the planner's goal
-//          joint_reference  (JointState) out, once a joint path has arrived: q, q_dot in their
-//                           fields, joint accelerations in tau_measured, the path's phase
-//                           (kPhaseMoving, then kPhaseDone) in driver_state
+//          joint_reference  (JointReference) out, once a joint path has arrived: q, q_dot,
+//                           q_ddot, the path's phase (kPhaseMoving, then kPhaseDone)
 //          joint_state      (JointState) optional in; lockstep graphs: triggers the step, its
 //                           stamp is the time and the cycle of the published references
 //          status           (ControllerStatus) optional in; kModeEmergency or kModeSafeHold holds
@@ -79,9 +78,7 @@ class Trajectory final : public Component {
         .output<msg::CartesianReference>("goal",
                                          "the task's goal: the last waypoint's pose (phase done, no motion), at the "
                                          "first step and every 1000 steps; the fallback planner's goal")
-        .output<msg::JointState>("joint_reference",
-                                 "joint path reference: q, q_dot, accelerations in tau_measured, phase in "
-                                 "driver_state")
+        .output<msg::JointReference>("joint_reference", "joint path reference: q, q_dot, q_ddot, phase")
         .input<msg::JointState>("joint_state", "lockstep: triggers the step; its stamp gives time and cycle", false)
         .input<msg::ControllerStatus>("status", "emergency or safe hold holds the task, normal/avoiding resumes",
                                       false)
@@ -215,7 +212,7 @@ class Trajectory final : public Component {
     }
     goal_.progress = 1.0;
     goal_.phase = selfmotion_msgs_kPhaseDone;
-    joint_reference_ = ctx.output<msg::JointState>("joint_reference");
+    joint_reference_ = ctx.output<msg::JointReference>("joint_reference");
     joint_state_ = ctx.input<msg::JointState>("joint_state");
     status_ = ctx.input<msg::ControllerStatus>("status");
     joint_path_ = ctx.input<msg::JointPath>("joint_path");
@@ -367,15 +364,15 @@ class Trajectory final : public Component {
     }
 
     if (generator_.joint_reference(t, joint_)) {
-      msg::JointState js{};
-      js.stamp = stamp;
+      msg::JointReference jr{};
+      jr.stamp = stamp;
       for (int i = 0; i < msg::kJoints; ++i) {
-        js.q[i] = joint_.q[i];
-        js.q_dot[i] = joint_.q_dot[i];
-        js.tau_measured[i] = joint_.q_ddot[i];
+        jr.q[i] = joint_.q[i];
+        jr.q_dot[i] = joint_.q_dot[i];
+        jr.q_ddot[i] = joint_.q_ddot[i];
       }
-      js.driver_state = joint_.done ? selfmotion_msgs_kPhaseDone : selfmotion_msgs_kPhaseMoving;
-      joint_reference_->write(js);
+      jr.phase = joint_.done ? selfmotion_msgs_kPhaseDone : selfmotion_msgs_kPhaseMoving;
+      joint_reference_->write(jr);
     }
   }
 
@@ -479,7 +476,7 @@ class Trajectory final : public Component {
   static constexpr unsigned kGoalEvery = 1000;  // steps between two goal samples (late joiners)
   msg::CartesianReference goal_{};
   unsigned goal_steps_ = 0;
-  OutputPort<msg::JointState>* joint_reference_ = nullptr;
+  OutputPort<msg::JointReference>* joint_reference_ = nullptr;
   InputPort<msg::JointState>* joint_state_ = nullptr;
   InputPort<msg::ControllerStatus>* status_ = nullptr;
   InputPort<msg::JointPath>* joint_path_ = nullptr;

@@ -39,6 +39,10 @@ json to_j(const msg::CartesianReference& m) {
           {"w_B", arr(m.w_B)}, {"a_B", arr(m.a_B)}, {"alpha_B", arr(m.alpha_B)},
           {"progress", m.progress}, {"phase", m.phase}};
 }
+json to_j(const msg::JointReference& m) {
+  return {{"stamp", stamp(m.stamp)}, {"q", arr(m.q)}, {"q_dot", arr(m.q_dot)}, {"q_ddot", arr(m.q_ddot)},
+          {"phase", m.phase}};
+}
 json to_j(const msg::PointCloud& m) {
   return {{"stamp", stamp(m.stamp)}, {"p_B_sensor", arr(m.p_B_sensor)},
           {"quat_B_sensor", arr(m.quat_B_sensor)}, {"points", m.xyz._length / 3},
@@ -106,8 +110,8 @@ MessageType entry(const dds_topic_descriptor_t& desc) {
                      &print<T>,       &new_input<T>, &new_output<T>};
 }
 
-const std::array<MessageType, 12>& types() {
-  static const std::array<MessageType, 12> kTypes = {
+const std::array<MessageType, 13>& types() {
+  static const std::array<MessageType, 13> kTypes = {
     entry<msg::JointState>(selfmotion_msgs_JointState_desc),
     entry<msg::JointCommand>(selfmotion_msgs_JointCommand_desc),
     entry<msg::CartesianReference>(selfmotion_msgs_CartesianReference_desc),
@@ -120,6 +124,7 @@ const std::array<MessageType, 12>& types() {
     entry<msg::SimTruth>(selfmotion_msgs_SimTruth_desc),
     entry<msg::NodeRequest>(selfmotion_msgs_NodeRequest_desc),
     entry<msg::NodeReply>(selfmotion_msgs_NodeReply_desc),
+    entry<msg::JointReference>(selfmotion_msgs_JointReference_desc),
   };
   return kTypes;
 }
@@ -149,6 +154,7 @@ SELFMOTION_DEFINE_MESSAGE(msg::Health, 8)
 SELFMOTION_DEFINE_MESSAGE(msg::SimTruth, 9)
 SELFMOTION_DEFINE_MESSAGE(msg::NodeRequest, 10)
 SELFMOTION_DEFINE_MESSAGE(msg::NodeReply, 11)
+SELFMOTION_DEFINE_MESSAGE(msg::JointReference, 12)
 #undef SELFMOTION_DEFINE_MESSAGE
 
 }  // namespace selfmotion

@@ -66,7 +66,7 @@ struct Dut {
   PluginInstance<Component> instance;
   TestContext ctx;
   Endpoint<msg::CartesianReference> reference;
-  Endpoint<msg::JointState> joint_reference;
+  Endpoint<msg::JointReference> joint_reference;
   bool configured = false;
 };
 
@@ -77,7 +77,7 @@ TEST(TrajectoryPlugin, ManifestDeclaresPortsAndParameters) {
   const PluginManifest& m = registry().find("trajectory", PluginKind::kComponent)->manifest();
   ASSERT_NE(m.find_output("reference"), nullptr);
   EXPECT_EQ(m.find_output("reference")->type, &MessageTraits<msg::CartesianReference>::type());
-  EXPECT_EQ(m.find_output("joint_reference")->type, &MessageTraits<msg::JointState>::type());
+  EXPECT_EQ(m.find_output("joint_reference")->type, &MessageTraits<msg::JointReference>::type());
   for (const char* in : {"joint_state", "status", "joint_path"}) {
     ASSERT_NE(m.find_input(in), nullptr) << in;
     EXPECT_FALSE(m.find_input(in)->required) << in;
@@ -259,7 +259,7 @@ TEST(TrajectoryPlugin, JointPathIsFollowedThenTheTaskResumes) {
     }
   }
   std::vector<msg::CartesianReference> refs;
-  std::vector<msg::JointState> jrefs;
+  std::vector<msg::JointReference> jrefs;
   for (std::uint64_t k = 0; k <= 1200; ++k) {
     if (k == 200) {
       const msg::JointPath p = make_path(wp, 7);
@@ -272,22 +272,22 @@ TEST(TrajectoryPlugin, JointPathIsFollowedThenTheTaskResumes) {
   ASSERT_EQ(refs.size(), 1201u);
   ASSERT_EQ(jrefs.size(), 1001u);  // from the path's arrival on
   for (int i = 0; i < 3; ++i) {
-    const msg::JointState& j = jrefs[200 * i];  // the path started at step 200
+    const msg::JointReference& j = jrefs[200 * i];  // the path started at step 200
     EXPECT_EQ(j.stamp.cycle, 200u + 200 * i);
     for (int n = 0; n < 7; ++n) {
       EXPECT_NEAR(j.q[n], wp[i].q[n], 1e-12) << i;
       EXPECT_NEAR(j.q_dot[n], wp[i].q_dot[n], i == 2 ? 0.0 : 1e-9) << i;
     }
-    EXPECT_EQ(j.driver_state, i == 2 ? selfmotion_msgs_kPhaseDone : selfmotion_msgs_kPhaseMoving) << i;
+    EXPECT_EQ(j.phase, i == 2 ? selfmotion_msgs_kPhaseDone : selfmotion_msgs_kPhaseMoving) << i;
   }
-  // Joint accelerations (in tau_measured) are the derivative of q_dot inside the path.
+  // Joint accelerations are the derivative of q_dot inside the path.
   for (std::size_t k = 1; k + 1 < 400; ++k) {
     if (k == 200) continue;  // the knot: acceleration of a cubic Hermite jumps there
-    EXPECT_NEAR(jrefs[k].tau_measured[3], (jrefs[k + 1].q_dot[3] - jrefs[k - 1].q_dot[3]) / 2e-3, 1e-6) << k;
+    EXPECT_NEAR(jrefs[k].q_ddot[3], (jrefs[k + 1].q_dot[3] - jrefs[k - 1].q_dot[3]) / 2e-3, 1e-6) << k;
   }
   EXPECT_EQ(refs[300].phase, selfmotion_msgs_kPhaseHolding);  // task held while the path runs
   EXPECT_EQ(refs[700].phase, selfmotion_msgs_kPhaseMoving);   // resumed after the path
-  EXPECT_EQ(jrefs.back().driver_state, selfmotion_msgs_kPhaseDone);
+  EXPECT_EQ(jrefs.back().phase, selfmotion_msgs_kPhaseDone);
 
   // A path longer than the component holds is refused without disturbing the finished one;
   // one of exactly the capacity is taken.
@@ -307,7 +307,7 @@ TEST(TrajectoryPlugin, JointPathIsFollowedThenTheTaskResumes) {
   j = d.joint_reference.take_all();
   ASSERT_EQ(j.size(), 1u);
   EXPECT_EQ(j[0].q[0], -1.0);
-  EXPECT_EQ(j[0].driver_state, selfmotion_msgs_kPhaseMoving);
+  EXPECT_EQ(j[0].phase, selfmotion_msgs_kPhaseMoving);
 }
 
 // Lockstep: a path waits for its due time, and a step waits until the publisher has promised
@@ -338,7 +338,7 @@ TEST(TrajectoryPlugin, LockstepPathStartsWhenDueAndTheStepWaitsForThePromise) {
     ASSERT_TRUE(state.write(js));
     d.instance->step(StepInfo{0, 0, 0, false});
   };
-  std::vector<msg::JointState> jrefs;
+  std::vector<msg::JointReference> jrefs;
   for (std::int64_t k = 0; k <= 300; ++k) {
     step_cycle(k);
     for (const auto& r : d.joint_reference.take_all()) jrefs.push_back(r);

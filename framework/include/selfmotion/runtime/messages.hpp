@@ -21,6 +21,7 @@ using Stamp = selfmotion_msgs_Stamp;
 using JointState = selfmotion_msgs_JointState;
 using JointCommand = selfmotion_msgs_JointCommand;
 using CartesianReference = selfmotion_msgs_CartesianReference;
+using JointReference = selfmotion_msgs_JointReference;
 using PointCloud = selfmotion_msgs_PointCloud;
 using MapUpdate = selfmotion_msgs_MapUpdate;
 using Witness = selfmotion_msgs_Witness;
@@ -74,6 +75,7 @@ SELFMOTION_DECLARE_MESSAGE(msg::Health)
 SELFMOTION_DECLARE_MESSAGE(msg::SimTruth)
 SELFMOTION_DECLARE_MESSAGE(msg::NodeRequest)
 SELFMOTION_DECLARE_MESSAGE(msg::NodeReply)
+SELFMOTION_DECLARE_MESSAGE(msg::JointReference)
 #undef SELFMOTION_DECLARE_MESSAGE
 
 // Copies a bounded C string field (char[N]) from a string, truncating; always terminated.
