@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
 #include <stdexcept>
 #include <string>
 
@@ -215,6 +218,25 @@ TEST(TruthFirewall, EveryShippedGraphPasses) {
     EXPECT_EQ(r.exit_code, 0) << e.path() << ":\n" << r.out;
   }
   EXPECT_GE(graphs, 15);
+}
+
+// The robot, the world and the task are each declared once per graph file: no file names its
+// URDF, geometry, q0, world or fixtures twice, and none repeats the task's goal for the planner.
+TEST(GraphSections, EveryShippedGraphNamesEachThingOnce) {
+  const std::regex key(R"(\b(urdf|geometry|q0_deg|scene|fixtures|goal_position):)");
+  for (const auto& e : fs::directory_iterator(kConfigs)) {
+    if (e.path().extension() != ".yaml") continue;
+    std::ifstream in(e.path());
+    std::map<std::string, int> count;
+    for (std::string line; std::getline(in, line);) {
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+      for (std::sregex_iterator it(line.begin(), line.end(), key), end; it != end; ++it) {
+        ++count[(*it)[1]];
+      }
+    }
+    for (const auto& [name, n] : count) EXPECT_LE(n, 1) << e.path() << " names " << name << " " << n << " times";
+    EXPECT_EQ(count["goal_position"], 0) << e.path() << ": the planner takes the trajectory's goal";
+  }
 }
 
 }  // namespace
