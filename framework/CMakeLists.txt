@@ -13,7 +13,7 @@ target_include_directories(selfmotion_msgs PUBLIC $<BUILD_INTERFACE:${CMAKE_CURR
 set_target_properties(selfmotion_msgs PROPERTIES LINKER_LANGUAGE C)
 
 add_subdirectory(runtime)
-foreach(sub arm ppseco control scene geometry)
+foreach(sub arm ppseco control scene geometry testing)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
