@@ -3,6 +3,7 @@
 # exists. Layout, relative to any prefix (nothing absolute is recorded, so the tree can move):
 #   bin/selfmotion                          the CLI
 #   <libdir>/libselfmotion_*.so             runtime, msgs, arm, control, geometry, scene, ppseco, testing
+#   <libdir>/libselfmotion_conformance.a    the control-law conformance suite (with GoogleTest)
 #   lib/selfmotion/plugins/*.so             the project's plugins (where the loader looks)
 #   include/selfmotion/...                  public headers, and the generated selfmotion_msgs.h
 #   <datadir>/selfmotion/idl/               the message IDL
@@ -41,6 +42,24 @@ install(TARGETS selfmotion_runtime selfmotion_msgs selfmotion_arm selfmotion_con
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The conformance suite needs GoogleTest, which a user of the package may not have: an export
+# set of its own, which selfmotionConfig.cmake loads when it finds GoogleTest. Its defaults
+# (with_selfmotion_defaults) point into the prefix it is installed in, wherever that is moved.
+if(TARGET selfmotion_conformance)
+  set_target_properties(selfmotion_conformance PROPERTIES EXPORT_NAME conformance)
+  target_include_directories(selfmotion_conformance PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_definitions(selfmotion_conformance INTERFACE
+    $<INSTALL_INTERFACE:SELFMOTION_CONFORMANCE_PLUGIN_DIR="$<INSTALL_PREFIX>/${SELFMOTION_INSTALL_PLUGINDIR}">
+    $<INSTALL_INTERFACE:SELFMOTION_CONFORMANCE_CONFIGS_DIR="$<INSTALL_PREFIX>/${CMAKE_INSTALL_DATADIR}/selfmotion/configs">)
+  install(TARGETS selfmotion_conformance
+    EXPORT selfmotionConformanceTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT selfmotionConformanceTargets
+    NAMESPACE selfmotion::
+    FILE selfmotionConformanceTargets.cmake
+    DESTINATION ${SELFMOTION_INSTALL_CMAKEDIR})
+endif()
 
 set_target_properties(selfmotion_cli PROPERTIES
   INSTALL_RPATH "$ORIGIN/${_bin_to_lib}"

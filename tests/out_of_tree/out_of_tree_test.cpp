@@ -167,7 +167,7 @@ TEST_F(OutOfTree, LawPassesTheConformanceSuite) {
                              120);
   EXPECT_EQ(r.exit_code, 0) << r.out;
   // The suite ran on this law, every case of it.
-  EXPECT_NE(r.out.find("Laws/LawConformance.UpdateAllocatesNothingAndLocksNothing/" + kLaw), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ControlLawConformance/" + kLaw + ".UpdateAllocatesNothingAndLocksNothing"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("[  PASSED  ] 6 tests"), std::string::npos) << r.out;
 }
 

@@ -1,7 +1,5 @@
-# One suite every control law must pass, loaded by name through the real plugin loader.
+# One suite every control law must pass (selfmotion::conformance), run on the built-in laws.
 selfmotion_add_test(control_law_conformance_test
-  SOURCES conformance_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/lock_counter.cpp
-          ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
-  LIBRARIES selfmotion::control ${CMAKE_DL_LIBS})
-target_include_directories(control_law_conformance_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  SOURCES conformance_test.cpp
+  LIBRARIES selfmotion::conformance)
 add_dependencies(control_law_conformance_test selfmotion_plugins)

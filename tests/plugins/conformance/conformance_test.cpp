@@ -1,212 +1,35 @@
-// The conformance suite of control-law plugins: every law, loaded by name through the plugin
-// loader, must configure from its defaults, start bumpless, update without allocating or
-// locking, give finite torques for random valid states, and refuse bad parameters by name.
-// SELFMOTION_CONFORMANCE_LAWS=a,b runs it on those laws instead of the built-in ones, found
-// through SELFMOTION_PLUGIN_PATH: how an out-of-tree law is held to it (tests/out_of_tree).
-#include <gtest/gtest.h>
-
-#include <cmath>
+// The conformance suite of control-law plugins (selfmotion::conformance,
+// framework/include/selfmotion/testing/control_law_conformance.hpp) on the built-in laws, loaded
+// by name through the plugin loader from the build's plugin folder.
+// SELFMOTION_CONFORMANCE_LAWS=a,b runs it on those laws instead, found through
+// SELFMOTION_PLUGIN_PATH (tests/out_of_tree holds an installed law to it this way).
 #include <cstdlib>
-#include <fstream>
-#include <map>
-#include <mutex>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "support/malloc_counter.h"
-#include "selfmotion/arm/data.hpp"
-#include "selfmotion/arm/dynamics.hpp"
-#include "selfmotion/arm/kinematics.hpp"
-#include "selfmotion/control/control_law.hpp"
-#include "selfmotion/runtime/graph.hpp"
-#include "selfmotion/runtime/plugin_loader.hpp"
-#include "support/lock_counter.hpp"
+#include "selfmotion/testing/control_law_conformance.hpp"
 
-namespace selfmotion::control {
 namespace {
 
-static_assert(noexcept(std::declval<ControlLaw&>().update(std::declval<const ControlInput&>(),
-                                                          std::declval<ControlOutput&>())),
-              "a law's update must be noexcept");
-
-const std::string kPlugins = std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins";
-const std::string kHitArm = std::string(SELFMOTION_SOURCE_DIR) + "/configs/robots/hit_arm.urdf";
+using selfmotion::testing::ConformanceTarget;
 
 // The built-in laws, or the comma-separated names in $SELFMOTION_CONFORMANCE_LAWS.
-std::vector<std::string> laws_under_test() {
-  const char* env = std::getenv("SELFMOTION_CONFORMANCE_LAWS");
-  if (!env || !*env) return {"nullspace_avoidance", "inverse_dynamics", "joint_trajectory", "gradient_projection"};
-  std::vector<std::string> laws;
-  std::stringstream list(env);
-  for (std::string name; std::getline(list, name, ',');) {
-    if (!name.empty()) laws.push_back(name);
-  }
-  return laws;
-}
-
-// The law's defaults, as the graph validator would resolve them.
-Parameters defaults(const PluginManifest& m) {
-  std::map<std::string, ParamValue> values;
-  for (const auto& p : m.params) values[p.name] = *p.default_value;
-  return Parameters(values);
-}
-
-class LawConformance : public ::testing::TestWithParam<std::string> {
- protected:
-  void SetUp() override {
-    registry_ = std::make_unique<PluginRegistry>(std::vector<std::filesystem::path>{kPlugins});
-    law_ = registry_->create<ControlLaw>(GetParam(), PluginKind::kControlLaw);
-    model_ = std::make_unique<arm::ArmModel>(arm::ArmModel::from_urdf_file(kHitArm));
-    log_ = std::make_shared<spdlog::logger>("test");
-    const auto& m = law_.library().manifest();
-    ASSERT_TRUE(law_->configure(*model_, defaults(m), *log_).ok());
-  }
-
-  // A state at q with the reference at the current tool pose and the joint reference at q.
-  ControlInput resting_input(const arm::Vector7& q) {
-    arm::ArmData d(*model_);
-    arm::forward_kinematics(*model_, d, q);
-    ControlInput in;
-    in.q = q;
-    in.has_reference = true;
-    in.p_ref_B = d.X_BT.translation();
-    in.R_ref_B = d.X_BT.rotation();
-    in.has_joint_reference = true;
-    in.q_ref = q;
-    return in;
-  }
-
-  arm::Vector7 gravity(const arm::Vector7& q) {
-    arm::ArmData d(*model_);
-    arm::forward_kinematics(*model_, d, q);
-    arm::gravity_torques(*model_, d);
-    return d.g;
-  }
-
-  std::unique_ptr<PluginRegistry> registry_;
-  PluginInstance<ControlLaw> law_;
-  std::unique_ptr<arm::ArmModel> model_;
-  std::shared_ptr<spdlog::logger> log_;
-};
-
-arm::Vector7 q0() {
-  arm::Vector7 q;
-  q << 100.8, 34.0, -59.8, -125.7, -30.0, 104.8, -54.3;
-  return q * M_PI / 180.0;
-}
-
-TEST_P(LawConformance, LoadsByNameWithAManifestOfItsKind) {
-  const auto& m = law_.library().manifest();
-  EXPECT_EQ(m.name, GetParam());
-  EXPECT_EQ(m.kind, PluginKind::kControlLaw);
-  EXPECT_TRUE(m.inputs.empty() && m.outputs.empty()) << "a control law has no ports";
-  for (const auto& p : m.params) EXPECT_FALSE(p.description.empty()) << p.name;
-}
-
-TEST_P(LawConformance, StartsBumplessAtRest) {
-  const arm::Vector7 q = q0();
-  const ControlInput in = resting_input(q);
-  const arm::Vector7 g = gravity(q);
-  law_->start(in, g);
-  ControlOutput out;
-  law_->update(in, out);
-  // At rest on its reference the law must command what holds the arm: gravity, to 1% of effort.
-  for (int i = 0; i < arm::kDof; ++i) {
-    const double effort = model_->joints()[static_cast<std::size_t>(i)].effort;
-    EXPECT_NEAR(out.tau[i], g[i], 0.01 * effort) << "joint " << i + 1;
-  }
-}
-
-TEST_P(LawConformance, UpdateAllocatesNothingAndLocksNothing) {
-  ControlInput in = resting_input(q0());
-  in.has_distance = true;
-  in.witness_count = 2;
-  in.witnesses[0] = {Eigen::Vector3d(0.04, 0.22, -0.43), Eigen::Vector3d(0.02, 0.25, -0.43), 0.03, ArmPart::kForearm};
-  in.witnesses[1] = {Eigen::Vector3d(0.0, 0.1, -0.3), Eigen::Vector3d(0.0, 0.1, -0.295), 0.005, ArmPart::kUpperArm};
-  in.d_min = 0.005;
-  law_->start(in, gravity(in.q));
-  ControlOutput out;
-  law_->update(in, out);  // first call outside the count: nothing lazy may hide in it either
-  malloc_counter_start();
-  selfmotion::testing::lock_counter_start();
-  for (int k = 0; k < 200; ++k) {
-    in.q[6] += 1e-4;
-    in.t += 1e-3;
-    law_->update(in, out);
-  }
-  const long locks = selfmotion::testing::lock_counter_stop();
-  const long allocations = malloc_counter_stop();
-  EXPECT_EQ(allocations, 0);
-  EXPECT_EQ(locks, 0);
-}
-
-TEST_P(LawConformance, FiniteTorquesForRandomValidStates) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (int trial = 0; trial < 300; ++trial) {
-    arm::Vector7 q;
-    for (int i = 0; i < arm::kDof; ++i) {
-      const auto& j = model_->joints()[static_cast<std::size_t>(i)];
-      q[i] = 0.5 * (j.lower + j.upper) + 0.45 * (j.upper - j.lower) * unit(rng);
-    }
-    ControlInput in = resting_input(q);
-    for (int i = 0; i < arm::kDof; ++i) in.q_dot[i] = 0.5 * unit(rng);
-    in.p_ref_B += 0.01 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
-    in.v_ref << 0.1 * unit(rng), 0.1 * unit(rng), 0.1 * unit(rng), 0, 0, 0;
-    in.has_distance = true;
-    in.witness_count = 1;
-    const double d = 0.002 + 0.06 * (unit(rng) + 1) / 2;
-    in.witnesses[0] = {Eigen::Vector3d(0.05, 0.2, -0.4), Eigen::Vector3d(0.05, 0.2 + d, -0.4), d, ArmPart::kForearm};
-    in.d_min = d;
-    law_->start(in, gravity(q));
-    ControlOutput out;
-    for (int k = 0; k < 3; ++k) law_->update(in, out);
-    ASSERT_TRUE(out.tau.allFinite()) << "trial " << trial << " q = " << q.transpose();
-  }
-}
-
-TEST_P(LawConformance, RefusesOutOfRangeParametersByName) {
-  // Through the graph validator, as a user would meet it: the first numeric parameter set far
-  // beyond its range.
-  const auto& m = law_.library().manifest();
-  const selfmotion::ParamSpec* target = nullptr;
-  for (const auto& p : m.params) {
-    if (p.type == selfmotion::ParamType::kDouble && std::isfinite(p.max)) {
-      target = &p;
-      break;
+std::vector<ConformanceTarget> laws_under_test() {
+  std::vector<std::string> names = {"nullspace_avoidance", "inverse_dynamics", "joint_trajectory", "gradient_projection"};
+  if (const char* env = std::getenv("SELFMOTION_CONFORMANCE_LAWS"); env && *env) {
+    names.clear();
+    std::stringstream list(env);
+    for (std::string name; std::getline(list, name, ',');) {
+      if (!name.empty()) names.push_back(name);
     }
   }
-  ASSERT_NE(target, nullptr);
-  const std::string file = "/tmp/selfmotion_conformance_" + std::string(GetParam()) + ".yaml";
-  std::ofstream(file) << "nodes:\n  c:\n    plugin: controller\n    trigger: [joint_state]\n    params: {urdf: "
-                      << kHitArm << ", law: " << GetParam() << "}\n    laws:\n      " << GetParam() << ": {"
-                      << target->name << ": " << (target->max * 10 + 1) << "}\n";
-  Diagnostics diag;
-  GraphSpec g = load_graph_file(file, diag);
-  validate_graph(g, *registry_, diag);
-  ASSERT_FALSE(diag.empty());
-  EXPECT_NE(diag.str().find("law '" + std::string(GetParam()) + "' parameter '" + target->name + "'"), std::string::npos)
-      << diag.str();
+  std::vector<ConformanceTarget> targets;
+  for (const auto& n : names) targets.push_back({.law = n});
+  return targets;
 }
 
-// The counters must be able to fail: they see an allocation and a lock.
-TEST(Counters, SeeAnAllocationAndALock) {
-  malloc_counter_start();
-  auto* v = new std::vector<double>(100);
-  const long allocations = malloc_counter_stop();
-  delete v;
-  EXPECT_GE(allocations, 1);
-  std::mutex m;
-  selfmotion::testing::lock_counter_start();
-  m.lock();
-  m.unlock();
-  EXPECT_EQ(selfmotion::testing::lock_counter_stop(), 1);
-}
-
-INSTANTIATE_TEST_SUITE_P(Laws, LawConformance, ::testing::ValuesIn(laws_under_test()),
-                         [](const auto& param_info) { return param_info.param; });
+[[maybe_unused]] const bool registered = selfmotion::testing::register_control_law_conformance(
+    selfmotion::testing::with_selfmotion_defaults(laws_under_test()));
 
 }  // namespace
-}  // namespace selfmotion::control

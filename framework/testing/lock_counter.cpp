@@ -1,4 +1,4 @@
-#include "support/lock_counter.hpp"
+#include "selfmotion/testing/lock_counter.hpp"
 
 #include <dlfcn.h>
 #include <pthread.h>
