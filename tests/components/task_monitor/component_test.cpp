@@ -11,17 +11,18 @@
 #include <functional>
 #include <vector>
 
-#include "components/trajectory/test_context.hpp"
 #include "selfmotion/arm/data.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/arm/model.hpp"
 #include "selfmotion/runtime/plugin_loader.hpp"
+#include "selfmotion/testing/test_context.hpp"
 
 namespace {
 
 using namespace selfmotion;
 using selfmotion::testing::Endpoint;
 using selfmotion::testing::TestContext;
+using selfmotion::testing::TestContextOptions;
 
 const std::string kPluginDir = std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins";
 const std::string kUrdf = std::string(SELFMOTION_SOURCE_DIR) + "/configs/robots/hit_arm.urdf";
@@ -66,13 +67,19 @@ struct Dut {
   explicit Dut(std::map<std::string, ParamValue> set, ClockMode clock = ClockMode::kLockstep)
       : library(registry().find("task_monitor", PluginKind::kComponent)),
         instance(library, static_cast<Component*>(library->create())),
-        ctx(library->manifest(), with_urdf(std::move(set)), clock, participant(), {"status", "joint_state", "reference"}),
+        ctx(library->manifest(), with_urdf(std::move(set)), participant(), options(clock)),
         status(participant(), "sm/src/status", true),
         joint_state(participant(), "sm/src/joint_state", true),
         reference(participant(), "sm/src/reference", true) {}
   ~Dut() {
     if (configured && !finished) instance->deactivate();
     if (configured) instance->cleanup();
+  }
+  static TestContextOptions options(ClockMode clock) {
+    TestContextOptions o;
+    o.clock = clock;
+    o.connected = std::vector<std::string>{"status", "joint_state", "reference"};
+    return o;
   }
   static std::map<std::string, ParamValue> with_urdf(std::map<std::string, ParamValue> set) {
     set.emplace("urdf", kUrdf);
@@ -88,7 +95,7 @@ struct Dut {
   std::map<std::string, ParamValue> finish() {
     EXPECT_TRUE(instance->deactivate().ok());
     finished = true;
-    return ctx.reported;
+    return ctx.reported();
   }
 
   // One cycle k (1 ms each): the arm at q moving at q_dot, the reference at `goal`, a status.
@@ -188,10 +195,10 @@ void expect_done_after_settling(ClockMode clock) {
   const arm::Vector7 q = q0();
   bool stop_before = false;
   d.task(q, arm::Vector7::Zero(), tool_at(q), 520, [&](int k) {
-    if (k < 300 + 499) stop_before = stop_before || d.ctx.stop_requested;
+    if (k < 300 + 499) stop_before = stop_before || d.ctx.stop_requested();
   });
   EXPECT_FALSE(stop_before);
-  EXPECT_TRUE(d.ctx.stop_requested);
+  EXPECT_TRUE(d.ctx.stop_requested());
   const auto r = d.finish();
   EXPECT_TRUE(get_bool(r, "task_done"));
   EXPECT_FALSE(get_bool(r, "stalled"));
@@ -253,9 +260,9 @@ TEST(TaskMonitorPlugin, AtRestTwoMillimetresAwayIsNotDoneButStalled) {
   Pose goal = tool_at(q);
   goal.p += Eigen::Vector3d(0.0, 0.002, 0.0);
   bool stop_early = false;
-  d.task(q, arm::Vector7::Zero(), goal, 400, [&](int k) { stop_early = stop_early || (k < 300 + 299 && d.ctx.stop_requested); });
+  d.task(q, arm::Vector7::Zero(), goal, 400, [&](int k) { stop_early = stop_early || (k < 300 + 299 && d.ctx.stop_requested()); });
   EXPECT_FALSE(stop_early);
-  EXPECT_TRUE(d.ctx.stop_requested);
+  EXPECT_TRUE(d.ctx.stop_requested());
   const auto r = d.finish();
   EXPECT_FALSE(get_bool(r, "task_done"));
   EXPECT_TRUE(get_bool(r, "stalled"));
@@ -276,9 +283,9 @@ TEST(TaskMonitorPlugin, TurnedAboutTheToolAxisIsNotAtTheGoal) {
   const Pose goal = tool_at(q);
   EXPECT_NEAR((tool_at(turned).p - goal.p).norm(), 0.0, 1e-9);  // the tool point is on axis 7
   d.task(turned, arm::Vector7::Zero(), goal, 500);
-  EXPECT_FALSE(d.ctx.stop_requested);
+  EXPECT_FALSE(d.ctx.stop_requested());
   for (int k = 800; k < 1010; ++k) d.cycle(k, q, arm::Vector7::Zero(), goal, selfmotion_msgs_kPhaseDone, 1.0);
-  EXPECT_TRUE(d.ctx.stop_requested);
+  EXPECT_TRUE(d.ctx.stop_requested());
   const auto r = d.finish();
   EXPECT_TRUE(get_bool(r, "task_done"));
 }
@@ -296,7 +303,7 @@ TEST(TaskMonitorPlugin, MovingThroughTheGoalIsNotAtRest) {
   const double radius = std::hypot(tool.p.x(), tool.p.y());  // joint 1 is the base's z axis
   ASSERT_GT(radius * 0.02, 0.001);
   d.task(q, q_dot, tool, 600);
-  EXPECT_FALSE(d.ctx.stop_requested);
+  EXPECT_FALSE(d.ctx.stop_requested());
   const auto r = d.finish();
   EXPECT_FALSE(get_bool(r, "task_done"));
   EXPECT_FALSE(get_bool(r, "stalled"));
@@ -316,7 +323,7 @@ TEST(TaskMonitorPlugin, VibratingAwayFromTheGoalIsAStallAndConvergingIsNot) {
     Dut d({{"settle_s", 0.2}, {"stall_s", 0.2}});
     d.start();
     d.task(q, q_dot, goal, 400);
-    EXPECT_TRUE(d.ctx.stop_requested);
+    EXPECT_TRUE(d.ctx.stop_requested());
     const auto r = d.finish();
     EXPECT_TRUE(get_bool(r, "stalled"));
     EXPECT_GT(get_double(r, "final_tool_speed_m_s"), 0.001);
@@ -331,7 +338,7 @@ TEST(TaskMonitorPlugin, VibratingAwayFromTheGoalIsAStallAndConvergingIsNot) {
       closer.p.x() -= 0.00001 * (k - 300);  // 4 mm in 400 cycles, still 1 mm off at the end
       d.cycle(k, q, arm::Vector7::Zero(), closer, selfmotion_msgs_kPhaseDone, 1.0);
     }
-    EXPECT_FALSE(d.ctx.stop_requested);
+    EXPECT_FALSE(d.ctx.stop_requested());
     const auto r = d.finish();
     EXPECT_FALSE(get_bool(r, "stalled"));
     EXPECT_FALSE(get_bool(r, "task_done"));
@@ -346,10 +353,10 @@ TEST(TaskMonitorPlugin, MaxDurationMidMotionTimesOut) {
   for (int k = 0; k < 250; ++k) {
     d.cycle(k, q, arm::Vector7::Zero(), tool_at(q), selfmotion_msgs_kPhaseMoving, k / 1000.0);
     if (k < 199) {
-      EXPECT_FALSE(d.ctx.stop_requested) << k;
+      EXPECT_FALSE(d.ctx.stop_requested()) << k;
     }
   }
-  EXPECT_TRUE(d.ctx.stop_requested);
+  EXPECT_TRUE(d.ctx.stop_requested());
   const auto r = d.finish();
   EXPECT_TRUE(get_bool(r, "timed_out"));
   EXPECT_FALSE(get_bool(r, "task_done"));

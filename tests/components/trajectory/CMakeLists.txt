@@ -1,7 +1,7 @@
 selfmotion_add_test(trajectory_profile_test SOURCES profile_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c LIBRARIES selfmotion_trajectory_core TIMEOUT 60)
 
 # The plugin through the real loader, driven in-process on DDS (domain 20).
-selfmotion_add_test(trajectory_component_test SOURCES component_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c LIBRARIES selfmotion::runtime TIMEOUT 120)
+selfmotion_add_test(trajectory_component_test SOURCES component_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c LIBRARIES selfmotion::testing TIMEOUT 120)
 target_include_directories(trajectory_component_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(trajectory_component_test selfmotion_trajectory)
 

@@ -9,15 +9,16 @@
 #include <thread>
 #include <vector>
 
-#include "support/malloc_counter.h"
-#include "components/trajectory/test_context.hpp"
 #include "selfmotion/runtime/plugin_loader.hpp"
+#include "selfmotion/testing/malloc_counter.h"
+#include "selfmotion/testing/test_context.hpp"
 
 namespace {
 
 using namespace selfmotion;
 using selfmotion::testing::Endpoint;
 using selfmotion::testing::TestContext;
+using selfmotion::testing::TestContextOptions;
 
 const std::string kPluginDir = std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins";
 
@@ -36,14 +37,22 @@ double s_ref(double u) {
   return 35 * std::pow(u, 4) - 84 * std::pow(u, 5) + 70 * std::pow(u, 6) - 20 * std::pow(u, 7);
 }
 
-// The plugin, its context and the test's end of its output topics.
+// Inputs listed in `connected` read sm/src/<port>; the outputs are read by the context's own
+// readers (published()).
+TestContextOptions options(ClockMode clock, const std::vector<std::string>& connected) {
+  TestContextOptions o;
+  o.clock = clock;
+  o.connected = connected;
+  return o;
+}
+
+// The plugin and its context. configure() calls the component's configure() directly, without
+// the runtime's rule check first: the component's own check of its rules is under test.
 struct Dut {
   Dut(const std::map<std::string, ParamValue>& set, ClockMode clock, const std::vector<std::string>& connected = {})
       : library(registry().find("trajectory", PluginKind::kComponent)),
-        instance(library, static_cast<Component*>(library->create())),
-        ctx(library->manifest(), set, clock, participant(), connected),
-        reference(participant(), "sm/dut/reference", false),
-        joint_reference(participant(), "sm/dut/joint_reference", false) {}
+        ctx(library->manifest(), set, participant(), options(clock, connected)),
+        instance(library, static_cast<Component*>(library->create())) {}
   ~Dut() {
     if (configured) {
       instance->deactivate();
@@ -61,12 +70,13 @@ struct Dut {
   // A realtime step at time t0 + k ms.
   void step(std::uint64_t k) { instance->step(StepInfo{kT0 + static_cast<std::int64_t>(k) * 1000000, k, 1000000, false}); }
 
+  std::vector<msg::CartesianReference> references() { return ctx.published<msg::CartesianReference>("reference"); }
+  std::vector<msg::JointState> joint_references() { return ctx.published<msg::JointState>("joint_reference"); }
+
   static constexpr std::int64_t kT0 = 5000000000;
   std::shared_ptr<PluginLibrary> library;
-  PluginInstance<Component> instance;
   TestContext ctx;
-  Endpoint<msg::CartesianReference> reference;
-  Endpoint<msg::JointState> joint_reference;
+  PluginInstance<Component> instance;
   bool configured = false;
 };
 
@@ -138,7 +148,7 @@ TEST(TrajectoryPlugin, RealtimeStepsPublishTheTaskAndAnswerHoldRequests) {
       ASSERT_TRUE(d.instance->on_request("resume", "").ok());
     }
     d.step(k);
-    for (const auto& r : d.reference.take_all()) refs.push_back(r);
+    for (const auto& r : d.references()) refs.push_back(r);
   }
   ASSERT_EQ(refs.size(), 1001u);
   for (std::uint64_t k = 0; k < refs.size(); ++k) {
@@ -186,10 +196,10 @@ TEST(TrajectoryPlugin, LockstepReferenceCarriesTheJointStateStamp) {
     }
     // The step's wall-clock time means nothing in lockstep.
     d.instance->step(StepInfo{123, 0, 0, false});
-    for (const auto& r : d.reference.take_all()) refs.push_back(r);
+    for (const auto& r : d.references()) refs.push_back(r);
   }
   d.instance->step(StepInfo{124, 0, 0, false});  // no joint state: nothing published
-  EXPECT_TRUE(d.reference.take_all().empty());
+  EXPECT_TRUE(d.references().empty());
   ASSERT_EQ(refs.size(), 700u);
   for (std::uint64_t k = 0; k < refs.size(); ++k) {
     ASSERT_EQ(refs[k].stamp.cycle, 100 + k);
@@ -215,7 +225,7 @@ TEST(TrajectoryPlugin, EmergencyStatusHoldsAndNormalResumes) {
     if (k == 500) send(selfmotion_msgs_kModeDegenerate);  // no change: still held
     if (k == 700) send(selfmotion_msgs_kModeNormal);      // resumes
     d.step(k);
-    for (const auto& r : d.reference.take_all()) refs.push_back(r);
+    for (const auto& r : d.references()) refs.push_back(r);
   }
   ASSERT_EQ(refs.size(), 1201u);
   EXPECT_EQ(refs[280].phase, selfmotion_msgs_kPhaseMoving);
@@ -266,8 +276,8 @@ TEST(TrajectoryPlugin, JointPathIsFollowedThenTheTaskResumes) {
       ASSERT_TRUE(paths.write(p));
     }
     d.step(k);
-    for (const auto& r : d.reference.take_all()) refs.push_back(r);
-    for (const auto& r : d.joint_reference.take_all()) jrefs.push_back(r);
+    for (const auto& r : d.references()) refs.push_back(r);
+    for (const auto& r : d.joint_references()) jrefs.push_back(r);
   }
   ASSERT_EQ(refs.size(), 1201u);
   ASSERT_EQ(jrefs.size(), 1001u);  // from the path's arrival on
@@ -299,12 +309,12 @@ TEST(TrajectoryPlugin, JointPathIsFollowedThenTheTaskResumes) {
   }
   ASSERT_TRUE(paths.write(make_path(too_long, 8)));
   d.step(1201);
-  auto j = d.joint_reference.take_all();
+  auto j = d.joint_references();
   ASSERT_EQ(j.size(), 1u);
   EXPECT_NEAR(j[0].q[6], wp[2].q[6], 1e-15);
   ASSERT_TRUE(paths.write(make_path(longest, 9)));
   d.step(1202);
-  j = d.joint_reference.take_all();
+  j = d.joint_references();
   ASSERT_EQ(j.size(), 1u);
   EXPECT_EQ(j[0].q[0], -1.0);
   EXPECT_EQ(j[0].driver_state, selfmotion_msgs_kPhaseMoving);
@@ -341,14 +351,14 @@ TEST(TrajectoryPlugin, LockstepPathStartsWhenDueAndTheStepWaitsForThePromise) {
   std::vector<msg::JointState> jrefs;
   for (std::int64_t k = 0; k <= 300; ++k) {
     step_cycle(k);
-    for (const auto& r : d.joint_reference.take_all()) jrefs.push_back(r);
+    for (const auto& r : d.joint_references()) jrefs.push_back(r);
     ASSERT_EQ(jrefs.empty(), k < 250) << "cycle " << k;
   }
   ASSERT_EQ(jrefs.size(), 51u);
   EXPECT_EQ(jrefs.front().stamp.cycle, 250u);
   EXPECT_NEAR(jrefs.front().q[3], wp[0].q[3], 1e-12);
   EXPECT_NEAR(jrefs[100 - 50].q[3], 0.5 * (wp[0].q[3] + wp[1].q[3]), 0.05);
-  EXPECT_FALSE(d.ctx.stop_requested);
+  EXPECT_FALSE(d.ctx.stop_requested());
 
   // Cycle 301 is past the promise: the step waits for the next one, which a promise-only
   // message (no waypoints) brings.
@@ -360,14 +370,14 @@ TEST(TrajectoryPlugin, LockstepPathStartsWhenDueAndTheStepWaitsForThePromise) {
   });
   step_cycle(301);
   promiser.join();
-  EXPECT_EQ(d.reference.take_all().back().stamp.cycle, 301u);
-  EXPECT_FALSE(d.ctx.stop_requested);
+  EXPECT_EQ(d.references().back().stamp.cycle, 301u);
+  EXPECT_FALSE(d.ctx.stop_requested());
   for (std::int64_t k = 302; k <= 400; ++k) step_cycle(k);
-  EXPECT_FALSE(d.ctx.stop_requested);
+  EXPECT_FALSE(d.ctx.stop_requested());
   // No promise past 400: the step gives up after path_wait_ms, faults, and still publishes.
   step_cycle(401);
-  EXPECT_TRUE(d.ctx.stop_requested);
-  EXPECT_EQ(d.reference.take_all().back().stamp.cycle, 401u);
+  EXPECT_TRUE(d.ctx.stop_requested());
+  EXPECT_EQ(d.references().back().stamp.cycle, 401u);
 }
 
 TEST(TrajectoryPlugin, StepAllocatesNothingBeyondCycloneWrite) {
@@ -387,7 +397,7 @@ TEST(TrajectoryPlugin, StepAllocatesNothingBeyondCycloneWrite) {
   malloc_counter_start();
   for (int k = 0; k < 1000; ++k) writer.write(ref);
   const long writes = malloc_counter_stop();
-  d.reference.take_all();
+  d.references();
   std::printf("1000 steps: %ld allocations; 1000 dds_write: %ld\n", steps, writes);
   EXPECT_LE(steps, writes);
 }
