@@ -8,7 +8,7 @@ add_subdirectory(fixtures)
 # The plugin through the real loader, stepped in-process against FakeJoints (domain 50).
 selfmotion_add_test(ppseco_driver_component_test
   SOURCES driver_component_test.cpp
-  LIBRARIES selfmotion::runtime ppseco_driver_test_support
+  LIBRARIES selfmotion::testing ppseco_driver_test_support
   TIMEOUT 120)
 add_dependencies(ppseco_driver_component_test selfmotion_ppseco_driver)
 
@@ -34,7 +34,7 @@ endif()
 # Its own binary: it replaces the global operator new to prove step() allocates nothing (domain 53).
 selfmotion_add_test(ppseco_driver_realtime_test
   SOURCES driver_realtime_test.cpp
-  LIBRARIES selfmotion::runtime ppseco_driver_test_support
+  LIBRARIES selfmotion::testing ppseco_driver_test_support
   TIMEOUT 60)
 add_dependencies(ppseco_driver_realtime_test selfmotion_ppseco_driver)
 

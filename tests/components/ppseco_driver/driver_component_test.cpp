@@ -16,9 +16,11 @@
 #include <limits>
 #include <thread>
 
-#include "driver_harness.hpp"
 #include "fake_joints.hpp"
 #include "selfmotion/ppseco/device_transport.hpp"
+#include "selfmotion/runtime/plugin_loader.hpp"
+#include "selfmotion/testing/test_context.hpp"
+#include "support/udp_port.hpp"
 
 namespace {
 
@@ -27,6 +29,24 @@ using namespace selfmotion::testing;
 using ppseco::JointMode;
 
 constexpr std::uint32_t kDomain = 50;
+
+const PluginRegistry& registry() {
+  static PluginRegistry r({std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins"});
+  return r;
+}
+
+// The driver's context: input "command" reads sm/ctl/command, outputs write sm/dut/<port> and are
+// read by the context's own deep readers; relative paths from the source tree; the log kept.
+TestContextOptions driver_options(ClockMode clock) {
+  TestContextOptions o;
+  o.clock = clock;
+  o.input_prefix = "sm/ctl/";
+  o.test_depth = 100000;
+  o.base_dir = SELFMOTION_SOURCE_DIR;
+  o.log_to = LogTo::kCapture;
+  o.log_level = spdlog::level::debug;
+  return o;
+}
 constexpr std::uint64_t kK = 3;               // the default max_state_age_cycles
 constexpr std::uint64_t kCommandTimeout = 3;  // the default command_timeout_cycles
 const std::string kUrdf = "configs/robots/hit_arm.urdf";
@@ -49,10 +69,7 @@ struct Rig {
       : peer(peer_transport ? std::make_unique<FakeJoints>(peer_options, std::move(peer_transport))
                             : std::make_unique<FakeJoints>(peer_options)),
         library(registry().find("ppseco_driver", PluginKind::kComponent)),
-        instance(library, static_cast<Component*>(library->create())),
-        states(participant(kDomain), "sm/dut/joint_state", false),
-        health(participant(kDomain), "sm/dut/health", false),
-        command(participant(kDomain), "sm/ctl/command", true) {
+        instance(library, static_cast<Component*>(library->create())) {
     if (params.count("transport") == 0) {
       const std::uint16_t driver_port = free_udp_port();
       peer->connect(driver_port);
@@ -61,10 +78,7 @@ struct Rig {
     }
     if (params.count("urdf") == 0 && params.count("effort_limits") == 0) params["urdf"] = kUrdf;
     if (params.count("health_rate_hz") == 0) params["health_rate_hz"] = 1000.0;
-    ctx = std::make_unique<TestContext>(library->manifest(), params, clock, participant(kDomain));
-    // Samples of earlier tests on the shared topics are not this test's.
-    states.take_all();
-    health.take_all();
+    ctx = std::make_unique<TestContext>(library->manifest(), params, participant(kDomain), driver_options(clock));
   }
   ~Rig() {
     if (configured) {
@@ -94,19 +108,22 @@ struct Rig {
     collect_health();
   }
 
+  // The states the driver published since the last look.
+  std::vector<msg::JointState> states() { return ctx->published<msg::JointState>("joint_state"); }
+
   // Returns how many new states arrived; the controller answered the newest.
   std::size_t answer_newest() {
-    const auto fresh = states.take_all();
+    const auto fresh = states();
     seen.insert(seen.end(), fresh.begin(), fresh.end());
     if (!fresh.empty()) {
       msg::JointCommand c;
-      if (controller(fresh.back(), c)) command.write(c);
+      if (controller(fresh.back(), c)) ctx->push("command", c);
     }
     return fresh.size();
   }
 
   void collect_health() {
-    const auto h = health.take_all();
+    const auto h = ctx->published<msg::Health>("health");
     healths.insert(healths.end(), h.begin(), h.end());
   }
 
@@ -135,9 +152,6 @@ struct Rig {
   std::shared_ptr<PluginLibrary> library;
   PluginInstance<Component> instance;
   std::unique_ptr<TestContext> ctx;
-  Endpoint<msg::JointState> states;
-  Endpoint<msg::Health> health;
-  Endpoint<msg::JointCommand> command;
   std::function<bool(const msg::JointState&, msg::JointCommand&)> controller = cycle_echo;
   std::vector<msg::JointState> seen;
   std::vector<msg::Health> healths;
@@ -341,8 +355,8 @@ TEST(PpsecoDriverPlugin, AJointFaultBrakesUntilAnOperatorReset) {
   EXPECT_EQ(brakes.back().frame.joints[0].mode, JointMode::brake);
   EXPECT_NE(rig.ctx->log().find("joint 5"), std::string::npos) << rig.ctx->log();
   // The run is told, once: the joint, its fault bits by name, the cycle, the time.
-  ASSERT_EQ(rig.ctx->faults.size(), 1u);
-  const std::string& fault = rig.ctx->faults.front();
+  ASSERT_EQ(rig.ctx->faults().size(), 1u);
+  const std::string fault = rig.ctx->faults().front();
   EXPECT_EQ(fault.rfind("joint 5 faulted: overtemperature (fault bits 0x02) at cycle ", 0), 0u) << fault;
   EXPECT_NE(fault.find(" s after activation; the joints are braked"), std::string::npos) << fault;
   EXPECT_FALSE(rig.instance->on_request("switch", "x").ok());
@@ -354,14 +368,14 @@ TEST(PpsecoDriverPlugin, AJointFaultBrakesUntilAnOperatorReset) {
   rig.peer->inject_fault(2, ppseco::fault_bits::kVelocityLimit | ppseco::fault_bits::kPositionLimit);
   rig.run_realtime(50);
   EXPECT_EQ(rig.seen.back().driver_state, kFault);
-  EXPECT_EQ(rig.ctx->faults.size(), 1u);
+  EXPECT_EQ(rig.ctx->faults().size(), 1u);
   ASSERT_TRUE(rig.instance->deactivate().ok());
   rig.configured = false;
   rig.instance->cleanup();
-  EXPECT_EQ(std::get<std::string>(rig.ctx->reported.at("dut.fault_reason")), "joint_fault");
-  EXPECT_EQ(std::get<std::int64_t>(rig.ctx->reported.at("dut.fault_joint")), 5);
-  EXPECT_EQ(std::get<std::string>(rig.ctx->reported.at("dut.fault_bits")), "overtemperature");
-  const std::int64_t cycle = std::get<std::int64_t>(rig.ctx->reported.at("dut.fault_cycle"));
+  EXPECT_EQ(std::get<std::string>(rig.ctx->reported().at("dut.fault_reason")), "joint_fault");
+  EXPECT_EQ(std::get<std::int64_t>(rig.ctx->reported().at("dut.fault_joint")), 5);
+  EXPECT_EQ(std::get<std::string>(rig.ctx->reported().at("dut.fault_bits")), "overtemperature");
+  const std::int64_t cycle = std::get<std::int64_t>(rig.ctx->reported().at("dut.fault_cycle"));
   EXPECT_GE(cycle, 100);
   EXPECT_LE(cycle, 150);
   EXPECT_NE(fault.find("at cycle " + std::to_string(cycle) + ","), std::string::npos) << fault;
@@ -375,8 +389,8 @@ TEST(PpsecoDriverPlugin, AFaultOfSeveralBitsNamesThemAll) {
   rig.peer->inject_fault(2, ppseco::fault_bits::kVelocityLimit | ppseco::fault_bits::kPositionLimit);
   rig.run_realtime(50);
   EXPECT_EQ(rig.seen.back().driver_state, kFault);
-  ASSERT_EQ(rig.ctx->faults.size(), 1u);
-  const std::string& fault = rig.ctx->faults.front();
+  ASSERT_EQ(rig.ctx->faults().size(), 1u);
+  const std::string fault = rig.ctx->faults().front();
   EXPECT_EQ(fault.rfind("joint 2 faulted: position_limit|velocity_limit (fault bits 0x0c) at cycle ", 0), 0u)
       << fault;
 }
@@ -422,16 +436,16 @@ TEST(PpsecoDriverPlugin, LockstepRunsExactlyOneCyclePerCommand) {
   // command_timeout_cycles - 1 timed-out steps (the plant waits, paused); then each timed-out
   // step runs a cycle with the kept command, which ages into a safe hold after K cycles.
   rig.step(false);  // consumes the last answer
-  rig.states.take_all();
+  rig.states();
   const std::size_t frames = rig.peer->commands().size();
   rig.step(false);
   for (std::uint64_t k = 0; k + 1 < kCommandTimeout; ++k) rig.step(true);
   EXPECT_EQ(rig.peer->commands().size(), frames);
-  EXPECT_TRUE(rig.states.take_all().empty());
+  EXPECT_TRUE(rig.states().empty());
   std::vector<msg::JointState> held;
   for (std::uint64_t k = 0; k < kK; ++k) {
     rig.step(true);
-    const auto s = rig.states.take_all();
+    const auto s = rig.states();
     held.insert(held.end(), s.begin(), s.end());
   }
   ASSERT_EQ(held.size(), kK);
@@ -444,7 +458,7 @@ TEST(PpsecoDriverPlugin, LockstepRunsExactlyOneCyclePerCommand) {
   rig.answer_newest();
   msg::JointCommand c;
   cycle_echo(held.back(), c);
-  rig.command.write(c);
+  rig.ctx->push("command", c);
   for (int k = 0; k < 5; ++k) {
     rig.step(false);
     ASSERT_EQ(rig.answer_newest(), 1u);

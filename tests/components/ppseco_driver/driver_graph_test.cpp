@@ -5,7 +5,7 @@
 
 #include <cstdio>
 
-#include "driver_harness.hpp"
+#include "support/udp_port.hpp"
 #include "fake_joints.hpp"
 #include "graph_support.hpp"
 

@@ -13,8 +13,10 @@
 #include <new>
 #include <thread>
 
-#include "driver_harness.hpp"
 #include "fake_joints.hpp"
+#include "selfmotion/runtime/plugin_loader.hpp"
+#include "selfmotion/testing/test_context.hpp"
+#include "support/udp_port.hpp"
 
 namespace {
 
@@ -42,6 +44,23 @@ using namespace selfmotion::testing;
 
 constexpr std::uint32_t kDomain = 53;
 
+const PluginRegistry& registry() {
+  static PluginRegistry r({std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins"});
+  return r;
+}
+
+// Input "command" reads sm/ctl/command; relative paths from the source tree; the logger's sink
+// is replaced by a null sink below.
+TestContextOptions driver_options() {
+  TestContextOptions o;
+  o.input_prefix = "sm/ctl/";
+  o.test_depth = 100000;
+  o.base_dir = SELFMOTION_SOURCE_DIR;
+  o.log_to = LogTo::kCapture;
+  o.log_level = spdlog::level::debug;
+  return o;
+}
+
 TEST(PpsecoDriverRealtime, TheGuardSeesAnAllocation) {
   guarded_allocations = 0;
   guard_armed = true;
@@ -63,11 +82,9 @@ TEST(PpsecoDriverRealtime, StepsAllocateNothing) {
                    {"peer_port", static_cast<std::int64_t>(peer.port())},
                    {"health_rate_hz", 100.0},
                    {"log_throttle_s", 0.0}},
-                  ClockMode::kRealtime, participant(kDomain));
+                  participant(kDomain), driver_options());
   ctx.logger()->sinks().clear();
   ctx.logger()->sinks().push_back(std::make_shared<spdlog::sinks::null_sink_mt>());
-  Endpoint<msg::JointState> states(participant(kDomain), "sm/dut/joint_state", false);
-  Endpoint<msg::JointCommand> commands(participant(kDomain), "sm/ctl/command", true);
   ASSERT_TRUE(driver->configure(ctx).ok());
   ASSERT_TRUE(driver->activate().ok());
   peer.start();
@@ -86,7 +103,7 @@ TEST(PpsecoDriverRealtime, StepsAllocateNothing) {
       driver->step(StepInfo{0, static_cast<std::uint64_t>(k), 1000000, false});
       guard_armed = false;
       allocations += guarded_allocations.load();
-      const auto fresh = states.take_all();
+      const auto fresh = ctx.published<msg::JointState>("joint_state");
       if (fresh.empty()) continue;
       last_state = fresh.back().driver_state;
       ++cycles_in[last_state];
@@ -95,7 +112,7 @@ TEST(PpsecoDriverRealtime, StepsAllocateNothing) {
       c.state_cycle = fresh.back().stamp.cycle;
       c.mode = selfmotion_msgs_kCommandModeTorque;
       for (std::size_t i = 0; i < 7; ++i) c.tau[i] = FakeJoints::tau_of(i, fresh.back().q[i]);
-      commands.write(c);
+      ctx.push("command", c);
     }
   };
   // Enumeration, enable, first logs: allocations allowed. Waits for the event (operating), not

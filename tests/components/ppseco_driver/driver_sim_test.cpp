@@ -18,10 +18,11 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "driver_harness.hpp"
+#include "support/udp_port.hpp"
 #include "graph_support.hpp"
 #include "selfmotion/arm/data.hpp"
 #include "selfmotion/arm/kinematics.hpp"
+#include "selfmotion/runtime/messages.hpp"
 
 namespace {
 
