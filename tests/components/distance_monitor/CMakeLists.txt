@@ -4,7 +4,7 @@ find_package(fcl REQUIRED)
 
 selfmotion_add_test(distance_monitor_component_test
   SOURCES test_monitor_component.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
-  LIBRARIES selfmotion::geometry selfmotion::runtime octomap octomath fcl
+  LIBRARIES selfmotion::geometry selfmotion::testing octomap octomath fcl
   TIMEOUT 120)
 target_include_directories(distance_monitor_component_test PRIVATE ${PROJECT_SOURCE_DIR}/tests
   ${PROJECT_SOURCE_DIR}/tests/framework/geometry)
@@ -15,7 +15,7 @@ add_dependencies(distance_monitor_component_test selfmotion_distance_monitor)
 if(TARGET selfmotion_arm_simulator AND TARGET selfmotion_depth_sensor AND TARGET selfmotion_cli)
   selfmotion_add_test(perception_simulator_test
     SOURCES test_simulator_end_to_end.cpp
-    LIBRARIES selfmotion::runtime selfmotion::scene
+    LIBRARIES selfmotion::testing selfmotion::scene
     TIMEOUT 120)
   target_include_directories(perception_simulator_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   add_dependencies(perception_simulator_test selfmotion_cli selfmotion_arm_simulator selfmotion_depth_sensor

@@ -13,13 +13,22 @@
 #include <cmath>
 #include <thread>
 
-#include "components/distance_monitor/plugin_harness.hpp"
+#include "selfmotion/runtime/dds.hpp"
+#include "selfmotion/runtime/messages.hpp"
+#include "selfmotion/testing/test_context.hpp"
 #include "selfmotion/scene/scene.hpp"
 #include "support/process.hpp"
 
 namespace {
 
-using namespace perception_test;
+using namespace selfmotion;
+
+// The test's readers of the graph's topics, as deep as this test always had them.
+template <class T>
+struct Endpoint : selfmotion::testing::Endpoint<T> {
+  Endpoint(dds::Participant& p, const std::string& topic, bool writer)
+      : selfmotion::testing::Endpoint<T>(p, topic, writer, 1000) {}
+};
 using selfmotion::testing::run_process;
 using selfmotion::testing::write_file;
 

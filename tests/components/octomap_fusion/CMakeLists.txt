@@ -8,7 +8,7 @@ selfmotion_add_test(octomap_fusion_inserter_test
 
 selfmotion_add_test(octomap_fusion_component_test
   SOURCES test_fusion_component.cpp
-  LIBRARIES selfmotion_octomap_fusion_core selfmotion::geometry selfmotion::runtime
+  LIBRARIES selfmotion_octomap_fusion_core selfmotion::geometry selfmotion::testing
   TIMEOUT 120)
 target_include_directories(octomap_fusion_component_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(octomap_fusion_component_test selfmotion_octomap_fusion)
