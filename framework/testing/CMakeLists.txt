@@ -10,6 +10,9 @@ add_library(selfmotion_testing SHARED test_context.cpp)
 add_library(selfmotion::testing ALIAS selfmotion_testing)
 target_include_directories(selfmotion_testing PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/framework/include>)
 target_link_libraries(selfmotion_testing PUBLIC selfmotion::runtime)
+# The framework's headers are C++20 (std::span, designated initializers): a test that links
+# this gets the standard with it, in the tree and out of it.
+target_compile_features(selfmotion_testing PUBLIC cxx_std_20)
 target_compile_options(selfmotion_testing PRIVATE ${SELFMOTION_WARNINGS})
 
 if(NOT TARGET GTest::gtest)
@@ -20,6 +23,7 @@ if(TARGET GTest::gtest)
   add_library(selfmotion::conformance ALIAS selfmotion_conformance)
   target_include_directories(selfmotion_conformance PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/framework/include>)
   target_link_libraries(selfmotion_conformance PUBLIC selfmotion::control selfmotion::arm GTest::gtest ${CMAKE_DL_LIBS})
+  target_compile_features(selfmotion_conformance PUBLIC cxx_std_20)
   target_compile_options(selfmotion_conformance PRIVATE ${SELFMOTION_WARNINGS})
   # What with_selfmotion_defaults() fills in: selfmotion's own plugins (the `controller` the
   # suite validates a graph of) and its configs (hit_arm.urdf), in the build tree or installed.
