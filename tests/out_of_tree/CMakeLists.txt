@@ -8,3 +8,14 @@ target_compile_definitions(out_of_tree_plugin_test PRIVATE
   SELFMOTION_CMAKE_COMMAND="${CMAKE_COMMAND}"
   SELFMOTION_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
   SELFMOTION_CONFORMANCE_TEST="$<TARGET_FILE:control_law_conformance_test>")
+
+# The example of docs/PLUGINS.md (docs/examples/out_of_tree_law) built against this build
+# installed into a temporary prefix, and its own tests run: the conformance suite of
+# selfmotion::conformance on its law, selfmotion::testing's TestNode on its component. Needs the
+# whole build installed (`ctest` after a full build). Compiles in -j2: run alone.
+add_test(NAME install_example_test
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+          -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/docs/examples/out_of_tree_law
+          -DGENERATOR=${CMAKE_GENERATOR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install_example.cmake)
+set_tests_properties(install_example_test PROPERTIES TIMEOUT 300 LABELS e2e RUN_SERIAL TRUE)
