@@ -10,7 +10,8 @@
 // Ports:   reference        (CartesianReference) out: p_B, quat_B (w x y z), v_B, w_B, a_B,
 //                           alpha_B, progress, phase kPhaseMoving | kPhaseHolding | kPhaseDone
 //          goal             (CartesianReference) out: the task's goal (last waypoint, phase
-//                           kPhaseDone) at the first step and every 1000 steps: the planner's goal
+//                           kPhaseDone), once at the first step: the planner's goal (a reader
+//                           that comes later gets it through durability transient_local)
 //          joint_reference  (JointReference) out, once a joint path has arrived: q, q_dot,
 //                           q_ddot, the path's phase (kPhaseMoving, then kPhaseDone)
 //          joint_state      (JointState) optional in; lockstep graphs: triggers the step, its
@@ -76,8 +77,8 @@ class Trajectory final : public Component {
                            "rest-to-rest Cartesian reference through waypoints; hold/resume; joint paths")
         .output<msg::CartesianReference>("reference", "tool-point pose, twist, acceleration, progress, phase")
         .output<msg::CartesianReference>("goal",
-                                         "the task's goal: the last waypoint's pose (phase done, no motion), at the "
-                                         "first step and every 1000 steps; the fallback planner's goal")
+                                         "the task's goal: the last waypoint's pose (phase done, no motion), once at "
+                                         "the first step (wire it transient_local); the fallback planner's goal")
         .output<msg::JointReference>("joint_reference", "joint path reference: q, q_dot, q_ddot, phase")
         .input<msg::JointState>("joint_state", "lockstep: triggers the step; its stamp gives time and cycle", false)
         .input<msg::ControllerStatus>("status", "emergency or safe hold holds the task, normal/avoiding resumes",
@@ -243,7 +244,7 @@ class Trajectory final : public Component {
 
   Status activate() override {
     started_ = false;
-    goal_steps_ = 0;
+    goal_published_ = false;
     pending_ = false;
     path_watermark_ns_ = 0;
     path_wait_max_ns_ = 0;
@@ -328,11 +329,11 @@ class Trajectory final : public Component {
       started_ = true;
     }
     const double t = static_cast<double>(stamp.time_ns - t0_ns_) * 1e-9;
-    if (goal_steps_ == 0) {
+    if (!goal_published_) {
       goal_.stamp = stamp;
       goal_out_->write(goal_);
+      goal_published_ = true;
     }
-    goal_steps_ = goal_steps_ + 1 == kGoalEvery ? 0 : goal_steps_ + 1;
     const unsigned holds_before = generator_.hold_sources();
     take_inputs(t, stamp.time_ns);
     tj::Phase phase;
@@ -473,9 +474,8 @@ class Trajectory final : public Component {
   tj::JointSample joint_;
   OutputPort<msg::CartesianReference>* reference_ = nullptr;
   OutputPort<msg::CartesianReference>* goal_out_ = nullptr;
-  static constexpr unsigned kGoalEvery = 1000;  // steps between two goal samples (late joiners)
   msg::CartesianReference goal_{};
-  unsigned goal_steps_ = 0;
+  bool goal_published_ = false;
   OutputPort<msg::JointReference>* joint_reference_ = nullptr;
   InputPort<msg::JointState>* joint_state_ = nullptr;
   InputPort<msg::ControllerStatus>* status_ = nullptr;

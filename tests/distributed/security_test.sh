@@ -17,11 +17,11 @@ here=$(dirname "$0")
 source "$here/netns.sh"
 source "$here/run_hosts.sh"
 netns_require_root
-# The graph files as committed, in a folder of their own (robots/ and scenes/ linked), so that
+# The graph files as committed, in a folder of their own (robots/, scenes/, known/ linked), so that
 # the PKI made here sits where configs/solar_panel_distributed_secure.yaml expects it.
 cfg=$SM_OUT/cfg
 mkdir -p "$cfg/security"
-for f in robots scenes solar_panel.yaml solar_panel_distributed.yaml solar_panel_distributed_secure.yaml; do
+for f in robots scenes known solar_panel.yaml solar_panel_distributed.yaml solar_panel_distributed_secure.yaml; do
   ln -s "$SM_SRC/configs/$f" "$cfg/$f"
 done
 pki=$cfg/security/pki
