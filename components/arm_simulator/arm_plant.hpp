@@ -20,7 +20,7 @@
 #include <Eigen/Core>
 
 #include "distance.hpp"
-#include "sim_model.hpp"
+#include "selfmotion/sim/sim_model.hpp"
 
 namespace selfmotion::sim {
 

@@ -29,11 +29,11 @@
 #include <thread>
 
 #include "bus_simulator.hpp"
-#include "robot_description.hpp"
 #include "selfmotion/arm/limits.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace selfmotion::components {
 

@@ -15,8 +15,8 @@
 #include <cstdint>
 
 #include "arm_plant.hpp"
-#include "robot_description.hpp"
 #include "selfmotion/ppseco/frames.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace selfmotion::sim {
 

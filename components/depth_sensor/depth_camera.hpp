@@ -24,7 +24,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "sim_model.hpp"
+#include "selfmotion/sim/sim_model.hpp"
 
 namespace selfmotion::sim {
 

@@ -24,9 +24,9 @@
 #include <vector>
 
 #include "depth_camera.hpp"
-#include "robot_description.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace selfmotion::components {
 

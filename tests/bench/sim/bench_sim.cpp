@@ -18,11 +18,11 @@
 
 #include "bus_simulator.hpp"
 #include "depth_camera.hpp"
-#include "robot_description.hpp"
 #include "selfmotion/arm/dynamics.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/ppseco/codec.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace {
 

@@ -14,11 +14,11 @@
 #include <vector>
 
 #include "bus_simulator.hpp"
-#include "robot_description.hpp"
 #include "selfmotion/arm/dynamics.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/ppseco/codec.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace {
 

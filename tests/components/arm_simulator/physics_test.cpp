@@ -7,10 +7,10 @@
 #include <random>
 
 #include "arm_plant.hpp"
-#include "robot_description.hpp"
 #include "selfmotion/arm/dynamics.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/arm/srs.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace {
 

@@ -7,9 +7,9 @@
 #include <new>
 
 #include "bus_simulator.hpp"
-#include "robot_description.hpp"
 #include "selfmotion/ppseco/codec.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace {
 // Per thread: only the thread under test is counted (nothing else can fail the test).

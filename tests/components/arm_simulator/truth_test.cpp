@@ -7,7 +7,7 @@
 
 #include "arm_plant.hpp"
 #include "distance.hpp"
-#include "robot_description.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "depth_camera.hpp"
-#include "robot_description.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 namespace {
 

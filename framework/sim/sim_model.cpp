@@ -1,6 +1,6 @@
 // SimModel: URDF -> MuJoCo's own URDF compiler -> MJCF with capsules, obstacles, friction and
 // locks -> the simulated world. See sim_model.hpp.
-#include "sim_model.hpp"
+#include "selfmotion/sim/sim_model.hpp"
 
 #include <atomic>
 #include <cmath>

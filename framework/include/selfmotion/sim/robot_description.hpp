@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "selfmotion/arm/model.hpp"
-#include "sim_model.hpp"
+#include "selfmotion/sim/sim_model.hpp"
 
 namespace selfmotion::sim {
 

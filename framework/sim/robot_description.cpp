@@ -1,4 +1,4 @@
-#include "robot_description.hpp"
+#include "selfmotion/sim/robot_description.hpp"
 
 #include <filesystem>
 #include <fstream>

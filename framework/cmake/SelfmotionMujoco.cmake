@@ -1,0 +1,25 @@
+# selfmotion_find_mujoco([REQUIRED]): finds MuJoCo (>= 2.2) for selfmotion::sim, here and in the
+# installed package (selfmotionConfig.cmake includes this file).
+# Debian's MuJoCo config names /usr/include/libqhull_r/, which need not exist, and CMake refuses a
+# target whose include folders are missing: keep only the folders that do.
+macro(selfmotion_find_mujoco)
+  if(NOT TARGET mujoco::mujoco)
+    if("${ARGN}" STREQUAL "REQUIRED")
+      find_package(mujoco 2.2 CONFIG REQUIRED)
+    else()
+      find_package(mujoco 2.2 CONFIG QUIET)
+    endif()
+  endif()
+  if(TARGET mujoco::mujoco)
+    get_target_property(_selfmotion_mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+    set(_selfmotion_mujoco_existing)
+    foreach(_selfmotion_dir ${_selfmotion_mujoco_includes})
+      if(EXISTS ${_selfmotion_dir})
+        list(APPEND _selfmotion_mujoco_existing ${_selfmotion_dir})
+      endif()
+    endforeach()
+    set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_selfmotion_mujoco_existing}")
+    unset(_selfmotion_mujoco_includes)
+    unset(_selfmotion_mujoco_existing)
+  endif()
+endmacro()
