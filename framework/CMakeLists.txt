@@ -1,5 +1,5 @@
 # The framework: the dataflow runtime, the message types, and the libraries components share
-# (arm, control, ppseco, scene, geometry, sim; docs/ARCHITECTURE.md).
+# (arm, control, ppseco, scene, geometry, sim, recording; docs/ARCHITECTURE.md).
 
 # --- message types (IDL -> C via Cyclone's idlc) ---
 idlc_generate(TARGET selfmotion_msgs_idl
@@ -14,7 +14,7 @@ target_include_directories(selfmotion_msgs PUBLIC $<BUILD_INTERFACE:${CMAKE_CURR
 set_target_properties(selfmotion_msgs PROPERTIES LINKER_LANGUAGE C)
 
 add_subdirectory(runtime)
-foreach(sub arm ppseco control scene geometry sim)
+foreach(sub arm ppseco control scene geometry sim recording)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

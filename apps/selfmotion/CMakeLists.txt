@@ -13,7 +13,7 @@ add_executable(selfmotion_cli
 set_target_properties(selfmotion_cli PROPERTIES OUTPUT_NAME selfmotion)
 # urdfdom's console_bridge: `robot` folds its parse errors into its own message.
 target_link_libraries(selfmotion_cli PRIVATE selfmotion::runtime selfmotion::arm selfmotion::geometry selfmotion::scene
-                                             PkgConfig::URDFDOM)
+                                             selfmotion::recording PkgConfig::URDFDOM)
 target_compile_options(selfmotion_cli PRIVATE ${SELFMOTION_WARNINGS})
 # The CLI is the one binary users start: building it builds the plugins it loads.
 add_dependencies(selfmotion_cli selfmotion_plugins)

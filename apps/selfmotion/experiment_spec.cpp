@@ -14,7 +14,7 @@
 #include <set>
 #include <sstream>
 
-#include "../../components/recorder/csv_format.hpp"
+#include "selfmotion/recording/csv_format.hpp"
 #include "selfmotion/runtime/messages.hpp"
 
 namespace selfmotion::cli {
@@ -23,11 +23,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The recorder's CSV columns per message type (components/recorder/csv_format.hpp writes them).
+// The recorder's CSV columns per message type (the recording format, selfmotion/recording/csv_format.hpp).
 template <class T>
 void add_columns(std::map<std::string, std::vector<std::string>>& table) {
   std::vector<std::string> columns;
-  std::stringstream header(recorder::csv_header<T>());
+  std::stringstream header(recording::csv_header<T>());
   std::string line, c;
   std::getline(header, line);
   std::stringstream cells(line);

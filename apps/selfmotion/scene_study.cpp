@@ -17,6 +17,7 @@
 #include "selfmotion/arm/model.hpp"
 #include "selfmotion/geometry/arm_geometry.hpp"
 #include "selfmotion/geometry/distance_query.hpp"
+#include "selfmotion/recording/csv_reader.hpp"
 
 namespace selfmotion::cli {
 
@@ -120,37 +121,15 @@ const char* to_string(FamilyKind kind) {
 }
 
 ArmPath read_arm_path(const std::string& file) {
-  std::ifstream f(file);
-  if (!f) throw std::runtime_error(file + ": cannot read the reference run's joint states");
-  std::string line, cell;
-  std::getline(f, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  while (std::getline(hs, cell, ',')) header.push_back(cell);
-  auto col = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw std::runtime_error(file + ": no column '" + name + "'");
-    return static_cast<std::size_t>(it - header.begin());
-  };
-  const std::size_t tc = col("time_ns");
-  std::array<std::size_t, 7> qc{};
-  for (std::size_t j = 0; j < 7; ++j) {
-    char name[4] = {'q', static_cast<char>('0' + j), '\0', '\0'};
-    qc[j] = col(name);
-  }
+  if (!std::ifstream(file)) throw std::runtime_error(file + ": cannot read the reference run's joint states");
+  // The recording format's own reader: the recorder's columns, every value as it was written.
   ArmPath path;
   double t0 = NAN;
-  int row = 1;
-  while (std::getline(f, line)) {
-    ++row;
-    std::vector<std::string> cells;
-    std::stringstream cs(line);
-    while (std::getline(cs, cell, ',')) cells.push_back(cell);
-    if (cells.size() < header.size()) throw std::runtime_error(file + ":" + std::to_string(row) + ": short row");
-    const double t = 1e-9 * std::stod(cells[tc]);
+  for (const msg::JointState& s : recording::read_csv_file<msg::JointState>(file)) {
+    const double t = 1e-9 * static_cast<double>(s.stamp.time_ns);
     if (std::isnan(t0)) t0 = t;
     std::array<double, 7> q{};
-    for (std::size_t j = 0; j < 7; ++j) q[j] = std::stod(cells[qc[j]]);
+    for (std::size_t j = 0; j < 7; ++j) q[j] = s.q[j];
     path.t.push_back(t - t0);
     path.q.push_back(q);
   }

@@ -86,7 +86,8 @@ struct ArmPath {
   std::vector<std::array<double, 7>> q;
 };
 
-// Reads a recorder joint_state.csv (time_ns, cycle, q0..q6, ...). Throws std::runtime_error.
+// Reads a recorder joint_state.csv (the recording format, selfmotion/recording/csv_reader.hpp).
+// Throws std::runtime_error with file:line.
 ArmPath read_arm_path(const std::string& joint_state_csv);
 
 struct DrawnScene {

@@ -1,1 +1,1 @@
-selfmotion_add_plugin(recorder SOURCES recorder.cpp)
+selfmotion_add_plugin(recorder SOURCES recorder.cpp LIBRARIES selfmotion::recording)

@@ -3,7 +3,8 @@
 // Ports (all optional inputs; only connected ones get a file <output_dir>/<port>.csv):
 //   joint_state (JointState), command (JointCommand), reference (CartesianReference),
 //   distance (DistanceReport), status (ControllerStatus), truth (SimTruth), health (Health)
-// Columns: time_ns, cycle (the sample's stamp), then every field flattened (csv_format.hpp).
+// Columns: time_ns, cycle (the sample's stamp), then every field flattened: the framework's
+//   recording format (selfmotion/recording/csv_format.hpp), which the viewer's replay reads back.
 // Params:  output_dir (created if missing), decimation (keep every Nth sample of each port).
 // Trigger: `trigger: [every connected input]`, `dispatch: thread`: the step runs on the node's own
 //   thread and takes every waiting sample (take_each), so DDS delivery never waits on the disk.
@@ -20,7 +21,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "csv_format.hpp"
+#include "selfmotion/recording/csv_format.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
@@ -61,7 +62,7 @@ class TypedLog final : public PortLog {
     if (!file_) return "cannot open '" + path_.string() + "' for writing: " + std::strerror(errno);
     buffer_ = std::make_unique<char[]>(kFileBuffer);
     std::setvbuf(file_, buffer_.get(), _IOFBF, kFileBuffer);
-    const std::string header = recorder::csv_header<T>();
+    const std::string header = recording::csv_header<T>();
     std::fwrite(header.data(), 1, header.size(), file_);
     return {};
   }
@@ -72,7 +73,7 @@ class TypedLog final : public PortLog {
       if (last_cycle_ && m.stamp.cycle != *last_cycle_ + 1) ++gaps_;
       last_cycle_ = m.stamp.cycle;
       if (taken_++ % decimation_ != 0) return;
-      recorder::csv_row(row_, m);
+      recording::csv_row(row_, m);
       std::fwrite(row_.data(), 1, row_.size(), file_);
       ++rows_;
     });
@@ -97,7 +98,7 @@ class TypedLog final : public PortLog {
   std::FILE* file_ = nullptr;
   std::unique_ptr<char[]> buffer_;
   T scratch_{};
-  recorder::RowWriter row_;
+  recording::RowWriter row_;
   std::uint64_t decimation_ = 1, taken_ = 0, rows_ = 0, gaps_ = 0;
   std::optional<std::uint64_t> last_cycle_;
 };

@@ -45,10 +45,9 @@ add_custom_target(selfmotion_viewer_web DEPENDS ${VIEWER_WEB_DIR}/viewer.js ${VI
 
 # Frames, recordings, voxel sets and the server: a static library for the plugin and its tests.
 add_library(selfmotion_viewer_core STATIC frames.cpp recording.cpp voxel_set.cpp web_server.cpp)
-target_include_directories(selfmotion_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/components/recorder)
+target_include_directories(selfmotion_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(selfmotion_viewer_core PUBLIC selfmotion::arm selfmotion::geometry selfmotion::scene
-  selfmotion::runtime civetweb::civetweb)
+  selfmotion::runtime selfmotion::recording civetweb::civetweb)
 target_compile_options(selfmotion_viewer_core PRIVATE ${SELFMOTION_WARNINGS})
 set_target_properties(selfmotion_viewer_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

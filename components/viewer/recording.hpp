@@ -1,7 +1,8 @@
 // Recording: a recorder run folder (docs/components/recorder.md) read back into the samples it
-// holds, for replay. The rows are parsed with the recorder's own column visitor
-// (components/recorder/csv_format.hpp), so a file is read in exactly the order it was written;
-// a header that is not the recorder's header for that type is refused.
+// holds, for replay. Each file is read with the framework's recording format
+// (selfmotion/recording/csv_reader.hpp: the recorder's own column visitor run backwards), so a
+// file is read in exactly the order it was written; a header that is not the recorder's header
+// for that type is refused.
 //
 // Files read: joint_state.csv (required), distance.csv, status.csv, reference.csv (optional).
 // The map is not recorded: a replay has no voxels.

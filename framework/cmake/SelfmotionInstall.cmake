@@ -2,7 +2,8 @@
 # against (docs/PLUGINS.md). Included once from the top-level CMakeLists.txt after every target
 # exists. Layout, relative to any prefix (nothing absolute is recorded, so the tree can move):
 #   bin/selfmotion                          the CLI
-#   <libdir>/libselfmotion_*.so             runtime, msgs, arm, control, geometry, scene, ppseco, sim
+#   <libdir>/libselfmotion_*.so             runtime, msgs, arm, control, geometry, scene, ppseco, sim,
+#                                           recording
 #   lib/selfmotion/plugins/*.so             the project's plugins (where the loader looks)
 #   include/selfmotion/...                  public headers, and the generated selfmotion_msgs.h
 #   <datadir>/selfmotion/idl/               the message IDL
@@ -20,7 +21,7 @@ set(SELFMOTION_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/selfmotion)
 file(RELATIVE_PATH _bin_to_lib /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_LIBDIR})
 file(RELATIVE_PATH _plugins_to_lib /${SELFMOTION_INSTALL_PLUGINDIR} /${CMAKE_INSTALL_LIBDIR})
 
-set(_libraries runtime msgs arm control geometry scene ppseco sim)
+set(_libraries runtime msgs arm control geometry scene ppseco sim recording)
 foreach(lib ${_libraries})
   set_target_properties(selfmotion_${lib} PROPERTIES
     EXPORT_NAME ${lib}
@@ -36,7 +37,7 @@ target_include_directories(selfmotion_msgs PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/selfmotion/msgs>)
 
 install(TARGETS selfmotion_runtime selfmotion_msgs selfmotion_arm selfmotion_control
-  selfmotion_geometry selfmotion_scene selfmotion_ppseco selfmotion_sim
+  selfmotion_geometry selfmotion_scene selfmotion_ppseco selfmotion_sim selfmotion_recording
   EXPORT selfmotionTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

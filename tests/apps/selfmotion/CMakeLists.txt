@@ -34,7 +34,7 @@ add_dependencies(lockstep_repeat_test selfmotion_cli selfmotion_plugins)
 # six-scene study end to end with --jobs 2 (docs/BENCHMARK.md).
 selfmotion_add_test(scene_study_test
   SOURCES scene_study_test.cpp ${PROJECT_SOURCE_DIR}/apps/selfmotion/scene_study.cpp
-  LIBRARIES selfmotion::runtime selfmotion::arm selfmotion::geometry selfmotion::scene TIMEOUT 120)
+  LIBRARIES selfmotion::runtime selfmotion::arm selfmotion::geometry selfmotion::scene selfmotion::recording TIMEOUT 120)
 target_include_directories(scene_study_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/selfmotion)
 selfmotion_add_test(study_test SOURCES study_test.cpp TIMEOUT 900 LABELS e2e)
 target_include_directories(study_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -7,12 +7,12 @@
 #include <set>
 #include <sstream>
 
-#include "csv_format.hpp"
+#include "selfmotion/recording/csv_format.hpp"
 
 namespace {
 
 using namespace selfmotion;
-using namespace selfmotion::recorder;
+using namespace selfmotion::recording;
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;

@@ -15,8 +15,8 @@
 #include <thread>
 #include <tuple>
 
-#include "csv_format.hpp"
 #include "recording.hpp"
+#include "selfmotion/recording/csv_format.hpp"
 #include "voxel_set.hpp"
 #include "web_server.hpp"
 
@@ -26,10 +26,10 @@ namespace {
 template <class T>
 void write_csv(const std::filesystem::path& file, const std::vector<T>& rows) {
   std::ofstream f(file);
-  f << recorder::csv_header<T>();
-  recorder::RowWriter w;
+  f << recording::csv_header<T>();
+  recording::RowWriter w;
   for (const T& r : rows) {
-    recorder::csv_row(w, r);
+    recording::csv_row(w, r);
     f.write(w.data(), static_cast<std::streamsize>(w.size()));
   }
 }

@@ -1,5 +1,7 @@
-// CSV rows of the recorder: one visitor per message type names every column and yields every
-// value in the same order, so a file's header and its rows can never disagree.
+// The recording format: CSV rows of the recorder (components/recorder), read back by the viewer's
+// replay (csv_reader.hpp) and named by `selfmotion experiment` plots. One visitor per message
+// type names every column and yields every value in the same order, so a file's header and its
+// rows can never disagree, and a reader that runs the same visitor reads them in that order.
 //
 // Columns: time_ns, cycle (the sample's stamp), then each field flattened: arrays with an index
 // suffix (q0..q6), 3-vectors with _x _y _z, quaternions with _w _x _y _z, the witnesses of a
@@ -15,7 +17,7 @@
 
 #include "selfmotion/runtime/messages.hpp"
 
-namespace selfmotion::recorder {
+namespace selfmotion::recording {
 
 // Appends values of one row to a fixed buffer; never allocates.
 class RowWriter {
@@ -228,4 +230,4 @@ void csv_row(RowWriter& w, const T& m) noexcept {
   w.end_row();
 }
 
-}  // namespace selfmotion::recorder
+}  // namespace selfmotion::recording
