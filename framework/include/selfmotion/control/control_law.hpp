@@ -18,6 +18,7 @@
 #include <array>
 #include <cstdint>
 
+#include "selfmotion/arm/arm_part.hpp"
 #include "selfmotion/arm/model.hpp"
 #include "selfmotion/arm/types.hpp"
 #include "selfmotion/runtime/manifest.hpp"
@@ -28,9 +29,9 @@ namespace selfmotion::control {
 using arm::Vector6;
 using arm::Vector7;
 
-inline constexpr int kMaxWitnesses = 8;
-
-enum class ArmPart : std::uint8_t { kUpperArm = 0, kForearm = 1, kArmPlane = 2, kWrist = 3, kOther = 4 };
+// The witness vocabulary the geometry library's distance query uses too (arm_part.hpp).
+using arm::ArmPart;
+using arm::kMaxWitnesses;
 
 struct WitnessPair {
   Eigen::Vector3d p_B_arm = Eigen::Vector3d::Zero();       // closest point on the arm

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "selfmotion/arm/arm_part.hpp"
 #include "selfmotion/arm/data.hpp"
 #include "selfmotion/arm/model.hpp"
 #include "selfmotion/geometry/primitives.hpp"
@@ -37,8 +38,8 @@ class GeometryError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Which part of the arm a witness lies on; the values are the IDL's kArmPart* constants.
-enum class ArmPart : std::uint8_t { kUpperArm = 0, kForearm = 1, kArmPlane = 2, kWrist = 3, kOther = 4 };
+// Which part of the arm a witness lies on (selfmotion/arm/arm_part.hpp, shared with control).
+using arm::ArmPart;
 
 const char* to_string(ArmPart part);
 

@@ -34,7 +34,7 @@
 
 namespace selfmotion::geometry {
 
-inline constexpr int kMaxWitnesses = 8;
+using arm::kMaxWitnesses;  // selfmotion/arm/arm_part.hpp, shared with control
 // Witness obstacle ids: a known obstacle reports its own id (the scene's), voxel obstacle k
 // (a connected component of the map, numbered per map) reports kVoxelObstacleId + k.
 inline constexpr std::uint32_t kVoxelObstacleId = 0x80000000u;
