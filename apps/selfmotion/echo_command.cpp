@@ -14,6 +14,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/dds.hpp"
 #include "selfmotion/runtime/graph.hpp"
 #include "selfmotion/runtime/messages.hpp"
@@ -148,9 +149,7 @@ int echo_command(int argc, char** argv) {
     for (int i = 0; i < n && (count < 0 || printed < count); ++i) {
       if (!infos[i].valid_data) continue;
       if (stamp) {
-        timespec ts;
-        clock_gettime(CLOCK_MONOTONIC, &ts);
-        const long long ns = static_cast<long long>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+        const long long ns = monotonic_ns();
         std::printf("{\"received_ns\": %lld, %s\n", ns, type->to_json(samples[i]).c_str() + 1);
       } else {
         std::printf("%s\n", type->to_json(samples[i]).c_str());

@@ -32,6 +32,7 @@
 #include "selfmotion/arm/limits.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
+#include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/sim/robot_description.hpp"
 
@@ -59,12 +60,6 @@ std::uint32_t status_bits(ppseco::ServoState state, std::uint16_t faults) {
 std::string path_param(const Context& ctx, const char* name) {
   const std::string& v = ctx.params().get_string(name);
   return v.empty() ? v : ctx.resolve_path(v);
-}
-
-std::int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
 }  // namespace

@@ -7,17 +7,12 @@
 #include <cstring>
 
 #include "selfmotion/ppseco/codec.hpp"
+#include "selfmotion/runtime/clock.hpp"
 
 namespace selfmotion::sim {
 namespace {
 
 constexpr std::uint8_t kFirmwareVersion = 1;
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 std::uint64_t load(const std::atomic<std::uint64_t>& a) noexcept { return a.load(std::memory_order_relaxed); }
 

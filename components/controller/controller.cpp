@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "selfmotion/geometry/file_rules.hpp"
+#include "selfmotion/runtime/clock.hpp"
 
 namespace selfmotion::components {
 
@@ -18,12 +19,6 @@ constexpr unsigned kErrorRejectedDistance = 1u << 2;
 constexpr unsigned kErrorStale = 1u << 3;
 constexpr unsigned kErrorNonFiniteTorque = 1u << 4;
 constexpr unsigned kErrorTorqueClamped = 1u << 5;
-
-std::int64_t monotonic_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 template <std::size_t N>
 bool all_finite(const double (&a)[N]) {

@@ -6,16 +6,11 @@
 #include <algorithm>
 
 #include "controller.hpp"
+#include "selfmotion/runtime/clock.hpp"
 
 namespace selfmotion::components {
 
 namespace {
-
-std::int64_t now_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 // The reader's requested deadline in seconds; 0 when it has none.
 double requested_deadline_s(dds_entity_t reader) {
@@ -57,7 +52,7 @@ void Controller::note_hold_entry() {
   if (holding_) return;
   holding_ = true;
   ++holds_entered_;
-  const std::int64_t now = now_ns();
+  const std::int64_t now = monotonic_ns();
   if (lockstep_) {
     // Lockstep: the deadline is lockstep_wait_ms after the joint state that found no matching inputs.
     if (waiting_since_ == 0) return;

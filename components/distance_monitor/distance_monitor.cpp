@@ -37,6 +37,7 @@
 #include "selfmotion/geometry/known_obstacles.hpp"
 #include "selfmotion/geometry/occupied_map.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
+#include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/scene/scene.hpp"
 
@@ -50,10 +51,6 @@ static_assert(static_cast<int>(geometry::ArmPart::kWrist) == selfmotion_msgs_kAr
 static_assert(static_cast<int>(geometry::ArmPart::kOther) == selfmotion_msgs_kArmPartOther);
 static_assert(geometry::kMaxWitnesses == sizeof(msg::DistanceReport{}.witnesses) / sizeof(msg::Witness));
 
-
-std::int64_t wall_ns() noexcept {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 void copy3(double (&dst)[3], const Eigen::Vector3d& v) {
   for (int i = 0; i < 3; ++i) dst[i] = v[i];
@@ -249,7 +246,7 @@ class DistanceMonitor final : public Component {
   // complete up to `until_ns`: its watermark is past it, or a newer map is ready. Returns false
   // when the graph stops (or the wait faults) first.
   bool adopt_map_of(std::int64_t until_ns) {
-    const std::int64_t t0 = in_lockstep_ ? wall_ns() : 0;
+    const std::int64_t t0 = in_lockstep_ ? monotonic_ns() : 0;
     for (;;) {
       while (Snapshot* next = ready_.front()) {
         if (next->stamp_ns > until_ns || retired_.full()) break;
@@ -261,7 +258,7 @@ class DistanceMonitor final : public Component {
       const Snapshot* next = ready_.front();
       if (current_->watermark_ns > until_ns || (next && next->stamp_ns > until_ns)) break;
       if (ctx_->stopping()) return false;
-      const std::int64_t waited = wall_ns() - t0;
+      const std::int64_t waited = monotonic_ns() - t0;
       if (waited > map_wait_ns_) {
         if (!wait_faulted_) {
           wait_faulted_ = true;
@@ -273,7 +270,7 @@ class DistanceMonitor final : public Component {
       }
       std::this_thread::sleep_for(std::chrono::microseconds(50));
     }
-    wait_max_ns_ = std::max(wait_max_ns_, wall_ns() - t0);
+    wait_max_ns_ = std::max(wait_max_ns_, monotonic_ns() - t0);
     return true;
   }
 

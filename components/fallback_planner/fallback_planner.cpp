@@ -42,6 +42,7 @@
 #include "selfmotion/geometry/known_obstacles.hpp"
 #include "selfmotion/geometry/occupied_map.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
+#include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/scene/scene.hpp"
 
@@ -260,11 +261,6 @@ class FallbackPlanner final : public Component {
     std::call_once(once, [seed] { ompl::RNG::setSeed(seed); });
   }
 
-  static std::int64_t wall_ns() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-  }
-
   // A map update as it came, kept until the statuses reach its time plus the map latency.
   struct QueuedMap {
     std::int64_t stamp_ns = 0;
@@ -342,20 +338,20 @@ class FallbackPlanner final : public Component {
   // graph stops or the wait faults.
   bool map_complete_until(std::int64_t until_ns) {
     if (!map_in_->connected() || until_ns < 0) return true;
-    const std::int64_t t0 = wall_ns();
+    const std::int64_t t0 = monotonic_ns();
     for (;;) {
       take_maps();
       apply_maps_until(until_ns);
       if (map_watermark_ns_ > until_ns || !map_queue_.empty()) break;
       if (ctx_->stopping()) return false;
-      if (wall_ns() - t0 > map_wait_ns_) {
+      if (monotonic_ns() - t0 > map_wait_ns_) {
         ctx_->fault("lockstep: no map with the clouds taken up to t = " + std::to_string(1e-9 * static_cast<double>(until_ns)) +
                     " s for the plan after waiting " + std::to_string(1e-6 * static_cast<double>(map_wait_ns_)) + " ms");
         return false;
       }
       std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
-    wait_max_ns_ = std::max(wait_max_ns_, wall_ns() - t0);
+    wait_max_ns_ = std::max(wait_max_ns_, monotonic_ns() - t0);
     return true;
   }
 
@@ -367,12 +363,12 @@ class FallbackPlanner final : public Component {
   // The joint state of the status's cycle (published before the status), waited for if it has
   // not come yet; null when the graph stops or the wait faults.
   const msg::JointState* joint_state_of(const msg::Stamp& stamp) {
-    const std::int64_t t0 = wall_ns();
+    const std::int64_t t0 = monotonic_ns();
     for (;;) {
       const msg::JointState& j = joint_ring_[stamp.cycle % joint_ring_.size()];
       if (j.stamp.cycle == stamp.cycle && j.stamp.time_ns == stamp.time_ns) return &j;
       if (ctx_->stopping()) return nullptr;
-      if (wall_ns() - t0 > map_wait_ns_) {
+      if (monotonic_ns() - t0 > map_wait_ns_) {
         ctx_->fault("lockstep: no joint state of cycle " + std::to_string(stamp.cycle) + " for the plan after waiting " +
                     std::to_string(1e-6 * static_cast<double>(map_wait_ns_)) + " ms (deepen its connection's queue)");
         return nullptr;

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
@@ -40,9 +41,7 @@ class LatencyProbe final : public Component {
   StepResult step(const StepInfo&) override {
     msg::JointState s;
     in_->take_each(s, [this](const msg::JointState& sample) {
-      timespec ts;
-      clock_gettime(CLOCK_MONOTONIC, &ts);
-      const std::int64_t now = static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+      const std::int64_t now = monotonic_ns();
       if (sample.stamp.cycle >= warmup_ && age_ns_.size() < age_ns_.capacity()) {
         age_ns_.push_back(now - sample.stamp.time_ns);
       }

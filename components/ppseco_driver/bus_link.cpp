@@ -7,15 +7,10 @@
 #include <span>
 
 #include "selfmotion/ppseco/codec.hpp"
+#include "selfmotion/runtime/clock.hpp"
 
 namespace selfmotion::components::ppseco_driver {
 namespace {
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 }  // namespace
 

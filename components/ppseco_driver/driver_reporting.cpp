@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "ppseco_driver.hpp"
+#include "selfmotion/runtime/clock.hpp"
 
 namespace selfmotion::components {
 
@@ -15,12 +16,6 @@ namespace {
 
 using ppseco::DriverState;
 using ppseco::ServoState;
-
-std::int64_t monotonic_now_ns() noexcept {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 const char* servo_state_name(ServoState s) noexcept {
   switch (s) {
@@ -102,7 +97,7 @@ void PpsecoDriver::note_fault() {
       first_fault_bits_ = fault_bits_;
       fault_cycle_ = link_->machine().cycle();
       fault_time_s_ = lockstep_ ? static_cast<double>(fault_cycle_) * static_cast<double>(period_ns_) * 1e-9
-                                : static_cast<double>(monotonic_now_ns() - activated_ns_) * 1e-9;
+                                : static_cast<double>(monotonic_ns() - activated_ns_) * 1e-9;
       ctx_->fault(fault_description());
     }
   }

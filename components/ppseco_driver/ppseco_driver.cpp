@@ -12,6 +12,7 @@
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/ppseco/device_transport.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
+#include "selfmotion/runtime/clock.hpp"
 
 namespace selfmotion::components {
 
@@ -20,12 +21,6 @@ namespace {
 using ppseco::DriverState;
 using ppseco::ServoState;
 using ppseco_driver::CommandVerdict;
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 std::uint32_t status_bits(const ppseco::JointStatus& j, bool stale) noexcept {
   std::uint32_t bits = 0;

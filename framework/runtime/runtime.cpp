@@ -16,18 +16,13 @@
 #include <stdexcept>
 #include <thread>
 
+#include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/runtime/dds.hpp"
 
 namespace selfmotion {
 
 namespace {
-
-std::int64_t monotonic_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 timespec to_timespec(std::int64_t ns) {
   return timespec{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
