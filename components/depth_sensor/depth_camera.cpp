@@ -41,7 +41,7 @@ DepthCamera::DepthCamera(std::shared_ptr<const SimModel> model, const CameraConf
     }
   }
   for (int g = 0; g < mjNGROUP; ++g) groups_[g] = 1;
-  groups_[1] = config.see_arm ? 1 : 0;  // group 1: the arm's capsules (sim_model.cpp)
+  groups_[1] = config.see_arm ? 1 : 0;  // group 1: the arm's capsules (framework/sim/sim_model.cpp)
 }
 
 DepthCamera::~DepthCamera() {
