@@ -7,3 +7,9 @@ add_dependencies(ros2_bridge_test selfmotion_cli selfmotion_ros2_bridge selfmoti
                  selfmotion_ppseco_driver selfmotion_depth_sensor selfmotion_octomap_fusion selfmotion_distance_monitor
                  selfmotion_trajectory selfmotion_controller selfmotion_task_monitor selfmotion_recorder
                  selfmotion_nullspace_avoidance selfmotion_inverse_dynamics)
+
+# The plugin stepped in-process (domain 188): a step allocates no more than Cyclone's writes.
+selfmotion_add_test(ros2_bridge_step_alloc_test
+                    SOURCES step_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
+                    LIBRARIES selfmotion::runtime selfmotion_ros2_msgs TIMEOUT 60)
+add_dependencies(ros2_bridge_step_alloc_test selfmotion_ros2_bridge)
