@@ -1,5 +1,5 @@
 # The paper's experiment (solar_panel.yaml) with its state on the wire for ROS 2: the ros2_bridge
-# publishes rt/joint_states, rt/tf and rt/selfmotion/status as a ROS 2 node with
+# publishes rt/joint_states, rt/tf, rt/clock and rt/selfmotion/status as a ROS 2 node with
 # rmw_cyclonedds_cpp would, and takes a tool goal from rt/selfmotion/goal
 # (docs/components/ros2_bridge.md). On a ROS 2 machine with ROS_DOMAIN_ID=0 (this graph's
 # domain) and Cyclone DDS on the same loopback configuration: `ros2 topic echo /joint_states`.

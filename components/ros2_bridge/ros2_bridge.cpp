@@ -9,6 +9,8 @@
 //                                                     published joint state
 //   rt/selfmotion/status     diagnostic_msgs/DiagnosticArray  the controller's status, at
 //                                                     status_rate_hz
+//   rt/clock                 rosgraph_msgs/Clock      the graph's time, with each published joint
+//                                                     state (ROS nodes with use_sim_time)
 //   rt/selfmotion/goal  (in) geometry_msgs/PoseStamped  a tool goal from ROS 2: given out on
 //                                                     the `goal` port as a CartesianReference
 //
@@ -23,9 +25,9 @@
 // Ports (in)  joint_state  JointState          required; triggers the step (dispatch: thread)
 //             status       ControllerStatus    optional; the diagnostics
 //       (out) goal         CartesianReference  the last goal received from ROS 2 (phase done)
-// Params      urdf, tip, rate_hz, status_rate_hz, publish_tf, namespace, goal_frames
+// Params      urdf, tip, rate_hz, status_rate_hz, publish_tf, publish_clock, namespace
 // Summary     <node>.joint_states_published, .tf_published, .status_published, .write_failures,
-//             .goals_received, .goals_rejected, and of the last goal: .goal_position_m,
+//             .clock_published, .goals_received, .goals_rejected, and of the last goal: .goal_position_m,
 //             .goal_orientation_wxyz, .goal_frame_id
 // Off the control loop: its own thread; the samples are built in buffers allocated in
 // configure (Cyclone's write still allocates the serialised sample).
@@ -147,6 +149,9 @@ class Ros2Bridge final : public Component {
                       "rt/joint_states and rt/tf at most this often, of the samples' time (simulated in lockstep)")
         .param_double("status_rate_hz", 10.0, 0.1, 1000.0, "Hz", "rt/selfmotion/status at most this often")
         .param_bool("publish_tf", true, "publish rt/tf (the link frames from forward kinematics)")
+        .param_bool("publish_clock", true,
+                    "publish rt/clock (rosgraph_msgs/Clock, the graph's time) with each joint state, for ROS nodes "
+                    "with use_sim_time")
         .param_string("namespace", std::string(), {},
                       "ROS 2 namespace of the topics (e.g. arm: rt/arm/joint_states); empty: none")
         .build();
@@ -162,6 +167,7 @@ class Ros2Bridge final : public Component {
     js_rate_.period_ns = static_cast<std::int64_t>(std::llround(1e9 / p.get_double("rate_hz")));
     status_rate_.period_ns = static_cast<std::int64_t>(std::llround(1e9 / p.get_double("status_rate_hz")));
     publish_tf_ = p.get_bool("publish_tf");
+    publish_clock_ = p.get_bool("publish_clock");
     std::string ns = p.get_string("namespace");
     while (!ns.empty() && ns.front() == '/') ns.erase(ns.begin());
     while (!ns.empty() && ns.back() == '/') ns.pop_back();
@@ -196,6 +202,8 @@ class Ros2Bridge final : public Component {
     try {
       make_topic(&sensor_msgs_msg_dds__JointState__desc, prefix + "joint_states", js_topic_);
       if (publish_tf_) make_topic(&tf2_msgs_msg_dds__TFMessage__desc, prefix + "tf", tf_topic_);
+      // ROS 2 has one clock per domain, /clock, whatever the node's namespace.
+      if (publish_clock_) make_topic(&rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", clock_topic_);
       make_topic(&diagnostic_msgs_msg_dds__DiagnosticArray__desc, prefix + "selfmotion/status", status_topic_);
       make_topic(&geometry_msgs_msg_dds__PoseStamped__desc, prefix + "selfmotion/goal", goal_topic_);
     } catch (const std::exception& e) {
@@ -213,11 +221,12 @@ class Ros2Bridge final : public Component {
     };
     writer(js_topic_, js_writer_);
     writer(tf_topic_, tf_writer_);
+    writer(clock_topic_, clock_writer_);
     writer(status_topic_, status_writer_);
     goal_reader_ = dds::Entity(dds_create_reader(subscriber_.get(), goal_topic_.get(), rq, nullptr));
     dds_delete_qos(wq);
     dds_delete_qos(rq);
-    if (!js_writer_ || (publish_tf_ && !tf_writer_) || !status_writer_ || !goal_reader_)
+    if (!js_writer_ || (publish_tf_ && !tf_writer_) || (publish_clock_ && !clock_writer_) || !status_writer_ || !goal_reader_)
       return Status::Error("cannot create the ROS 2 writers and reader");
     dds_domainid_t domain = 0;
     dds_get_domainid(participant, &domain);
@@ -246,6 +255,7 @@ class Ros2Bridge final : public Component {
     ctx_->report(n + "joint_states_published", count(js_published_));
     ctx_->report(n + "tf_published", count(tf_published_));
     ctx_->report(n + "status_published", count(status_published_));
+    ctx_->report(n + "clock_published", count(clock_published_));
     ctx_->report(n + "write_failures", count(write_failures_));
     ctx_->report(n + "goals_received", count(goals_received_));
     ctx_->report(n + "goals_rejected", count(goals_rejected_));
@@ -265,11 +275,13 @@ class Ros2Bridge final : public Component {
     goal_reader_.reset();
     js_writer_.reset();
     tf_writer_.reset();
+    clock_writer_.reset();
     status_writer_.reset();
     publisher_.reset();
     subscriber_.reset();
     js_topic_.reset();
     tf_topic_.reset();
+    clock_topic_.reset();
     status_topic_.reset();
     goal_topic_.reset();
     return Status::Ok();
@@ -353,6 +365,10 @@ class Ros2Bridge final : public Component {
       effort_[static_cast<std::size_t>(i)] = j.tau_measured[i];
     }
     count_write(dds_write(js_writer_.get(), &js_), js_published_);
+    if (publish_clock_) {
+      const rosgraph_msgs_msg_dds__Clock_ clock{stamp};
+      count_write(dds_write(clock_writer_.get(), &clock), clock_published_);
+    }
     if (!publish_tf_) return;
     arm::Vector7 q;
     for (int i = 0; i < msg::kJoints; ++i) q[i] = j.q[i];
@@ -465,11 +481,12 @@ class Ros2Bridge final : public Component {
   std::unique_ptr<arm::ArmModel> model_;
   std::unique_ptr<arm::ArmData> data_;
   bool publish_tf_ = true;
+  bool publish_clock_ = true;
   Decimator js_rate_, status_rate_;
 
-  dds::Entity js_topic_, tf_topic_, status_topic_, goal_topic_;
+  dds::Entity js_topic_, tf_topic_, clock_topic_, status_topic_, goal_topic_;
   dds::Entity publisher_, subscriber_;
-  dds::Entity js_writer_, tf_writer_, status_writer_, goal_reader_;
+  dds::Entity js_writer_, tf_writer_, clock_writer_, status_writer_, goal_reader_;
   std::vector<std::string> topic_names_;
 
   // sample buffers
@@ -490,7 +507,7 @@ class Ros2Bridge final : public Component {
 
   msg::Stamp last_stamp_{};
   bool have_stamp_ = false;
-  std::uint64_t js_published_ = 0, tf_published_ = 0, status_published_ = 0, write_failures_ = 0;
+  std::uint64_t js_published_ = 0, tf_published_ = 0, clock_published_ = 0, status_published_ = 0, write_failures_ = 0;
   std::uint64_t goals_received_ = 0, goals_rejected_ = 0;
   msg::CartesianReference last_goal_{};
   std::string last_goal_frame_;
