@@ -7,7 +7,7 @@
 //                         rt/joint_states (the URDF's names, finite positions within the joint
 //                         limits, starting at the graph's q0, stamps of simulated time 1/rate_hz
 //                         apart), plain CDR (XCDR1) on the wire, rt/tf with every link frame,
-//                         rt/selfmotion/status from the controller.
+//                         rt/clock, rt/selfmotion/status from the controller.
 //   GoalFromRos2          tests/components/ros2_bridge/ping_bridge.yaml (domain 187): a
 //                         geometry_msgs/PoseStamped written on rt/selfmotion/goal comes out on
 //                         the bridge's goal port (sm/bridge/goal) and in its summary; one in a
@@ -114,6 +114,7 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
   const dds_entity_t tf_reader = make_reader(tp.participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", 100);
   const dds_entity_t status_reader =
       make_reader(tp.participant, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, "rt/selfmotion/status", 100);
+  const dds_entity_t clock_reader = make_reader(tp.participant, &rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", 10);
   const dds_entity_t js_cond = dds_create_readcondition(js_reader, DDS_ANY_STATE);
 
   const std::string dir = std::string(SELFMOTION_BINARY_DIR) + "/test_out/ros2_bridge_joint_states";
@@ -237,6 +238,20 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
     if (n > 0) dds_return_loan(status_reader, samples, n);
   }
 
+  // The clock: the graph's (simulated) time, as the joint states' stamps.
+  std::int64_t clock_ns = -1;
+  {
+    void* samples[10] = {nullptr};
+    dds_sample_info_t infos[10];
+    const dds_return_t n = dds_take(clock_reader, samples, infos, 10, 10);
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* c = static_cast<const rosgraph_msgs_msg_dds__Clock_*>(samples[i]);
+      clock_ns = std::max(clock_ns, static_cast<std::int64_t>(c->clock.sec) * 1000000000 + c->clock.nanosec);
+    }
+    if (n > 0) dds_return_loan(clock_reader, samples, n);
+  }
+
   selfmotion::testing::ProcessResult r = ended ? early : stop_process(run, SIGINT, 60);
   ASSERT_GE(static_cast<int>(stamps.size()), kWanted)
       << "after " << waited_s << " s; run ended early: " << ended << "\n" << r.out;
@@ -263,6 +278,9 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
   ASSERT_GT(got_cdr, 0) << "no serialised sample to look at";
   EXPECT_EQ(header[0], 0x00);
   EXPECT_EQ(header[1], 0x01) << "CDR_LE (XCDR1) expected, got 0x" << std::hex << int(header[1]);
+
+  EXPECT_GE(clock_ns, stamps.back()) << "rt/clock runs with the joint states";
+  EXPECT_EQ(clock_ns % 2000000, 0) << "a joint state's stamp";
 
   EXPECT_GT(tf_messages, 0);
   EXPECT_EQ(tf_size, 8u);

@@ -1,6 +1,6 @@
 // The ros2_bridge plugin through the real loader, configured and stepped in-process with its
-// ports on DDS (domain 188): a step that publishes a joint state, its tf and a status allocates
-// no more than Cyclone's three dds_write calls of the same ROS 2 samples do on their own (the
+// ports on DDS (domain 188): a step that publishes a joint state, its tf, the clock and a status
+// allocates no more than Cyclone's four dds_write calls of the same ROS 2 samples do on their own (the
 // samples are built in buffers made in configure).
 #include <gtest/gtest.h>
 
@@ -113,13 +113,15 @@ TEST(Ros2BridgePlugin, StepAllocatesNothingBeyondCycloneWrites) {
   EXPECT_EQ(tf->transforms._length, 8u);
   ASSERT_EQ(diag->status._length, 1u);
   EXPECT_EQ(diag->status._buffer[0].values._length, 12u);
+  const rosgraph_msgs_msg_dds__Clock_ clock{js->header.stamp};
   const long writes = write_cost(&sensor_msgs_msg_dds__JointState__desc, "js", js) +
+                      write_cost(&rosgraph_msgs_msg_dds__Clock__desc, "clock", &clock) +
                       write_cost(&tf2_msgs_msg_dds__TFMessage__desc, "tf", tf) +
                       write_cost(&diagnostic_msgs_msg_dds__DiagnosticArray__desc, "diag", diag);
   dds_return_loan(js_reader, js_sample, 1);
   dds_return_loan(tf_reader, tf_sample, 1);
   dds_return_loan(diag_reader, diag_sample, 1);
-  std::printf("1000 steps (joint state, tf, status each): %ld allocations; 3 x 1000 dds_write of the same samples: "
+  std::printf("1000 steps (joint state, tf, clock, status each): %ld allocations; 4 x 1000 dds_write of the same samples: "
               "%ld\n",
               steps, writes);
   EXPECT_LE(steps, writes);
