@@ -280,7 +280,7 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
   EXPECT_EQ(header[1], 0x01) << "CDR_LE (XCDR1) expected, got 0x" << std::hex << int(header[1]);
 
   EXPECT_GE(clock_ns, stamps.back()) << "rt/clock runs with the joint states";
-  EXPECT_EQ(clock_ns % 2000000, 0) << "a joint state's stamp";
+  EXPECT_EQ((clock_ns - stamps.front()) % 2000000, 0) << "a published joint state's stamp";
 
   EXPECT_GT(tf_messages, 0);
   EXPECT_EQ(tf_size, 8u);
