@@ -11,6 +11,7 @@
 #include "selfmotion/testing/malloc_counter.h"
 #include "selfmotion/runtime/plugin_loader.hpp"
 #include "selfmotion/testing/test_context.hpp"
+#include "support/source_tree_dut.hpp"
 #include "framework/geometry/fcl_oracle.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/arm_geometry.hpp"
@@ -34,40 +35,9 @@ dds::Participant& participant() {
   return p;
 }
 
-const PluginRegistry& registry() {
-  static PluginRegistry r({std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins"});
-  return r;
-}
-
-// The plugin in process: inputs in `connected` read sm/src/<port>, outputs write sm/dut/<port>
-// (but those in `unwired`), relative paths from the source tree; the test reads and writes the
-// topics with its own endpoints. start() goes straight to configure(): the component's own
-// checks of its parameters are under test, not the runtime's rule check.
-struct Dut : TestNode {
-  Dut(const std::string& plugin, const std::map<std::string, ParamValue>& set, dds::Participant& p,
-      const std::vector<std::string>& connected, ClockMode clock = ClockMode::kRealtime,
-      const std::vector<std::string>& unwired = {})
-      : TestNode(registry().find(plugin, PluginKind::kComponent), set, p, options(connected, clock, unwired)) {}
-  static TestContextOptions options(const std::vector<std::string>& connected, ClockMode clock,
-                                    const std::vector<std::string>& unwired) {
-    TestContextOptions o;
-    o.clock = clock;
-    o.connected = connected;
-    o.unwired = unwired;
-    o.port_depth = 64;
-    o.observe_outputs = false;
-    o.base_dir = SELFMOTION_SOURCE_DIR;
-    o.check_rules = false;
-    return o;
-  }
-};
-
-// The test's own reader or writer, as deep as the component's tests always had it.
+using Dut = selfmotion::testing::SourceTreeDut;
 template <class T>
-struct Endpoint : selfmotion::testing::Endpoint<T> {
-  Endpoint(dds::Participant& p, const std::string& topic, bool writer)
-      : selfmotion::testing::Endpoint<T>(p, topic, writer, 1000) {}
-};
+using Endpoint = selfmotion::testing::DeepEndpoint<T>;
 
 const sa::ArmModel& model() {
   static const sa::ArmModel m = sa::ArmModel::from_urdf_file(SELFMOTION_SOURCE_DIR "/configs/robots/hit_arm.urdf");

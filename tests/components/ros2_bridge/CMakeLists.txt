@@ -11,5 +11,5 @@ add_dependencies(ros2_bridge_test selfmotion_cli selfmotion_ros2_bridge selfmoti
 # The plugin stepped in-process (domain 188): a step allocates no more than Cyclone's writes.
 selfmotion_add_test(ros2_bridge_step_alloc_test
                     SOURCES step_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
-                    LIBRARIES selfmotion::runtime selfmotion_ros2_msgs TIMEOUT 60)
+                    LIBRARIES selfmotion::runtime selfmotion::testing selfmotion_ros2_msgs TIMEOUT 60)
 add_dependencies(ros2_bridge_step_alloc_test selfmotion_ros2_bridge)

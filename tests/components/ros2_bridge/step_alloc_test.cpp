@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <string>
 
-#include "components/trajectory/test_context.hpp"
 #include "ros2_msgs.h"
 #include "selfmotion/runtime/plugin_loader.hpp"
+#include "selfmotion/testing/test_context.hpp"
 #include "support/malloc_counter.h"
 
 namespace {
@@ -18,6 +18,7 @@ namespace {
 using namespace selfmotion;
 using selfmotion::testing::Endpoint;
 using selfmotion::testing::TestContext;
+using selfmotion::testing::TestContextOptions;
 
 const std::string kPluginDir = std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins";
 const std::string kUrdf = std::string(SELFMOTION_SOURCE_DIR) + "/configs/robots/hit_arm.urdf";
@@ -62,9 +63,12 @@ TEST(Ros2BridgePlugin, StepAllocatesNothingBeyondCycloneWrites) {
   PluginRegistry registry({kPluginDir});
   auto library = registry.find("ros2_bridge", PluginKind::kComponent);
   PluginInstance<Component> instance(library, static_cast<Component*>(library->create()));
-  TestContext ctx(library->manifest(),
-                  {{"urdf", kUrdf}, {"rate_hz", 1000.0}, {"status_rate_hz", 1000.0}}, ClockMode::kLockstep,
-                  participant(), {"joint_state", "status"});
+  TestContextOptions options;
+  options.clock = ClockMode::kLockstep;
+  options.connected = std::vector<std::string>{"joint_state", "status"};
+  options.observe_outputs = false;  // the test reads the ROS 2 topics with readers of its own
+  TestContext ctx(library->manifest(), {{"urdf", kUrdf}, {"rate_hz", 1000.0}, {"status_rate_hz", 1000.0}},
+                  participant(), options);
   Endpoint<msg::JointState> joint_state(participant(), "sm/src/joint_state", true);
   Endpoint<msg::ControllerStatus> status(participant(), "sm/src/status", true);
   ASSERT_TRUE(instance->configure(ctx).ok());
@@ -127,8 +131,8 @@ TEST(Ros2BridgePlugin, StepAllocatesNothingBeyondCycloneWrites) {
   EXPECT_LE(steps, writes);
 
   ASSERT_TRUE(instance->deactivate().ok());
-  EXPECT_EQ(std::get<std::int64_t>(ctx.reported.at("dut.joint_states_published")), 1100);
-  EXPECT_EQ(std::get<std::int64_t>(ctx.reported.at("dut.status_published")), 1100);
+  EXPECT_EQ(std::get<std::int64_t>(ctx.reported().at("dut.joint_states_published")), 1100);
+  EXPECT_EQ(std::get<std::int64_t>(ctx.reported().at("dut.status_published")), 1100);
   ASSERT_TRUE(instance->cleanup().ok());
 }
 
