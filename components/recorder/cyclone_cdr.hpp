@@ -1,0 +1,17 @@
+// The CDR of a selfmotion message as Cyclone DDS puts it on the wire: XCDR1, little endian, with
+// the 4-byte encapsulation header 00 01 00 00 in front. Cyclone 0.10.2 serialises from the
+// idlc-generated ops of the type's topic descriptor (dds_stream_writeLE, exported from libddsc
+// in its ddsi headers), so the bytes follow framework/msgs/selfmotion_msgs.idl exactly.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <dds/dds.h>
+
+namespace selfmotion::recorder {
+
+// Replaces `out` with the encapsulated CDR of `sample` (a C struct of `descriptor`'s type).
+void cyclone_cdr(std::vector<std::uint8_t>& out, const dds_topic_descriptor_t& descriptor, const void* sample);
+
+}  // namespace selfmotion::recorder
