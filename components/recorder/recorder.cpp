@@ -4,7 +4,8 @@
 //   joint_state (JointState), command (JointCommand), reference (CartesianReference),
 //   distance (DistanceReport), status (ControllerStatus), truth (SimTruth), health (Health)
 // Columns: time_ns, cycle (the sample's stamp), then every field flattened (csv_format.hpp).
-// Params:  output_dir (created if missing), decimation (keep every Nth sample of each port).
+// Params:  output_dir (created if missing), decimation (keep every Nth sample of each port),
+//          mcap (also write <output_dir>/recording.mcap: mcap_recording.hpp), urdf (joint names, /tf).
 // Trigger: `trigger: [every connected input]`, `dispatch: thread`: the step runs on the node's own
 //   thread and takes every waiting sample (take_each), so DDS delivery never waits on the disk.
 //   Wire the connections with a deep history (`qos: {depth: 1000}`) so that a late wake-up at
@@ -21,6 +22,9 @@
 #include <vector>
 
 #include "csv_format.hpp"
+#include "mcap_recording.hpp"
+#include "selfmotion/arm/model.hpp"
+#include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 
 namespace selfmotion::components {
@@ -36,6 +40,8 @@ class PortLog {
   virtual const std::string& port() const = 0;
   virtual std::string open(const std::filesystem::path& dir, std::int64_t decimation) = 0;
   virtual void drain() = 0;
+  // Also writes every sample that gets a CSV row to the MCAP file (its channels added here).
+  virtual void record_to(recorder::McapRecording& mcap) = 0;
   // Flushes and closes; the summary line for the log, or the write error.
   virtual std::string close(bool& ok) = 0;
   // Samples missing between two that were taken (cycle numbers not consecutive): lost from a
@@ -75,7 +81,13 @@ class TypedLog final : public PortLog {
       recorder::csv_row(row_, m);
       std::fwrite(row_.data(), 1, row_.size(), file_);
       ++rows_;
+      if (mcap_) mcap_->write(channels_, m);
     });
+  }
+
+  void record_to(recorder::McapRecording& mcap) override {
+    mcap_ = &mcap;
+    mcap.add_port<T>(port(), channels_);
   }
 
   std::string close(bool& ok) override {
@@ -100,6 +112,8 @@ class TypedLog final : public PortLog {
   recorder::RowWriter row_;
   std::uint64_t decimation_ = 1, taken_ = 0, rows_ = 0, gaps_ = 0;
   std::optional<std::uint64_t> last_cycle_;
+  recorder::McapRecording* mcap_ = nullptr;
+  std::uint16_t channels_[3] = {};
 };
 
 // The history depth of a connected input's reader, or nullopt when it keeps all.
@@ -129,6 +143,10 @@ class Recorder final : public Component {
         .param_string("output_dir", std::string("recordings/run"), {},
                       "folder of the CSV files (created; relative to the working directory)")
         .param_int("decimation", 1, 1, 1000000, "write every Nth sample of each port (1: all)")
+        .param_bool("mcap", false, "also write <output_dir>/recording.mcap (ROS /joint_states and /tf, every port as CDR)")
+        .param_string("urdf", "", {}, "robot description, for the MCAP file's joint names and /tf (relative: to the graph's folder)")
+        .from_section("robot.urdf")
+        .rule(file_rules::urdf_file_rule("urdf"))
         .build();
   }
 
@@ -159,6 +177,9 @@ class Recorder final : public Component {
         return Status::Invalid("output_dir: " + e);
       }
     }
+    if (ctx.params().get_bool("mcap")) {
+      if (Status s = open_mcap(ctx, dir); !s.ok()) return s;
+    }
     logger_->info("recording {} port(s) into '{}'", logs_.size(), dir.string());
     return Status::Ok();
   }
@@ -182,6 +203,7 @@ class Recorder final : public Component {
   Status cleanup() override {
     Status s = close_all();
     logs_.clear();
+    mcap_.reset();
     return s;
   }
 
@@ -197,6 +219,26 @@ class Recorder final : public Component {
     logs_.push_back(std::make_unique<TypedLog<T>>(input));
   }
 
+  Status open_mcap(Context& ctx, const std::filesystem::path& dir) {
+    std::shared_ptr<const arm::ArmModel> model;
+    const std::string& urdf = ctx.params().get_string("urdf");
+    if (!urdf.empty()) {
+      try {
+        model = std::make_shared<const arm::ArmModel>(arm::ArmModel::from_urdf_file(ctx.resolve_path(urdf)));
+      } catch (const std::exception& e) {
+        return Status::Invalid(std::string("urdf: ") + e.what());
+      }
+    } else if (ctx.input<msg::JointState>("joint_state")->connected()) {
+      logger_->warn("mcap: no urdf (and no robot section): the MCAP file has no /joint_states and no /tf");
+    }
+    mcap_ = std::make_unique<recorder::McapRecording>(std::move(model));
+    if (std::string e = mcap_->open((dir / "recording.mcap").string()); !e.empty()) {
+      return Status::Invalid("output_dir: " + e);
+    }
+    for (auto& log : logs_) log->record_to(*mcap_);
+    return Status::Ok();
+  }
+
   Status close_all() {
     std::string errors;
     for (auto& log : logs_) {
@@ -206,11 +248,18 @@ class Recorder final : public Component {
       if (ok) logger_->info("{}", line);
       else errors += (errors.empty() ? "" : "; ") + line;
     }
+    if (mcap_) {
+      bool ok;
+      const std::string line = mcap_->close(ok);
+      if (ok && !line.empty()) logger_->info("{}", line);
+      else if (!ok) errors += (errors.empty() ? "" : "; ") + line;
+    }
     return errors.empty() ? Status::Ok() : Status::Error(errors);
   }
 
   Context* ctx_ = nullptr;
   std::vector<std::unique_ptr<PortLog>> logs_;
+  std::unique_ptr<recorder::McapRecording> mcap_;  // the logs write into it (mcap: true)
   std::shared_ptr<spdlog::logger> logger_;
 };
 
