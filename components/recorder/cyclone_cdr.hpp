@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <dds/dds.h>
@@ -13,5 +14,10 @@ namespace selfmotion::recorder {
 
 // Replaces `out` with the encapsulated CDR of `sample` (a C struct of `descriptor`'s type).
 void cyclone_cdr(std::vector<std::uint8_t>& out, const dds_topic_descriptor_t& descriptor, const void* sample);
+
+// The reverse, for fixed-size types (no heap memory in the sample): checks the encapsulation
+// (CDR_LE or CDR_BE, XCDR1) and the data against the type (dds_stream_normalize_data), then fills
+// `sample`. False when the bytes are not a valid sample of the type.
+bool cyclone_from_cdr(std::span<const std::uint8_t> cdr, const dds_topic_descriptor_t& descriptor, void* sample);
 
 }  // namespace selfmotion::recorder

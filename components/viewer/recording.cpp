@@ -95,8 +95,11 @@ Recording load_recording(const std::string& dir) {
   const std::filesystem::path d(dir);
   if (!std::filesystem::is_directory(d)) throw std::runtime_error("'" + dir + "': expected a recorder folder, got no folder");
   Recording r;
+  if (!std::filesystem::exists(d / "joint_state.csv") && std::filesystem::exists(d / "recording.mcap")) {
+    return load_mcap_recording((d / "recording.mcap").string());
+  }
   if (!std::filesystem::exists(d / "joint_state.csv")) {
-    throw std::runtime_error("'" + dir + "': expected joint_state.csv (a recorder folder), got none");
+    throw std::runtime_error("'" + dir + "': expected joint_state.csv or recording.mcap (a recorder folder), got neither");
   }
   load_file(d / "joint_state.csv", r.joint_state);
   if (r.joint_state.empty()) throw std::runtime_error((d / "joint_state.csv").string() + ": expected rows, got only the header");

@@ -3,7 +3,8 @@
 // (components/recorder/csv_format.hpp), so a file is read in exactly the order it was written;
 // a header that is not the recorder's header for that type is refused.
 //
-// Files read: joint_state.csv (required), distance.csv, status.csv, reference.csv (optional).
+// Files read: joint_state.csv (required), distance.csv, status.csv, reference.csv (optional);
+// or, in a folder without joint_state.csv, recording.mcap (the same ports, recording_mcap.cpp).
 // The map is not recorded: a replay has no voxels.
 //
 // Not real-time: loading allocates and throws std::runtime_error with file:line.
@@ -28,6 +29,9 @@ struct Recording {
 };
 
 Recording load_recording(const std::string& dir);
+// The same from the recorder's recording.mcap (its /selfmotion/ channels); load_recording reads
+// it when the folder has no joint_state.csv.
+Recording load_mcap_recording(const std::string& path);
 
 // Index of the last sample stamped at or before t_ns; -1 when there is none.
 template <class T>

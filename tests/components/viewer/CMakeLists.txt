@@ -5,7 +5,11 @@ if(NOT TARGET selfmotion_viewer)
   return()
 endif()
 
-selfmotion_add_test(viewer_core_test SOURCES viewer_core_test.cpp LIBRARIES selfmotion_viewer_core TIMEOUT 60)
+selfmotion_add_test(viewer_core_test SOURCES viewer_core_test.cpp
+  ${PROJECT_SOURCE_DIR}/components/recorder/mcap_recording.cpp ${PROJECT_SOURCE_DIR}/components/recorder/mcap_writer.cpp
+  LIBRARIES selfmotion_viewer_core TIMEOUT 60)
+# The recorder's MCAP writer, for a recording.mcap to replay (its IDL text header is generated).
+target_include_directories(viewer_core_test PRIVATE ${PROJECT_BINARY_DIR}/components/recorder/generated)
 
 # --view wires what the system knows: the arm from the driver's joint state, not the
 # simulator's ground truth (both publish JointState in the experiment's graph).

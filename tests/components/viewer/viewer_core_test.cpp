@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -16,6 +17,7 @@
 #include <tuple>
 
 #include "csv_format.hpp"
+#include "mcap_recording.hpp"
 #include "recording.hpp"
 #include "voxel_set.hpp"
 #include "web_server.hpp"
@@ -80,6 +82,54 @@ TEST(Recording, ReadsBackWhatTheRecorderWrote) {
   EXPECT_EQ(last_at(r.joint_state, 2500000), 2);
   EXPECT_EQ(last_at(r.joint_state, -1), -1);
   EXPECT_EQ(r.t_end_ns(), 49000000);
+}
+
+TEST(Recording, ReadsTheRecordersMcapFileInAFolderWithoutCsvFiles) {
+  const auto dir = std::filesystem::temp_directory_path() / "viewer_core_test_mcap";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<msg::JointState> js(20);
+  for (std::size_t i = 0; i < js.size(); ++i) {
+    js[i].stamp = {static_cast<std::int64_t>(i) * 1000000, i + 1};
+    for (int k = 0; k < 7; ++k) js[i].q[k] = u(rng), js[i].tau_measured[k] = u(rng);
+    js[i].status[3] = 5;
+  }
+  std::vector<msg::ControllerStatus> st(4);
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    st[i].stamp = {static_cast<std::int64_t>(i) * 5000000, i};
+    st[i].psi = u(rng);
+    copy_bounded(st[i].law, "nullspace,avoidance");  // no CSV: the ',' stays
+  }
+  {
+    recorder::McapRecording mcap(nullptr);  // no URDF: the /selfmotion/ channels only
+    ASSERT_EQ(mcap.open((dir / "recording.mcap").string()), "");
+    std::uint16_t cj[3] = {}, cs[3] = {};
+    mcap.add_port<msg::JointState>("joint_state", cj);
+    mcap.add_port<msg::ControllerStatus>("status", cs);
+    for (const auto& m : js) mcap.write(cj, m);
+    for (const auto& m : st) mcap.write(cs, m);
+    bool ok = false;
+    mcap.close(ok);
+    ASSERT_TRUE(ok);
+  }
+  const Recording r = load_recording(dir.string());
+  ASSERT_EQ(r.joint_state.size(), js.size());
+  ASSERT_EQ(r.status.size(), st.size());
+  EXPECT_TRUE(r.distance.empty());
+  for (std::size_t i = 0; i < js.size(); ++i) {
+    EXPECT_EQ(r.joint_state[i].stamp.cycle, js[i].stamp.cycle);
+    EXPECT_EQ(std::memcmp(r.joint_state[i].q, js[i].q, sizeof(js[i].q)), 0);
+    EXPECT_EQ(std::memcmp(r.joint_state[i].tau_measured, js[i].tau_measured, sizeof(js[i].q)), 0);
+    EXPECT_EQ(r.joint_state[i].status[3], 5u);
+  }
+  EXPECT_EQ(r.status[2].psi, st[2].psi);
+  EXPECT_STREQ(r.status[2].law, "nullspace,avoidance");
+  EXPECT_EQ(r.t_end_ns(), 19000000);
+
+  std::ofstream(dir / "recording.mcap") << "not mcap";
+  EXPECT_THROW(load_recording(dir.string()), std::runtime_error);
 }
 
 TEST(Recording, RefusesAFileThatIsNotTheRecorders) {
