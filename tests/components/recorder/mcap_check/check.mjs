@@ -6,11 +6,15 @@
 //    CSV's rows: as many, in order, log_time = publish_time = time_ns;
 //  - every /joint_states message decodes with @foxglove/rosmsg2-serialization and the ROS 2 Humble
 //    definitions of @foxglove/rosmsg-msgs-common; positions, velocities, efforts equal the CSV's
-//    (to 1e-12), header.stamp = time_ns, the names are the URDF's; every /tf decodes too.
+//    (to 1e-12), header.stamp = time_ns, the names are the URDF's; every /tf decodes too;
+//  - every /selfmotion/ message decodes with @foxglove/omgidl-serialization from the channel's
+//    omgidl schema (the IDL text), and its scalars and arrays equal the CSV row's columns.
 // Usage: node check.mjs RUN_DIR JOINT_NAME,... ; prints one line of figures, exits 1 on a failure.
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
 import { ros2humble } from "@foxglove/rosmsg-msgs-common";
+import { parseIDL } from "@foxglove/omgidl-parser";
+import { MessageReader as IdlReader } from "@foxglove/omgidl-serialization";
 import { readFileSync, readdirSync } from "node:fs";
 import { join } from "node:path";
 
@@ -61,6 +65,8 @@ for (const c of channels) {
 }
 
 // --- CSV ---
+// A CSV number: std::to_chars writes infinities and NaN as inf, -inf, nan.
+const csvNumber = (cell) => ({ inf: Infinity, "-inf": -Infinity, nan: NaN, "-nan": NaN })[cell] ?? Number(cell);
 function readCsv(path) {
   const lines = readFileSync(path, "utf8").split("\n").filter((l) => l.length);
   const header = lines[0].split(",");
@@ -99,16 +105,42 @@ for (const port of ports) {
     }
     figures.push(`${t} ${ms.length}`);
   }
-  // The selfmotion CDR: encapsulation CDR_LE, then the stamp (int64 time_ns, uint64 cycle).
-  const ccol = csv.col("cycle");
+  // The selfmotion CDR: encapsulation CDR_LE; decoded from the schema, the stamp and every
+  // top-level scalar or array the CSV has a column of (name, name0..nameN) equal the row's.
+  let idl;
+  try {
+    idl = new IdlReader(s.name, parseIDL(decoder.decode(s.data)));
+  } catch (e) {
+    fail(`${topic}: the omgidl schema does not parse: ${e}`);
+    continue;
+  }
+  const same = (v, cell) => (typeof v === "bigint" ? v === BigInt(cell) : typeof v === "boolean" ? Number(v) === Number(cell) : Object.is(v, csvNumber(cell)) || v === csvNumber(cell));
+  let compared = 0;
   perChannel(topic).forEach((m, i) => {
-    const d = new DataView(m.data.buffer, m.data.byteOffset, m.data.byteLength);
     if (i >= csv.rows.length) return;
-    if (d.getUint32(0, false) !== 0x00010000) fail(`${topic}[${i}]: encapsulation ${d.getUint32(0, false).toString(16)}`);
-    if (d.getBigInt64(4, true) !== BigInt(csv.rows[i][tcol]) || d.getBigUint64(12, true) !== BigInt(csv.rows[i][ccol])) {
-      fail(`${topic}[${i}]: stamp differs from the CSV's`);
+    if (m.data[0] !== 0 || m.data[1] !== 1) fail(`${topic}[${i}]: encapsulation ${m.data[0]} ${m.data[1]}, want CDR_LE`);
+    let msg;
+    try {
+      msg = idl.readMessage(m.data);
+    } catch (e) {
+      return fail(`${topic}[${i}] does not decode as ${s.name}: ${e}`);
+    }
+    const row = csv.rows[i];
+    const cell = (name) => row[csv.col(name)];
+    if (!same(msg.stamp.time_ns, cell("time_ns")) || !same(msg.stamp.cycle, cell("cycle"))) fail(`${topic}[${i}]: stamp differs from the CSV's`);
+    for (const [key, v] of Object.entries(msg)) {
+      if (typeof v !== "object" && csv.col(key) >= 0 && typeof v !== "string") {
+        compared++;
+        if (!same(v, cell(key))) fail(`${topic}[${i}].${key} = ${v}, CSV ${cell(key)}`);
+      } else if (v !== null && typeof v === "object" && csv.col(key + "0") >= 0) {
+        const a = Array.from(Object.values(v));
+        for (let k = 0; k < a.length && csv.col(key + k) >= 0; k++, compared++) {
+          if (!same(a[k], cell(key + k))) fail(`${topic}[${i}].${key}[${k}] = ${a[k]}, CSV ${cell(key + k)}`);
+        }
+      }
     }
   });
+  check(compared > 0, `${topic}: no field compared with the CSV`);
 }
 
 // --- ROS 2 decoding ---
@@ -145,7 +177,8 @@ if (ports.includes("joint_state")) {
       const v = msg[field];
       if (v.length !== 7) fail(`/joint_states[${i}].${field}: ${v.length} values`);
       for (let k = 0; k < 7; k++) {
-        const e = Math.abs(v[k] - Number(row[c[k]]));
+        const want = csvNumber(row[c[k]]);
+        const e = Object.is(v[k], want) ? 0 : Math.abs(v[k] - want);
         maxError = Math.max(maxError, Number.isNaN(e) ? Infinity : e);
       }
     }
@@ -172,6 +205,6 @@ if (ports.includes("joint_state")) {
 }
 
 console.log(`mcap check: ${records.length} records, ${channels.length} channels, ${messages.length} messages (` +
-  figures.join(", ") + `); ${jointStates} JointState and ${tfs} TFMessage (${frames} frames) decoded; ` +
+  figures.join(", ") + `); every /selfmotion/ message decoded from its IDL; ${jointStates} JointState and ${tfs} TFMessage (${frames} frames) decoded; ` +
   `largest |position/velocity/effort - CSV| ${maxError}; ${failures} failure(s)`);
 process.exit(failures === 0 ? 0 : 1);
