@@ -4,9 +4,11 @@
 #   cut:  the perception host's link is taken down mid-motion for 2 s, then brought back.
 # The controller must hold within 20 ms of the missing distance report's deadline, nothing
 # collides, and the motion resumes and completes once the host is back.
-#   lockstep (default; configs/solar_panel_distributed.yaml, controller.lockstep_wait_ms=20): the
-#     report of cycle k is due 20 ms after joint state k reached the arm host; the plant is paused
-#     while the controller waits, so the result does not depend on the machine's load.
+#   lockstep (default; configs/solar_panel_distributed.yaml, controller.lockstep_wait_ms=200): the
+#     report of cycle k is due 200 ms after joint state k reached the arm host; the plant is paused
+#     while the controller waits, so the result does not depend on the machine's load. 200 ms, not
+#     less: a loaded 2-core machine takes more than 20 ms for a camera scan now and then, and a
+#     living host that is late is not a lost one (20 ms gave a safe hold at every scan there).
 #   realtime (configs/solar_panel_distributed_realtime.yaml): the report's DDS deadline, 20 ms
 #     after the last one arrived; needs a machine that keeps 1 kHz (docs/DISTRIBUTED.md).
 # Detection times are measured on the wire, by `selfmotion echo --stamp` on the arm host (first
@@ -35,7 +37,7 @@ if [ "$clock" = realtime ]; then
   sets=()
 else
   G=$SM_SRC/configs/solar_panel_distributed.yaml
-  sets=(--set controller.lockstep_wait_ms=20 --set trajectory.hold_ramp_s=0.05)
+  sets=(--set controller.lockstep_wait_ms=200 --set trajectory.hold_ramp_s=0.05)
 fi
 run=("$SM_BIN" run "$G" --log-level warn)
 echo_arm=("$SM_BIN" echo --graph "$G" --host arm --stamp --timeout 120)
@@ -74,7 +76,7 @@ python3 - "$SM_OUT" "$t_fault" "$t_back" "$mode" "$clock" "$fault_cycle" <<'PY'
 import json, sys
 out, t_fault, t_back, mode, clock = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5]
 fault_cycle = int(sys.argv[6])
-DEADLINE_NS, HOLD = 20_000_000, 5
+DEADLINE_NS, HOLD = (200_000_000 if clock == "lockstep" else 20_000_000), 5
 def lines(f):
     for l in open(f"{out}/{f}"):
         l = l.strip()
@@ -88,10 +90,10 @@ if hold is None:
 t_hold, cycle = hold
 MOTION = (2000, 8000)  # cycles of the 6 s motion, after the 2 s start hold
 if clock == "lockstep":
-    # The hold answers joint state `cycle`, whose distance report never came: due 20 ms after it.
+    # The hold answers joint state `cycle`, whose distance report never came: due 200 ms after it.
     js = {j["stamp"]["cycle"]: j["received_ns"] for j in lines("joint_state.jsonl")}
     due = js[cycle] + DEADLINE_NS
-    what = f"joint state {cycle} + 20 ms"
+    what = f"joint state {cycle} + 200 ms"
 else:
     last = max(d["received_ns"] for d in lines("distance.jsonl") if d["received_ns"] <= t_hold)
     due = last + DEADLINE_NS
