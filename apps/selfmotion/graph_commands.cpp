@@ -239,12 +239,15 @@ int plugins_command(int argc, char** argv) {
     const auto& m = lib->manifest();
     std::printf("%s (%s)\n  %s\n  library: %s\n", m.name.c_str(), to_string(m.kind), m.description.c_str(),
                 lib->path().c_str());
+    if (m.simulation) std::printf("  side: simulation (may read the graph's world:)\n");
+    else if (m.observer) std::printf("  side: observer (judges or records a run; may read the ground truth)\n");
+    else if (m.kind == PluginKind::kComponent) std::printf("  side: control (knows the world through its inputs and known:)\n");
     auto ports = [](const char* title, const std::vector<PortSpec>& list) {
       std::printf("%s:\n", title);
       if (list.empty()) std::printf("  (none)\n");
       for (const auto& p : list) {
-        std::printf("  %-20s %-36s %s%s\n", p.name.c_str(), p.type->name, p.description.c_str(),
-                    p.required ? "" : " (optional)");
+        std::printf("  %-20s %-36s %s%s%s\n", p.name.c_str(), p.type->name, p.description.c_str(),
+                    p.required ? "" : " (optional)", p.ground_truth ? " (ground truth)" : "");
       }
     };
     if (m.kind == PluginKind::kComponent) {
@@ -259,9 +262,10 @@ int plugins_command(int argc, char** argv) {
         if (std::isfinite(p.min) || std::isfinite(p.max)) range = " in [" + to_string(ParamValue(p.min)) + ", " + to_string(ParamValue(p.max)) + "]";
       }
       if (!p.choices.empty()) range = " one of " + to_string(ParamValue(p.choices));
+      const std::string section = p.section.empty() ? "" : ", from the graph's " + p.section;
       std::printf("  %-20s %-15s %s%s%s%s\n      %s\n", p.name.c_str(), to_string(p.type),
                   p.default_value ? ("default " + to_string(*p.default_value)).c_str() : "REQUIRED",
-                  p.unit.empty() ? "" : (" " + p.unit).c_str(), range.c_str(), "", p.description.c_str());
+                  p.unit.empty() ? "" : (" " + p.unit).c_str(), range.c_str(), section.c_str(), p.description.c_str());
     }
     return 0;
   }

@@ -71,6 +71,7 @@ class ArmSimulator final : public Component, private sim::StepObserver {
                            "the arm on the PPSeCo bus, simulated with MuJoCo; ground truth on DDS")
         .simulation()
         .output<msg::SimTruth>("truth", "true arm-obstacle distances and contacts")
+        .ground_truth()
         .output<msg::JointState>("joint_state_truth", "the simulated joints, for tests and recorders")
         .param_string("urdf", "", {}, "robot description (relative: to the graph's folder); empty: the scene's robot.urdf")
         .from_section("robot.urdf")

@@ -134,6 +134,7 @@ class Recorder final : public Component {
  public:
   static PluginManifest manifest() {
     return ManifestBuilder("recorder", PluginKind::kComponent, "writes every wired signal as CSV, one file per port")
+        .observer()  // it may record the simulator's ground truth: it feeds no node
         .input<msg::JointState>("joint_state", "joint states", false)
         .input<msg::JointCommand>("command", "joint commands", false)
         .input<msg::CartesianReference>("reference", "Cartesian references", false)

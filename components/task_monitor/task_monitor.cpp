@@ -69,6 +69,8 @@ class TaskMonitor final : public Component {
     return ManifestBuilder("task_monitor", PluginKind::kComponent,
                            "judges the task (done, stalled, timed out) from the measured tool; figures into the "
                            "run summary; stops the run")
+        // A judge: it may read the simulator's ground truth (collisions), and feeds no node.
+        .observer()
         .input<msg::ControllerStatus>("status", "controller status; triggers the step")
         .input<msg::JointState>("joint_state", "the measured joint state: the tool's pose and velocity")
         .input<msg::SimTruth>("truth", "the simulator's ground truth", false)

@@ -307,6 +307,16 @@ ResolvedGraph validate_graph(const GraphSpec& graph, const PluginRegistry& plugi
       diag.error(c.where, "connection " + c.from.node + "." + c.from.port + " -> " + c.to.node + "." + c.to.port +
                               ": type mismatch: output is " + out->type->name + ", input expects " + in->type->name);
     }
+    // The truth firewall for ports: the simulation's ground truth reaches simulation nodes and
+    // observers (which judge or record a run) only.
+    if (out && in && out->ground_truth && to && !to->library->manifest().simulation &&
+        !to->library->manifest().observer) {
+      diag.error(c.where, "connection " + c.from.node + "." + c.from.port + " -> " + c.to.node + "." + c.to.port +
+                              ": '" + c.from.port + "' is the simulation's ground truth, and node '" + c.to.node +
+                              "' (plugin '" + to->spec->plugin +
+                              "') is on the control side: only simulation nodes and observers (a task monitor, a "
+                              "recorder) may read it");
+    }
     const std::string key = c.to.node + "." + c.to.port;
     if (auto seen = wired.find(key); seen != wired.end()) {
       diag.error(c.where, "input " + key + " is wired twice (first at " + seen->second.str() + ")");

@@ -128,7 +128,24 @@ ManifestBuilder& ManifestBuilder::simulation() {
   return *this;
 }
 
+ManifestBuilder& ManifestBuilder::ground_truth() {
+  if (m_.outputs.empty()) throw std::logic_error(m_.name + ": ground_truth() before any output");
+  m_.outputs.back().ground_truth = true;
+  return *this;
+}
+
+ManifestBuilder& ManifestBuilder::observer() {
+  m_.observer = true;
+  return *this;
+}
+
 PluginManifest ManifestBuilder::build() const {
+  for (const auto& o : m_.outputs) {
+    if (o.ground_truth && !m_.simulation)
+      throw std::logic_error(m_.name + ": output '" + o.name + "' is ground truth, but the plugin is not simulation()");
+  }
+  if (m_.observer && !m_.outputs.empty())
+    throw std::logic_error(m_.name + ": an observer() has no outputs, got '" + m_.outputs.front().name + "'");
   for (const auto& p : m_.params) {
     if (p.section.empty()) continue;
     const SectionEntry* entry = find_section_entry(p.section);

@@ -39,7 +39,8 @@ std::string graph_file() {
 TEST(ArmSimulatorPlugin, DescribesItself) {
   const auto r = run_process(kCli + " plugins --describe arm_simulator", 30);
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  for (const char* word : {"truth", "joint_state_truth", "mass_scale", "silent_joint", "q0_deg", "integrator"}) {
+  for (const char* word : {"truth", "joint_state_truth", "mass_scale", "silent_joint", "q0_deg", "integrator",
+                           "side: simulation", "from the graph's world.scene", "(ground truth)"}) {
     EXPECT_NE(r.out.find(word), std::string::npos) << word;
   }
 }

@@ -40,6 +40,12 @@ const BadGraph kCases[] = {
      "nodes:\n  ping: {plugin: ping, rate: 10}\n  sink: {plugin: status_sink, rate: 10, params: {threshold: 0.5}}\n"
      "connections:\n  - ping.out -> sink.status\n",
      "5:5", "type mismatch: output is selfmotion::msgs::JointState, input expects selfmotion::msgs::ControllerStatus"},
+    // The simulator's true distances into a node that is neither simulation nor an observer.
+    {"ground_truth_to_the_control_side",
+     "nodes:\n  sim: {plugin: arm_simulator, rate: 1}\n  sink: {plugin: status_sink, rate: 10, params: {threshold: 0.5}}\n"
+     "connections:\n  - sim.truth -> sink.truth\n",
+     "5:5", "connection sim.truth -> sink.truth: 'truth' is the simulation's ground truth, and node 'sink' (plugin "
+            "'status_sink') is on the control side"},
     {"input_wired_twice",
      "nodes:\n  a: {plugin: ping, rate: 10}\n  b: {plugin: ping, rate: 10}\n  relay: {plugin: relay, trigger: [in]}\n"
      "connections:\n  - a.out -> relay.in\n  - b.out -> relay.in\n",

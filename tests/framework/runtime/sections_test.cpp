@@ -208,6 +208,40 @@ TEST(TruthFirewall, OnlyASimulationManifestMayTakeAWorldEntry) {
   EXPECT_NO_THROW(manifest(false, "robot.q0_deg", ParamType::kDoubleList));
 }
 
+TEST(TruthFirewall, GroundTruthOutputsAndObserversAreDeclaredConsistently) {
+  EXPECT_THROW(ManifestBuilder("probe", PluginKind::kComponent, "x")
+                   .output<msg::SimTruth>("truth", "true distances")
+                   .ground_truth()
+                   .build(),
+               std::logic_error);  // ground truth from a plugin that is not simulation()
+  EXPECT_TRUE(ManifestBuilder("probe", PluginKind::kComponent, "x")
+                  .simulation()
+                  .output<msg::SimTruth>("truth", "true distances")
+                  .ground_truth()
+                  .build()
+                  .outputs[0]
+                  .ground_truth);
+  EXPECT_THROW(ManifestBuilder("probe", PluginKind::kComponent, "x")
+                   .observer()
+                   .output<msg::JointState>("out", "an output an observer may not have")
+                   .build(),
+               std::logic_error);
+  EXPECT_THROW(ManifestBuilder("probe", PluginKind::kComponent, "x").ground_truth(), std::logic_error);
+  // The project's plugins: the simulator's truth is ground truth; the task monitor and the
+  // recorder, which read it, are observers.
+  PluginRegistry plugins;
+  std::string error;
+  const auto sim = plugins.find("arm_simulator", PluginKind::kComponent, error);
+  ASSERT_TRUE(sim) << error;
+  EXPECT_TRUE(sim->manifest().find_output("truth")->ground_truth);
+  EXPECT_FALSE(sim->manifest().find_output("joint_state_truth")->ground_truth);
+  for (const char* name : {"task_monitor", "recorder"}) {
+    const auto lib = plugins.find(name, PluginKind::kComponent, error);
+    ASSERT_TRUE(lib) << error;
+    EXPECT_TRUE(lib->manifest().observer) << name;
+  }
+}
+
 // Every shipped graph passes the firewall (and the rest of validation).
 TEST(TruthFirewall, EveryShippedGraphPasses) {
   int graphs = 0;

@@ -36,6 +36,9 @@ struct PortSpec {
   const MessageType* type = nullptr;
   std::string description;
   bool required = true;  // inputs only: an unconnected required input is a graph error
+  // Outputs only: the simulation's ground truth (the simulator's true distances), which no
+  // control-side node may read (ManifestBuilder::ground_truth, the validator's truth firewall).
+  bool ground_truth = false;
 };
 
 struct PluginManifest {
@@ -50,6 +53,9 @@ struct PluginManifest {
   // graph's world: file. Every other node is control side and knows the world only through its
   // inputs and the known: fixtures (the validator's truth firewall, docs/ARCHITECTURE.md).
   bool simulation = false;
+  // Judges or records a run (task monitor, recorder): it has no outputs, so it may read the
+  // simulation's ground truth without the control side learning of it.
+  bool observer = false;
 
   const PortSpec* find_input(const std::string& port) const;
   const PortSpec* find_output(const std::string& port) const;
@@ -90,6 +96,12 @@ class ManifestBuilder {
   ManifestBuilder& from_section(std::string entry);
   // Marks the plugin as part of the simulation (PluginManifest::simulation).
   ManifestBuilder& simulation();
+  // Marks the last declared output as the simulation's ground truth (PortSpec::ground_truth);
+  // only a simulation() manifest may have one: build() throws otherwise.
+  ManifestBuilder& ground_truth();
+  // Marks the plugin as an observer (PluginManifest::observer); one with outputs is a
+  // programming error: build() throws.
+  ManifestBuilder& observer();
 
   // Rules over the parameters (parameters.hpp): checked by `selfmotion validate` at the
   // parameter's place and by the runtime before configure. A rule naming a parameter the
