@@ -442,7 +442,18 @@ void check_graph(ExperimentRun& run, const std::vector<SourceLocation>& set_wher
     for (const PortSpec& in : node->library->manifest().inputs) {
       if (in.name != c.to.port) continue;
       const auto it = csv_columns().find(in.type->name);
-      run.recorded[in.name] = it == csv_columns().end() ? std::vector<std::string>{} : it->second;
+      auto& columns = run.recorded[in.name];
+      columns = it == csv_columns().end() ? std::vector<std::string>{} : it->second;
+      // A status names a column after each diagnostic of its controller's laws (the controller
+      // gives them slots in the order of its laws: section).
+      const ResolvedNode* from = resolved.find(c.from.node);
+      if (in.type == &MessageTraits<msg::ControllerStatus>::type() && from) {
+        for (const ResolvedPlugin& law : from->laws) {
+          if (!law.library) continue;
+          for (const DiagnosticSpec& d : law.library->manifest().diagnostics)
+            if (std::find(columns.begin(), columns.end(), d.name) == columns.end()) columns.push_back(d.name);
+        }
+      }
     }
   }
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/clock.hpp"
@@ -123,6 +124,7 @@ Status Controller::configure(Context& ctx) {
       return s.invalid() ? Status::Invalid(reason) : Status::Error(reason);  // bad input stays exit 2
     }
     if (h.params->has("d_lim")) d_lim_ = std::max(d_lim_, h.params->get_double("d_lim"));
+    if (Status s = assign_diagnostic_slots(law, h.library->manifest()); !s) return s;
     laws_.push_back(std::move(law));
   }
   const std::string initial = p.get_string("law");
@@ -142,6 +144,42 @@ Status Controller::configure(Context& ctx) {
     }
   }
   return Status::Ok();
+}
+
+// The law's diagnostics into the status's slots: a name another hosted law declared already
+// shares its slot, a new one takes the next (the status has 8).
+Status Controller::assign_diagnostic_slots(Law& law, const PluginManifest& manifest) {
+  constexpr std::size_t kSlots = sizeof(diagnostics_) / sizeof(diagnostics_[0]);
+  static_assert(kSlots == kMaxDiagnostics, "ControllerStatus.diagnostics and kMaxDiagnostics disagree");
+  static_assert(sizeof(diagnostics_[0].name) == kMaxDiagnosticName + 1, "Diagnostic.name and kMaxDiagnosticName disagree");
+  law.diagnostic_count = manifest.diagnostics.size();
+  for (std::size_t i = 0; i < manifest.diagnostics.size(); ++i) {
+    const std::string& name = manifest.diagnostics[i].name;
+    std::size_t slot = 0;
+    while (slot < diagnostic_count_ && name != diagnostics_[slot].name) ++slot;
+    if (slot == diagnostic_count_) {
+      if (slot == kSlots) {
+        return Status::Invalid("law '" + law.name + "': its diagnostic '" + name + "' would be the " +
+                               std::to_string(kSlots + 1) + "th of the node's laws; a status carries " +
+                               std::to_string(kSlots) + " (host fewer laws on this node)");
+      }
+      copy_bounded(diagnostics_[slot].name, name);
+      ++diagnostic_count_;
+    }
+    law.diagnostic_slot[i] = static_cast<std::uint8_t>(slot);
+  }
+  return Status::Ok();
+}
+
+void Controller::fill_diagnostics(msg::ControllerStatus& st, const control::ControlOutput* out) const noexcept {
+  st.diagnostic_count = diagnostic_count_;
+  for (std::uint32_t k = 0; k < diagnostic_count_; ++k) {
+    st.diagnostics[k] = diagnostics_[k];
+    st.diagnostics[k].value = std::numeric_limits<double>::quiet_NaN();
+  }
+  if (!out) return;
+  const Law& law = laws_[static_cast<std::size_t>(active_)];
+  for (std::size_t i = 0; i < law.diagnostic_count; ++i) st.diagnostics[law.diagnostic_slot[i]].value = out->diagnostics[i];
 }
 
 Status Controller::activate() {
@@ -327,6 +365,7 @@ void Controller::publish_hold(const msg::Stamp& state_stamp, unsigned errors) {
   copy_bounded(st.law, laws_[static_cast<std::size_t>(active_)].name);
   st.d_min = have_distance_ ? distance_.min_distance : -1.0;
   st.errors = errors;
+  fill_diagnostics(st, nullptr);
   status_out_->write(st);
   note_hold_entry();
   started_ = false;  // the law starts afresh (bumpless) once the inputs are back
@@ -343,15 +382,12 @@ void Controller::publish(const control::ControlOutput& out, unsigned errors) {
   st.stamp = state_.stamp;
   st.mode = static_cast<std::uint8_t>(out.mode);
   copy_bounded(st.law, laws_[static_cast<std::size_t>(active_)].name);
-  st.psi = out.psi;
-  st.x_N = out.x_N;
-  st.f_N = out.f_N;
-  st.Q = out.Q;
   st.repulsion = out.repulsion;
   st.d_min = have_distance_ ? distance_.min_distance : -1.0;
   st.ee_position_error = out.ee_position_error;
   st.ee_orientation_error = out.ee_orientation_error;
   st.errors = errors;
+  fill_diagnostics(st, &out);
   status_out_->write(st);
   holding_ = false;
 }
@@ -412,6 +448,7 @@ StepResult Controller::step(const StepInfo& info) {
     active_ = next;
     log_->info("switched to law '{}'", laws_[static_cast<std::size_t>(next)].name);
   }
+  output_.diagnostics.fill(std::numeric_limits<double>::quiet_NaN());  // what the law leaves unset
   laws_[static_cast<std::size_t>(active_)].instance->update(input_, output_);
   arm::Vector7 tau = output_.tau;
   if (blending_from_ >= 0) {

@@ -5,7 +5,8 @@
 //             joint_reference  JointReference      optional; q, q_dot, q_ddot, phase of a plan
 //             distance         DistanceReport      optional; witness pairs of the distance monitor
 // Ports (out) command          JointCommand        torques (mode torque) or a safe hold
-//             status           ControllerStatus    mode, law, psi, x_N, f_N, Q, d_min, pose errors
+//             status           ControllerStatus    mode, law, d_min, repulsion, pose errors, and
+//                                                  the laws' diagnostics by name (psi, x_N, ...)
 // Params      urdf, tip, law (the law active at start), path_law, stale_*_ms, switch_blend_ms,
 //             torque_limit_ratio; the hosted laws and their parameters come from the node's
 //             `laws:` section.
@@ -39,6 +40,7 @@
 // before, both through the same bumpless switch.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <memory>
 #include <vector>
@@ -63,6 +65,9 @@ class Controller final : public Component {
   struct Law {
     std::string name;
     PluginInstance<control::ControlLaw> instance;
+    // The status slot of each of the law's diagnostics (ControlOutput::diagnostics order).
+    std::array<std::uint8_t, kMaxDiagnostics> diagnostic_slot{};
+    std::size_t diagnostic_count = 0;
   };
 
   unsigned take_inputs(std::int64_t now_ns);  // returns ControllerStatus.errors bits
@@ -76,6 +81,10 @@ class Controller final : public Component {
   void hand_over();
   void publish_hold(const msg::Stamp& state_stamp, unsigned errors);
   void publish(const control::ControlOutput& out, unsigned errors);
+  // The status's diagnostics: the union of the hosted laws' names, slots fixed at configure;
+  // `out` fills the active law's slots (nullptr: all NaN, a hold).
+  Status assign_diagnostic_slots(Law& law, const PluginManifest& manifest);
+  void fill_diagnostics(msg::ControllerStatus& st, const control::ControlOutput* out) const noexcept;
   // Deadline and liveliness QoS of the inputs (controller_qos.cpp).
   void read_input_qos();
   bool input_writer_lost() const;
@@ -95,6 +104,8 @@ class Controller final : public Component {
   // Model and laws (built in configure).
   std::unique_ptr<arm::ArmModel> model_;
   std::vector<Law> laws_;
+  msg::Diagnostic diagnostics_[8] = {};  // names of the status's diagnostic slots (values unused)
+  std::uint32_t diagnostic_count_ = 0;
   int active_ = 0;
   int blending_from_ = -1;        // law fading out during a switch, -1: none
   double blend_elapsed_s_ = 0.0;

@@ -68,8 +68,7 @@ class TypedLog final : public PortLog {
     if (!file_) return "cannot open '" + path_.string() + "' for writing: " + std::strerror(errno);
     buffer_ = std::make_unique<char[]>(kFileBuffer);
     std::setvbuf(file_, buffer_.get(), _IOFBF, kFileBuffer);
-    const std::string header = recording::csv_header<T>();
-    std::fwrite(header.data(), 1, header.size(), file_);
+    header_written_ = false;  // with the first sample: a ControllerStatus names columns after it
     return {};
   }
 
@@ -79,7 +78,14 @@ class TypedLog final : public PortLog {
       if (last_cycle_ && m.stamp.cycle != *last_cycle_ + 1) ++gaps_;
       last_cycle_ = m.stamp.cycle;
       if (taken_++ % decimation_ != 0) return;
-      recording::csv_row(row_, m);
+      if (!header_written_) write_header(m);
+      if constexpr (std::is_same_v<T, msg::ControllerStatus>) {
+        aligned_ = m;
+        recording::align_diagnostics(layout_, aligned_);
+        recording::csv_row(row_, aligned_);
+      } else {
+        recording::csv_row(row_, m);
+      }
       std::fwrite(row_.data(), 1, row_.size(), file_);
       ++rows_;
       if (mcap_) mcap_->write(channels_, m);
@@ -94,6 +100,7 @@ class TypedLog final : public PortLog {
   std::string close(bool& ok) override {
     ok = true;
     if (!file_) return {};
+    if (!header_written_) write_header(T{});  // no sample: the type's fixed columns
     ok = std::fflush(file_) == 0 && !std::ferror(file_);
     const int err = errno;
     ok = (std::fclose(file_) == 0) && ok;
@@ -106,8 +113,18 @@ class TypedLog final : public PortLog {
 
  private:
   InputPort<T>* input_;
+  // Once per file (allocates; the first sample of a port, or close).
+  void write_header(const T& first) {
+    const std::string header = recording::csv_header(first);
+    std::fwrite(header.data(), 1, header.size(), file_);
+    if constexpr (std::is_same_v<T, msg::ControllerStatus>) layout_ = first;
+    header_written_ = true;
+  }
+
   std::filesystem::path path_;
   std::FILE* file_ = nullptr;
+  bool header_written_ = false;
+  T layout_{}, aligned_{};  // ControllerStatus: the file's diagnostic columns; a row brought to them
   std::unique_ptr<char[]> buffer_;
   T scratch_{};
   recording::RowWriter row_;

@@ -96,6 +96,14 @@ builtin_interfaces_msg_dds__Time_ ros_time(std::int64_t ns) {
 
 char* c_str(const std::string& s) { return const_cast<char*>(s.c_str()); }
 
+// A fixed text buffer set from at most `max` characters of `src` (truncated, terminated).
+template <std::size_t N>
+void set_text(std::array<char, N>& dst, const char* src, std::size_t max = N) {
+  const std::size_t n = std::min(strnlen(src, max), N - 1);
+  std::memcpy(dst.data(), src, n);
+  dst[n] = '\0';
+}
+
 const char* mode_name(std::uint8_t mode) {
   switch (mode) {
     case selfmotion_msgs_kModeNormal: return "normal";
@@ -326,16 +334,18 @@ class Ros2Bridge final : public Component {
     tf_ = TfMsg{};
     seq(tf_.transforms, transforms_.data(), static_cast<std::uint32_t>(transforms_.size()));
 
-    // Diagnostics: one status with fixed keys; the values are written into fixed buffers.
+    // Diagnostics: one status, the fixed keys first, then the law's diagnostics under their own
+    // names (SI units, as the law's manifest declares them); keys and values are fixed buffers.
     status_name_ = "selfmotion/" + ctx_->graph_name() + "/controller";
     hardware_id_ = model_->name();
-    static constexpr std::array<const char*, kStatusKeys> kKeys = {
-        "mode", "law", "psi_deg", "x_N_m", "f_N_N", "Q_Nm", "repulsion_N", "d_min_m",
-        "ee_position_error_m", "ee_orientation_error_rad", "rejected_inputs", "cycle"};
+    static constexpr std::array<const char*, kFixedStatusKeys> kKeys = {
+        "mode", "law", "repulsion_N", "d_min_m", "ee_position_error_m", "ee_orientation_error_rad",
+        "rejected_inputs", "cycle"};
     for (std::size_t i = 0; i < kStatusKeys; ++i) {
-      key_names_[i] = kKeys[i];
+      key_names_[i].fill('\0');
+      if (i < kFixedStatusKeys) set_text(key_names_[i], kKeys[i]);
       values_[i].fill('\0');
-      key_values_[i].key = c_str(key_names_[i]);
+      key_values_[i].key = key_names_[i].data();
       key_values_[i].value = values_[i].data();
     }
     message_.fill('\0');
@@ -406,16 +416,18 @@ class Ros2Bridge final : public Component {
     auto put = [this](std::size_t i, const char* fmt, auto v) { std::snprintf(values_[i].data(), kValueSize, fmt, v); };
     put(0, "%s", mode_name(s.mode));
     std::snprintf(values_[1].data(), kValueSize, "%.31s", s.law);
-    put(2, "%.4f", s.psi * 180.0 / M_PI);
-    put(3, "%.6g", s.x_N);
-    put(4, "%.6g", s.f_N);
-    put(5, "%.6g", s.Q);
-    put(6, "%.6g", s.repulsion);
-    put(7, "%.6g", s.d_min);
-    put(8, "%.6g", s.ee_position_error);
-    put(9, "%.6g", s.ee_orientation_error);
-    put(10, "0x%" PRIx32, s.errors);
-    put(11, "%" PRIu64, s.stamp.cycle);
+    put(2, "%.6g", s.repulsion);
+    put(3, "%.6g", s.d_min);
+    put(4, "%.6g", s.ee_position_error);
+    put(5, "%.6g", s.ee_orientation_error);
+    put(6, "0x%" PRIx32, s.errors);
+    put(7, "%" PRIu64, s.stamp.cycle);
+    const std::size_t n = std::min<std::size_t>(s.diagnostic_count, kStatusKeys - kFixedStatusKeys);
+    for (std::size_t k = 0; k < n; ++k) {
+      set_text(key_names_[kFixedStatusKeys + k], s.diagnostics[k].name, sizeof(s.diagnostics[k].name));
+      put(kFixedStatusKeys + k, "%.6g", s.diagnostics[k].value);  // nan: the active law does not compute it
+    }
+    diag_status_.values._length = static_cast<std::uint32_t>(kFixedStatusKeys + n);
     count_write(dds_write(status_writer_.get(), &diag_), status_published_);
   }
 
@@ -470,7 +482,8 @@ class Ros2Bridge final : public Component {
     int body = 0;
     Eigen::Isometry3d X_LF = Eigen::Isometry3d::Identity();
   };
-  static constexpr std::size_t kStatusKeys = 12;
+  static constexpr std::size_t kFixedStatusKeys = 8;
+  static constexpr std::size_t kStatusKeys = kFixedStatusKeys + 8;  // and ControllerStatus's diagnostics
   static constexpr std::size_t kValueSize = 48;
 
   Context* ctx_ = nullptr;
@@ -498,7 +511,7 @@ class Ros2Bridge final : public Component {
   std::vector<Frame> frames_;
   std::vector<TransformStampedMsg> transforms_;
   TfMsg tf_{};
-  std::array<std::string, kStatusKeys> key_names_;
+  std::array<std::array<char, 32>, kStatusKeys> key_names_{};
   std::array<std::array<char, kValueSize>, kStatusKeys> values_{};
   std::array<KeyValueMsg, kStatusKeys> key_values_{};
   std::array<char, 96> message_{};

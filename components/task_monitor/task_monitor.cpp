@@ -52,6 +52,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -181,9 +182,18 @@ class TaskMonitor final : public Component {
     c.report("controller_min_distance_m", min_controller_distance_);
     if (have_figures_) {
       c.report("controller_max_ee_error_m", controller_max_ee_error_);
-      c.report("arm_angle_change_deg", (last_.psi - psi_start_) * 180.0 / M_PI);
-      c.report("arm_angle_max_deg", max_abs_psi_ * 180.0 / M_PI);
+      if (have_psi_) {
+        c.report("arm_angle_change_deg", (last_psi_ - psi_start_) * 180.0 / M_PI);
+        c.report("arm_angle_max_deg", max_abs_psi_ * 180.0 / M_PI);
+      }
       c.report("final_repulsion_N", last_.repulsion);
+      // Every diagnostic of the laws, by name: its last value and its largest magnitude.
+      for (std::uint32_t k = 0; k < last_.diagnostic_count && k < 8; ++k) {
+        if (!diagnostic_seen_[k]) continue;
+        const std::string name = last_.diagnostics[k].name;
+        c.report("diagnostic_final_" + name, diagnostic_last_[k]);
+        c.report("diagnostic_max_abs_" + name, diagnostic_max_abs_[k]);
+      }
       if (last_.d_min >= 0) c.report("controller_final_distance_m", last_.d_min);
     }
     c.report("max_repulsion_N", max_repulsion_);
@@ -218,7 +228,7 @@ class TaskMonitor final : public Component {
     log_->info("summary: task {}; d_true_min {:.1f} mm{}, e_max {:.3f} mm, e_final {:.4f} mm ({} cycles), psi {:+.1f} deg, "
                "f {:.1f} N",
                verdict, min_true_distance_ * 1e3, collided_ ? " COLLIDED" : "", max_ee_error_ * 1e3, final_error_ * 1e3,
-               judged_cycles_, (last_.psi - psi_start_) * 180.0 / M_PI, last_.repulsion);
+               judged_cycles_, have_psi_ ? (last_psi_ - psi_start_) * 180.0 / M_PI : 0.0, last_.repulsion);
     return Status::Ok();
   }
 
@@ -450,16 +460,38 @@ class TaskMonitor final : public Component {
     }
   }
 
+  // The laws' diagnostics (the controller keeps their slots for the run); NaN, a value the
+  // active law does not compute (a path law's arm angle), leaves the last one standing.
+  void absorb_diagnostics(const msg::ControllerStatus& st) {
+    for (std::uint32_t k = 0; k < st.diagnostic_count && k < 8; ++k) {
+      const double v = st.diagnostics[k].value;
+      if (!std::isfinite(v)) continue;
+      diagnostic_seen_[k] = true;
+      diagnostic_last_[k] = v;
+      diagnostic_max_abs_[k] = std::max(diagnostic_max_abs_[k], std::abs(v));
+    }
+    // The arm angle's change from its first value: the paper's figure (AVOIDANCE.md).
+    if (psi_slot_ < 0 || psi_slot_ >= static_cast<int>(st.diagnostic_count) ||
+        std::strncmp(st.diagnostics[psi_slot_].name, "psi", sizeof(st.diagnostics[0].name)) != 0)
+      psi_slot_ = find_diagnostic(st, "psi");
+    if (psi_slot_ < 0) return;
+    const double psi = st.diagnostics[psi_slot_].value;
+    if (!std::isfinite(psi)) return;
+    if (!have_psi_) psi_start_ = psi;
+    have_psi_ = true;
+    last_psi_ = psi;
+    max_abs_psi_ = std::max(max_abs_psi_, std::abs(psi - psi_start_));
+  }
+
   void absorb(const msg::ControllerStatus& st) {
     t_ = time_of(st.stamp);
     // A safe-hold status carries no figures (the controller holds, its law does not run): its
     // zeros are not an error of 0 nor an arm angle of 0.
     const bool figures = st.mode != selfmotion_msgs_kModeSafeHold;
     if (figures) {
-      if (!have_figures_) psi_start_ = st.psi;
       have_figures_ = true;
       if (st.stamp.cycle >= last_.stamp.cycle) last_ = st;
-      max_abs_psi_ = std::max(max_abs_psi_, std::abs(st.psi - psi_start_));
+      absorb_diagnostics(st);
       max_repulsion_ = std::max(max_repulsion_, st.repulsion);
       controller_max_ee_error_ = std::max(controller_max_ee_error_, st.ee_position_error);
     }
@@ -478,7 +510,7 @@ class TaskMonitor final : public Component {
       next_progress_ = t_ + progress_s_;
       log_->info("t={:6.2f} s  {:7s} {:3.0f}%  d_true={:6.1f} mm  d_seen={:6.1f} mm  psi={:+6.1f} deg  f={:6.1f} N  e={:.3f} mm",
                  t_, phase_name(), progress_ * 100, have_truth_ ? last_true_distance_ * 1e3 : -1.0, st.d_min * 1e3,
-                 (last_.psi - psi_start_) * 180.0 / M_PI, st.repulsion, final_error_ * 1e3);
+                 have_psi_ ? (last_psi_ - psi_start_) * 180.0 / M_PI : 0.0, st.repulsion, final_error_ * 1e3);
     }
     if (t_ >= max_duration_s_ && !done_ && !timed_out_) {
       timed_out_ = true;
@@ -570,7 +602,11 @@ class TaskMonitor final : public Component {
   Held<msg::ControllerStatus> held_status_;
   // The controller's figures (statuses that carry them: every mode but safe hold).
   bool have_truth_ = false, collided_ = false, have_figures_ = false;
-  double psi_start_ = 0.0;
+  double psi_start_ = 0.0, last_psi_ = 0.0;
+  bool have_psi_ = false;
+  int psi_slot_ = -1;
+  std::array<bool, 8> diagnostic_seen_{};
+  std::array<double, 8> diagnostic_last_{}, diagnostic_max_abs_{};
   static constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
   std::int64_t first_below_ns_ = kNever, first_repulsion_ns_ = kNever;
   double reaction_distance_ = 0.05;

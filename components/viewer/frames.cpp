@@ -93,10 +93,15 @@ json witnesses_json(const msg::DistanceReport& r) {
 }
 
 json status_json(const msg::ControllerStatus& s) {
+  // The laws' diagnostics by name, in the controller's slot order (NaN, not computed: null).
+  json diagnostics = json::array();
+  for (std::uint32_t k = 0; k < s.diagnostic_count && k < 8; ++k) {
+    const msg::Diagnostic& d = s.diagnostics[k];
+    diagnostics.push_back({std::string(d.name, strnlen(d.name, sizeof(d.name))), number_or_null(d.value)});
+  }
   return {{"mode", s.mode},
           {"law", std::string(s.law, strnlen(s.law, sizeof(s.law)))},
-          {"psi", s.psi},
-          {"f_N", s.f_N},
+          {"diagnostics", diagnostics},
           {"d_min", number_or_null(s.d_min)},
           {"ee_error", s.ee_position_error},
           {"ee_orientation_error", s.ee_orientation_error},

@@ -6,7 +6,7 @@
 //   joint_state  JointState          the arm: capsules and S-E-W triangle by forward kinematics, tip path
 //   map          MapUpdate           occupied voxels (full or incremental maps), sent as changes
 //   distance     DistanceReport      witness pairs; every report counts for the closest approach
-//   status       ControllerStatus    mode, law, psi, f_N, d_min, end-effector error
+//   status       ControllerStatus    mode, law, d_min, end-effector error, the law's diagnostics
 //   reference    CartesianReference  the reference path of the tip
 // Params:  address, port, web_root, geometry, urdf, scene, d_safe, d_lim, map_period_s,
 //          max_voxels, history_points, replay_dir, replay_speed (docs/components/viewer.md).
@@ -70,7 +70,7 @@ class Viewer final : public Component {
         .input<msg::JointState>("joint_state", "arm pose", false)
         .input<msg::MapUpdate>("map", "occupancy map (full or incremental)", false)
         .input<msg::DistanceReport>("distance", "witness pairs and the minimum distance", false)
-        .input<msg::ControllerStatus>("status", "controller mode, psi, f_N, d_min, errors", false)
+        .input<msg::ControllerStatus>("status", "controller mode, law, d_min, errors and the law's diagnostics (psi, ...)", false)
         .input<msg::CartesianReference>("reference", "end-effector reference", false)
         .param_string("address", std::string("127.0.0.1"), {}, "address to listen on (loopback unless the graph says otherwise)")
         .param_int("port", 8765, 1, 65535, "HTTP and WebSocket port")
@@ -214,7 +214,7 @@ class Viewer final : public Component {
     }
     if (s) {
       frame["status"] = viewer::status_json(*s);
-      point.psi = s->psi;
+      point.psi = diagnostic_value(*s, "psi");  // NaN when the law has no arm angle
       if (!d && std::isfinite(s->d_min)) point.d_min = s->d_min;
     }
     frame["closest"] = closest_.to_json();

@@ -142,7 +142,6 @@ void ExtendedInverseDynamics::finish(const ControlInput& in, double psi_ddot_des
   }
   out.tau.noalias() = d.M * out.q_ddot;
   out.tau += d.nle;
-  out.psi = aa.psi;
   out.ee_position_error = e_x_.head<3>().norm();
   out.ee_orientation_error = e_x_.tail<3>().norm();
 }

@@ -65,6 +65,41 @@ class RowReader {
   std::size_t pos_ = 0;
 };
 
+// The sample every row starts from, after the header was checked: the type's fixed columns,
+// then (a ControllerStatus only) one column per diagnostic, whose names the prototype takes.
+template <class T>
+T prototype_from_header(const std::string& line, const std::string& path) {
+  std::string expected = csv_header<T>();
+  expected.pop_back();  // its newline
+  T prototype{};
+  if constexpr (std::is_same_v<T, msg::ControllerStatus>) {
+    if (line.compare(0, expected.size(), expected) == 0 && (line.size() == expected.size() || line[expected.size()] == ',')) {
+      std::string_view rest = std::string_view(line).substr(expected.size());
+      while (!rest.empty()) {
+        rest.remove_prefix(1);  // the ','
+        const std::size_t comma = rest.find(',');
+        const std::string_view name = rest.substr(0, comma);
+        const std::size_t k = prototype.diagnostic_count;
+        if (k == kStatusDiagnostics)
+          throw std::runtime_error(path + ":1: more than " + std::to_string(kStatusDiagnostics) + " diagnostic columns");
+        if (name.empty() || name.size() >= sizeof(prototype.diagnostics[k].name))
+          throw std::runtime_error(path + ":1: diagnostic column " + std::to_string(k) + ": expected a name of 1-" +
+                                   std::to_string(sizeof(prototype.diagnostics[k].name) - 1) + " characters, got '" +
+                                   std::string(name) + "'");
+        std::memcpy(prototype.diagnostics[k].name, name.data(), name.size());
+        prototype.diagnostic_count = static_cast<std::uint32_t>(k + 1);
+        rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma);
+      }
+      return prototype;
+    }
+  }
+  if (line != expected) {
+    throw std::runtime_error(path + ":1: expected the recorder's header '" + expected.substr(0, 60) +
+                             "...', got '" + line.substr(0, 60) + "...'");
+  }
+  return prototype;
+}
+
 }  // namespace
 
 template <class T>
@@ -74,17 +109,12 @@ std::vector<T> read_csv_file(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::string line;
   std::getline(in, line);
-  std::string expected = csv_header<T>();
-  expected.pop_back();  // its newline
-  if (line != expected) {
-    throw std::runtime_error(path + ":1: expected the recorder's header '" + expected.substr(0, 60) +
-                             "...', got '" + line.substr(0, 60) + "...'");
-  }
+  const T prototype = prototype_from_header<T>(line, path);
   int number = 1;
   while (std::getline(in, line)) {
     ++number;
     if (line.empty()) continue;
-    T sample{};
+    T sample = prototype;
     RowReader reader(line, path + ":" + std::to_string(number));
     visit(reader, sample);
     reader.end_row();

@@ -1,5 +1,7 @@
 #include "selfmotion/runtime/manifest.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <stdexcept>
 
 namespace selfmotion {
@@ -139,7 +141,27 @@ ManifestBuilder& ManifestBuilder::observer() {
   return *this;
 }
 
+ManifestBuilder& ManifestBuilder::diagnostic(std::string name, std::string unit, std::string description) {
+  m_.diagnostics.push_back({std::move(name), std::move(unit), std::move(description)});
+  return *this;
+}
+
 PluginManifest ManifestBuilder::build() const {
+  if (!m_.diagnostics.empty() && m_.kind != PluginKind::kControlLaw)
+    throw std::logic_error(m_.name + ": only a control law declares diagnostics");
+  if (m_.diagnostics.size() > kMaxDiagnostics)
+    throw std::logic_error(m_.name + ": " + std::to_string(m_.diagnostics.size()) + " diagnostics, at most " +
+                           std::to_string(kMaxDiagnostics));
+  for (std::size_t i = 0; i < m_.diagnostics.size(); ++i) {
+    const std::string& n = m_.diagnostics[i].name;
+    const bool word = !n.empty() && n.size() <= kMaxDiagnosticName && std::isalpha(static_cast<unsigned char>(n[0])) &&
+                      std::all_of(n.begin(), n.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+    if (!word)
+      throw std::logic_error(m_.name + ": diagnostic '" + n + "': expected 1-" + std::to_string(kMaxDiagnosticName) +
+                             " of [A-Za-z0-9_], a letter first");
+    for (std::size_t j = 0; j < i; ++j)
+      if (m_.diagnostics[j].name == n) throw std::logic_error(m_.name + ": diagnostic '" + n + "' declared twice");
+  }
   for (const auto& o : m_.outputs) {
     if (o.ground_truth && !m_.simulation)
       throw std::logic_error(m_.name + ": output '" + o.name + "' is ground truth, but the plugin is not simulation()");

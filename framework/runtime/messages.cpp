@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cmath>
 #include <cstring>
 
 namespace selfmotion {
@@ -59,9 +60,14 @@ json to_j(const msg::DistanceReport& m) {
           {"witnesses", w}};
 }
 json to_j(const msg::ControllerStatus& m) {
-  return {{"stamp", stamp(m.stamp)}, {"mode", m.mode}, {"law", m.law}, {"psi", m.psi}, {"x_N", m.x_N},
-          {"f_N", m.f_N}, {"Q", m.Q}, {"repulsion", m.repulsion}, {"d_min", m.d_min}, {"ee_position_error", m.ee_position_error},
-          {"ee_orientation_error", m.ee_orientation_error}, {"errors", m.errors}};
+  json diagnostics = json::object();  // NaN (not computed) as null
+  for (std::uint32_t k = 0; k < m.diagnostic_count && k < 8; ++k) {
+    const double v = m.diagnostics[k].value;
+    diagnostics[m.diagnostics[k].name] = std::isfinite(v) ? json(v) : json(nullptr);
+  }
+  return {{"stamp", stamp(m.stamp)}, {"mode", m.mode}, {"law", m.law}, {"repulsion", m.repulsion}, {"d_min", m.d_min},
+          {"ee_position_error", m.ee_position_error}, {"ee_orientation_error", m.ee_orientation_error},
+          {"errors", m.errors}, {"diagnostics", diagnostics}};
 }
 json to_j(const msg::JointPath& m) {
   json w = json::array();

@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -149,6 +151,9 @@ class LawConformance : public ::testing::Test {
   }
 
   void finite_torques_for_random_valid_states() {
+    const auto& diagnostics = law_.library().manifest().diagnostics;
+    const std::size_t declared = diagnostics.size();
+    std::array<bool, kMaxDiagnostics> written{};
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     for (int trial = 0; trial < 300; ++trial) {
@@ -168,9 +173,23 @@ class LawConformance : public ::testing::Test {
       in.d_min = d;
       law_->start(in, gravity(q));
       ControlOutput out;
-      for (int k = 0; k < 3; ++k) law_->update(in, out);
+      for (int k = 0; k < 3; ++k) {
+        out.diagnostics.fill(std::numeric_limits<double>::quiet_NaN());  // as the controller does
+        law_->update(in, out);
+      }
       ASSERT_TRUE(out.tau.allFinite()) << "trial " << trial << " q = " << q.transpose();
+      for (std::size_t i = 0; i < out.diagnostics.size(); ++i) {
+        if (i < declared) {
+          written[i] = written[i] || std::isfinite(out.diagnostics[i]);
+        } else {
+          EXPECT_TRUE(std::isnan(out.diagnostics[i]))
+              << "trial " << trial << ": diagnostics[" << i << "] written, but the manifest declares " << declared;
+        }
+      }
     }
+    // Every diagnostic the manifest declares is computed in some of the trials.
+    for (std::size_t i = 0; i < declared; ++i)
+      EXPECT_TRUE(written[i]) << "diagnostic '" << diagnostics[i].name << "' never written in 300 trials";
   }
 
   void refuses_out_of_range_parameters_by_name() {

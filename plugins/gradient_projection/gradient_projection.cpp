@@ -49,6 +49,9 @@ using control::Vector6;
 using control::Vector7;
 namespace gp = gradient_projection;
 
+// Indices of ControlOutput::diagnostics, in the manifest's order.
+enum Diagnostic : std::size_t { kPsi };
+
 class GradientProjection final : public control::ControlLaw {
  public:
   // Below this distance rate per unit null-space joint speed a witness counts as unmovable.
@@ -94,6 +97,7 @@ class GradientProjection final : public control::ControlLaw {
       return "got joint_damping = 0 with gradient_gain = " + std::to_string(p.get_double("gradient_gain"));
     };
     m.rule(std::move(damped));
+    m.diagnostic("psi", "rad", "the arm angle (the law does not use it; it shows the self-motion it makes)");
     return m.build();
   }
 
@@ -207,8 +211,7 @@ class GradientProjection final : public control::ControlLaw {
 
     out.mode = ramp_.emergency ? Mode::kEmergency : (d_min < rep_.d_safe ? Mode::kAvoiding : Mode::kNormal);
     out.request_hold = ramp_.emergency;
-    out.psi = d.arm_angle.psi;
-    out.Q = out.f_N = out.x_N = 0.0;
+    out.diagnostics[kPsi] = d.arm_angle.psi;
     out.repulsion = repulsion;
     out.d_min = d_min;
     out.ee_position_error = e_x.head<3>().norm();

@@ -12,7 +12,8 @@ class InverseDynamics final : public control::ControlLaw {
     ManifestBuilder m("inverse_dynamics", PluginKind::kControlLaw,
                       "baseline: inverse dynamics with the arm angle held (eq. 12), no avoidance");
     m.param_double("kp_psi", 100.0, 0.0, 1e6, "1/s^2", "arm-angle stiffness")
-        .param_double("kd_psi", 20.0, 0.0, 1e4, "1/s", "arm-angle damping");
+        .param_double("kd_psi", 20.0, 0.0, 1e4, "1/s", "arm-angle damping")
+        .diagnostic("psi", "rad", "the arm angle");
     control::ExtendedInverseDynamics::declare_params(m);
     return m.build();
   }
@@ -30,7 +31,7 @@ class InverseDynamics final : public control::ControlLaw {
     const double psi_ddot_des = -kd_psi_ * core_.psi_dot() - kp_psi_ * core_.psi();
     core_.finish(in, psi_ddot_des, 1.0, out);
     out.d_min = in.has_distance ? in.d_min : 0.0;
-    out.Q = out.f_N = out.x_N = 0.0;
+    out.diagnostics[0] = core_.psi();
   }
 
  private:

@@ -44,6 +44,9 @@ using control::ControlOutput;
 using control::Mode;
 using control::Vector7;
 
+// Indices of ControlOutput::diagnostics, in the manifest's order.
+enum Diagnostic : std::size_t { kPsi, kXN, kFN, kQ };
+
 class NullspaceAvoidance final : public control::ControlLaw {
  public:
   static PluginManifest manifest() {
@@ -80,6 +83,10 @@ class NullspaceAvoidance final : public control::ControlLaw {
                       "null-space disturbance observer time constant (0: off, the paper's law)");
     m.rule_less("d_lim", "d_safe", "d_lim < d_safe (the emergency distance inside the repulsion's reach)");
     control::ExtendedInverseDynamics::declare_params(m);
+    m.diagnostic("psi", "rad", "the arm angle")
+        .diagnostic("x_N", "m", "the null-space coordinate rho0 o(psi) (eq. 21)")
+        .diagnostic("f_N", "N", "the repulsion's force on x_N, Q / (rho0 o'(psi))")
+        .diagnostic("Q", "N m", "the generalised repulsion on the arm angle (AVOIDANCE.md)");
     return m.build();
   }
 
@@ -163,11 +170,12 @@ class NullspaceAvoidance final : public control::ControlLaw {
 
     out.mode = modes_.mode(out.mode);
     out.request_hold = modes_.emergency;
-    out.Q = r.Q;
     out.repulsion = r.repulsion;
-    out.f_N = n.f_N;
-    out.x_N = rho0 * o.o;
     out.d_min = d_min;
+    out.diagnostics[kPsi] = psi;
+    out.diagnostics[kXN] = rho0 * o.o;
+    out.diagnostics[kFN] = n.f_N;
+    out.diagnostics[kQ] = r.Q;
   }
 
  private:

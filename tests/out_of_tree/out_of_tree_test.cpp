@@ -194,10 +194,18 @@ TEST_F(OutOfTree, ExperimentRunsWithTheLawSwappedInByTheGraph) {
   EXPECT_LT(s["max_ee_error_m"].get<double>(), 0.01);
   EXPECT_LT(s["final_ee_error_m"].get<double>(), 0.001);
   EXPECT_EQ(s["safe_hold_cycles"].get<double>(), 0);
+  // The law's own diagnostic reaches the recording and the summary by name (selfmotion knows
+  // nothing of it); it declares no arm angle, so the summary has none.
+  const int null_speed = status.column("null_speed");
+  ASSERT_GE(null_speed, 0) << "no null_speed column in status.csv";
+  EXPECT_GE(std::stod(status.rows.back()[static_cast<std::size_t>(null_speed)]), 0.0);
+  ASSERT_TRUE(s.contains("diagnostic_max_abs_null_speed"));
+  EXPECT_GT(s["diagnostic_max_abs_null_speed"].get<double>(), 0.0) << "the elbow's contact moves the self-motion";
+  EXPECT_FALSE(s.contains("arm_angle_change_deg"));
   std::printf("graph swap: %zu cycles, tool travel %.1f mm, max error moving %.2f mm, final %.3f mm, "
-              "arm angle %+.1f deg, min distance %.1f mm, collided %s; %.1f s\n",
+              "self-motion speed up to %.3f rad/s, min distance %.1f mm, collided %s; %.1f s\n",
               status.rows.size(), travel * 1e3, s["max_ee_error_m"].get<double>() * 1e3,
-              s["final_ee_error_m"].get<double>() * 1e3, s["arm_angle_change_deg"].get<double>(),
+              s["final_ee_error_m"].get<double>() * 1e3, s["diagnostic_max_abs_null_speed"].get<double>(),
               s["min_distance_m"].get<double>() * 1e3, s["collided"].get<bool>() ? "yes" : "no", r.seconds);
 }
 

@@ -284,7 +284,7 @@ TEST(CliErrors, ExperimentGraphsAndPlots) {
        f + "plotrun.yaml:5:57: error: plots[0].runs: unknown run 'b' (runs: a)"},
       {"experiment " + spec("plotcol", run + "plots:\n  - {file: x.png, input: status, column: nope}\n") + kNoOut, 2,
        f + "plotcol.yaml:5:42: error: plots[0] (x.png): input 'status' has no column 'nope' (columns: time_ns, cycle, "
-           "mode, law, psi, x_N, f_N, Q, repulsion, d_min, ee_position_error, ee_orientation_error, errors)"},
+           "mode, law, repulsion, d_min, ee_position_error, ee_orientation_error, errors, psi, x_N, f_N, Q)"},
       {"experiment " + spec("plotinput", run + "plots:\n  - {file: x.png, input: health, column: node, runs: [a]}\n") + kNoOut, 2,
        f + "plotinput.yaml:5:55: error: plots[0] (x.png): run 'a' records no input 'health' (its recorder "
            "records: command, distance, joint_state, reference, status, truth)"},

@@ -82,6 +82,26 @@ TEST(LawSwitch, InverseDynamicsToNullspaceAvoidanceIsBumpless) {
     if (status.rows[i][law] == "nullspace_avoidance" && status.rows[i - 1][law] == "inverse_dynamics") switch_row = i;
   }
   ASSERT_GT(switch_row, 0u) << "no switch recorded";
+  // The status's diagnostics keep their columns across the switch: the union of both laws'
+  // (inverse_dynamics declares psi; nullspace_avoidance psi, x_N, f_N, Q). A value the active law
+  // does not compute is nan: x_N before the switch; psi is computed by both.
+  const int psi = status.column("psi"), x_N = status.column("x_N"), Q = status.column("Q");
+  ASSERT_GE(psi, 0);
+  ASSERT_GE(x_N, 0);
+  ASSERT_GE(Q, 0);
+  auto value = [&](std::size_t row, int column) { return std::stod(status.rows[row][static_cast<std::size_t>(column)]); };
+  const int mode = status.column("mode");
+  std::size_t first = 0;  // the first cycle the law ran (a safe hold carries no diagnostics)
+  while (first < switch_row && status.rows[first][static_cast<std::size_t>(mode)] == "5") ++first;
+  for (std::size_t i : {first, switch_row - 1}) {
+    EXPECT_TRUE(std::isfinite(value(i, psi))) << "row " << i;
+    EXPECT_TRUE(std::isnan(value(i, x_N))) << "row " << i << ": inverse_dynamics has no x_N";
+  }
+  for (std::size_t i : {switch_row, status.rows.size() - 1}) {
+    EXPECT_TRUE(std::isfinite(value(i, psi))) << "row " << i;
+    EXPECT_TRUE(std::isfinite(value(i, x_N))) << "row " << i;
+    EXPECT_TRUE(std::isfinite(value(i, Q))) << "row " << i;
+  }
   // Effort limits from the robot description, through the CLI.
   const auto robot = run_process(cli + " robot " + SELFMOTION_SOURCE_DIR + "/configs/robots/hit_arm.urdf --json", 30);
   const auto joints = nlohmann::json::parse(robot.out)["joints"];

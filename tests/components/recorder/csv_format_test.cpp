@@ -57,7 +57,7 @@ TEST(RecorderCsv, HeaderAndRowsAgreeForEveryType) {
   expect_consistent<msg::JointCommand>(2 + 2 + 14, "state_cycle");
   expect_consistent<msg::CartesianReference>(2 + 3 + 4 + 4 * 3 + 2, "p_B_x");
   expect_consistent<msg::DistanceReport>(2 + 3 + 8 * 9, "state_cycle");
-  expect_consistent<msg::ControllerStatus>(2 + 11, "mode");
+  expect_consistent<msg::ControllerStatus>(2 + 7, "mode");  // no diagnostics
   expect_consistent<msg::SimTruth>(2 + 2 + 16 + 1, "min_distance");
   expect_consistent<msg::Health>(2 + 9, "node");
   const auto h = split(csv_header<msg::DistanceReport>());
@@ -100,7 +100,7 @@ TEST(RecorderCsv, TextFieldsCannotBreakTheRow) {
   msg::ControllerStatus s{};
   copy_bounded(s.law, "null,space\"law\nx");
   s.mode = 2;
-  s.psi = -0.5;
+  s.repulsion = -0.5;
   const auto row = row_of(s);
   ASSERT_EQ(row.size(), split(csv_header<msg::ControllerStatus>()).size());
   EXPECT_EQ(row[2], "2");  // octet written as a number, not a character
@@ -111,6 +111,51 @@ TEST(RecorderCsv, TextFieldsCannotBreakTheRow) {
   msg::SimTruth t{};
   t.in_contact = true;
   EXPECT_EQ(row_of(t).back(), "1");
+}
+
+}  // namespace
+
+namespace {
+
+msg::ControllerStatus status_with(std::initializer_list<std::pair<const char*, double>> values) {
+  msg::ControllerStatus s{};
+  for (const auto& [name, value] : values) {
+    copy_bounded(s.diagnostics[s.diagnostic_count].name, name);
+    s.diagnostics[s.diagnostic_count++].value = value;
+  }
+  return s;
+}
+
+TEST(RecorderCsv, StatusDiagnosticsAreColumnsNamedByTheFirstSample) {
+  const msg::ControllerStatus s = status_with({{"psi", 0.25}, {"x_N", -1e-3}, {"Q", 7.5}});
+  const auto header = split(csv_header(s));
+  ASSERT_EQ(header.size(), 2u + 7u + 3u);
+  EXPECT_EQ(header[9], "psi");
+  EXPECT_EQ(header[10], "x_N");
+  EXPECT_EQ(header[11], "Q");
+  const auto row = row_of(s);
+  ASSERT_EQ(row.size(), header.size());
+  EXPECT_EQ(std::stod(row[9]), 0.25);
+  EXPECT_EQ(std::stod(row[11]), 7.5);
+}
+
+TEST(RecorderCsv, AStatusWithOtherDiagnosticsIsBroughtToTheFilesColumns) {
+  const msg::ControllerStatus layout = status_with({{"psi", 0.0}, {"x_N", 0.0}, {"Q", 0.0}});
+  // Another order, one of the file's names missing, one it does not have.
+  msg::ControllerStatus m = status_with({{"Q", 3.0}, {"extra", 9.0}, {"psi", -0.5}});
+  align_diagnostics(layout, m);
+  ASSERT_EQ(m.diagnostic_count, 3u);
+  EXPECT_STREQ(m.diagnostics[0].name, "psi");
+  EXPECT_EQ(m.diagnostics[0].value, -0.5);
+  EXPECT_STREQ(m.diagnostics[1].name, "x_N");
+  EXPECT_TRUE(std::isnan(m.diagnostics[1].value));
+  EXPECT_STREQ(m.diagnostics[2].name, "Q");
+  EXPECT_EQ(m.diagnostics[2].value, 3.0);
+  EXPECT_EQ(split(csv_header(m)), split(csv_header(layout)));
+  // The same slots: nothing moves.
+  msg::ControllerStatus same = status_with({{"psi", 1.0}, {"x_N", 2.0}, {"Q", 3.0}});
+  align_diagnostics(layout, same);
+  EXPECT_EQ(same.diagnostics[1].value, 2.0);
 }
 
 }  // namespace

@@ -140,15 +140,16 @@ inline void encode(CdrWriter& w, const msg::ControllerStatus& m) {
   put_stamp(w, m.stamp);
   w.put(m.mode);
   w.bounded(m.law);
-  w.put(m.psi);
-  w.put(m.x_N);
-  w.put(m.f_N);
-  w.put(m.Q);
   w.put(m.repulsion);
   w.put(m.d_min);
   w.put(m.ee_position_error);
   w.put(m.ee_orientation_error);
   w.put(m.errors);
+  w.put(m.diagnostic_count);
+  for (const msg::Diagnostic& d : m.diagnostics) {
+    w.bounded(d.name);
+    w.put(d.value);
+  }
 }
 inline void encode(CdrWriter& w, const msg::SimTruth& m) {
   put_stamp(w, m.stamp);
@@ -212,6 +213,8 @@ TEST(McapCdr, CycloneWritesEverySelfmotionTypeAsItsIdlSays) {
   expect_cyclone_matches(patterned<msg::DistanceReport>());
   auto status = patterned<msg::ControllerStatus>();
   copy_bounded(status.law, "nullspace_avoidance");
+  const char* names[] = {"psi", "x_N", "f_N", "Q", "", "a", "ab", "exactly_15_char"};
+  for (std::size_t k = 0; k < 8; ++k) copy_bounded(status.diagnostics[k].name, names[k]);
   expect_cyclone_matches(status);
   auto truth = patterned<msg::SimTruth>();
   truth.in_contact = true;

@@ -292,8 +292,10 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
 
   EXPECT_GT(status_messages, 0);
   EXPECT_EQ(status_values["law"], "nullspace_avoidance");
-  EXPECT_TRUE(status_values.count("psi_deg"));
   EXPECT_TRUE(status_values.count("d_min_m"));
+  // The law's diagnostics under their own names, the arm angle in rad (a real number).
+  for (const char* name : {"psi", "x_N", "f_N", "Q"}) EXPECT_TRUE(status_values.count(name)) << name;
+  if (status_values.count("psi")) EXPECT_LT(std::abs(std::stod(status_values["psi"])), M_PI);
   EXPECT_LE(status_level, 2);
 
   const auto s = nlohmann::json::parse(read_file(summary));

@@ -4,6 +4,7 @@
 // samples are built in buffers made in configure).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -87,6 +88,11 @@ TEST(Ros2BridgePlugin, StepAllocatesNothingBeyondCycloneWrites) {
     s.stamp = js.stamp;
     std::snprintf(s.law, sizeof s.law, "nullspace_avoidance");
     s.d_min = 0.1;
+    s.diagnostic_count = 4;  // nullspace_avoidance's: 8 fixed keys and 4 named values
+    for (std::uint32_t d = 0; d < 4; ++d) {
+      copy_bounded(s.diagnostics[d].name, std::array{"psi", "x_N", "f_N", "Q"}[d]);
+      s.diagnostics[d].value = 0.1 * d;
+    }
     ASSERT_TRUE(status.write(s));
   };
   for (std::uint64_t k = 0; k < 100; ++k) {
@@ -116,7 +122,10 @@ TEST(Ros2BridgePlugin, StepAllocatesNothingBeyondCycloneWrites) {
   EXPECT_EQ(js->header.stamp.nanosec, 99000000u);  // the last sample, 1099 ms
   EXPECT_EQ(tf->transforms._length, 8u);
   ASSERT_EQ(diag->status._length, 1u);
-  EXPECT_EQ(diag->status._buffer[0].values._length, 12u);
+  ASSERT_EQ(diag->status._buffer[0].values._length, 12u);
+  EXPECT_STREQ(diag->status._buffer[0].values._buffer[8].key, "psi");
+  EXPECT_STREQ(diag->status._buffer[0].values._buffer[11].key, "Q");
+  EXPECT_STREQ(diag->status._buffer[0].values._buffer[9].value, "0.1");
   const rosgraph_msgs_msg_dds__Clock_ clock{js->header.stamp};
   const long writes = write_cost(&sensor_msgs_msg_dds__JointState__desc, "js", js) +
                       write_cost(&rosgraph_msgs_msg_dds__Clock__desc, "clock", &clock) +

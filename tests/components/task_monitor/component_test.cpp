@@ -125,7 +125,9 @@ struct Dut {
     msg::ControllerStatus s{};
     s.stamp = stamp(k);
     s.mode = mode;
-    s.psi = psi;
+    s.diagnostic_count = 1;
+    copy_bounded(s.diagnostics[0].name, "psi");
+    s.diagnostics[0].value = psi;
     s.ee_position_error = error;
     s.d_min = -1.0;
     ASSERT_TRUE(status.write(s));

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -28,7 +29,7 @@ namespace {
 template <class T>
 void write_csv(const std::filesystem::path& file, const std::vector<T>& rows) {
   std::ofstream f(file);
-  f << recording::csv_header<T>();
+  f << recording::csv_header(rows.empty() ? T{} : rows.front());
   recording::RowWriter w;
   for (const T& r : rows) {
     recording::csv_row(w, r);
@@ -57,7 +58,11 @@ TEST(Recording, ReadsBackWhatTheRecorderWrote) {
   }
   for (std::size_t i = 0; i < st.size(); ++i) {
     st[i].stamp = {static_cast<std::int64_t>(i) * 5000000, i};
-    st[i].psi = u(rng);
+    st[i].diagnostic_count = 2;
+    copy_bounded(st[i].diagnostics[0].name, "psi");
+    copy_bounded(st[i].diagnostics[1].name, "f_N");
+    st[i].diagnostics[0].value = u(rng);
+    st[i].diagnostics[1].value = std::nan("");  // not computed: the recorder writes nan
     st[i].mode = 1;
     copy_bounded(st[i].law, "nullspace,avoidance");  // the recorder writes ',' as '_'
   }
@@ -77,7 +82,9 @@ TEST(Recording, ReadsBackWhatTheRecorderWrote) {
   EXPECT_EQ(r.distance[3].min_distance, dr[3].min_distance);
   EXPECT_EQ(r.distance[3].witnesses[1].p_B_obstacle[2], dr[3].witnesses[1].p_B_obstacle[2]);
   EXPECT_EQ(r.distance[3].witnesses[1].obstacle_id, 9u);
-  EXPECT_EQ(r.status[4].psi, st[4].psi);
+  EXPECT_EQ(diagnostic_value(r.status[4], "psi"), diagnostic_value(st[4], "psi"));
+  EXPECT_TRUE(std::isnan(diagnostic_value(r.status[4], "f_N")));
+  EXPECT_TRUE(std::isnan(diagnostic_value(r.status[4], "x_N")));  // not in the file
   EXPECT_STREQ(r.status[4].law, "nullspace_avoidance");
   EXPECT_EQ(last_at(r.joint_state, 2500000), 2);
   EXPECT_EQ(last_at(r.joint_state, -1), -1);
@@ -99,7 +106,9 @@ TEST(Recording, ReadsTheRecordersMcapFileInAFolderWithoutCsvFiles) {
   std::vector<msg::ControllerStatus> st(4);
   for (std::size_t i = 0; i < st.size(); ++i) {
     st[i].stamp = {static_cast<std::int64_t>(i) * 5000000, i};
-    st[i].psi = u(rng);
+    st[i].diagnostic_count = 1;
+    copy_bounded(st[i].diagnostics[0].name, "psi");
+    st[i].diagnostics[0].value = u(rng);
     copy_bounded(st[i].law, "nullspace,avoidance");  // no CSV: the ',' stays
   }
   {
@@ -124,7 +133,7 @@ TEST(Recording, ReadsTheRecordersMcapFileInAFolderWithoutCsvFiles) {
     EXPECT_EQ(std::memcmp(r.joint_state[i].tau_measured, js[i].tau_measured, sizeof(js[i].q)), 0);
     EXPECT_EQ(r.joint_state[i].status[3], 5u);
   }
-  EXPECT_EQ(r.status[2].psi, st[2].psi);
+  EXPECT_EQ(diagnostic_value(r.status[2], "psi"), diagnostic_value(st[2], "psi"));
   EXPECT_STREQ(r.status[2].law, "nullspace,avoidance");
   EXPECT_EQ(r.t_end_ns(), 19000000);
 

@@ -33,7 +33,9 @@ selfmotion::PluginManifest DampedInverseDynamics::manifest() {
       .param_double("integral_limit", 0.01, 0.0, 1.0, "m or rad", "anti-windup bound of each integrated error")
       .param_double("lambda", 0.01, 1e-6, 1.0, "", "damping of the pseudo-inverse J#")
       .param_double("D_N", 10.0, 0.0, 1e4, "1/s", "joint-space damping of the self-motion")
-      .param_double("K_N", 0.0, 0.0, 1e5, "1/s^2", "pull of the self-motion back to the posture at start");
+      .param_double("K_N", 0.0, 0.0, 1e5, "1/s^2", "pull of the self-motion back to the posture at start")
+      // Its own value, shown by the tools under its name with no change to selfmotion.
+      .diagnostic("null_speed", "rad/s", "|N q_dot|: the joint speed of the self-motion");
   return m.build();
 }
 
@@ -93,7 +95,8 @@ void DampedInverseDynamics::update(const ControlInput& in, ControlOutput& out) n
   out.ee_position_error = e.head<3>().norm();
   out.ee_orientation_error = e.tail<3>().norm();
   out.d_min = in.has_distance ? in.d_min : 0.0;
-  out.psi = out.x_N = out.f_N = out.Q = out.repulsion = 0.0;
+  out.repulsion = 0.0;
+  out.diagnostics[0] = (N * in.q_dot).norm();
 }
 
 }  // namespace lab

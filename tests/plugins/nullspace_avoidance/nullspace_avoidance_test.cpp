@@ -137,8 +137,11 @@ TEST_F(LawTest, ExactDecouplingRealisesPsiDdotAndTheTask) {
                                   d.arm_angle.p_BS);
   const double expected = (Q / rho - 1.0 * rho * psi_dot) / (0.02 * rho);
   EXPECT_NEAR(psi_ddot, expected, 1e-9 * std::max(1.0, std::abs(expected)));
-  EXPECT_NEAR(out.Q, Q, 1e-12);
-  EXPECT_NEAR(out.f_N, Q / rho, 1e-12);
+  const PluginManifest& manifest = law.library().manifest();
+  EXPECT_NEAR(control::diagnostic(manifest, out, "Q"), Q, 1e-12);
+  EXPECT_NEAR(control::diagnostic(manifest, out, "f_N"), Q / rho, 1e-12);
+  EXPECT_NEAR(control::diagnostic(manifest, out, "psi"), d.arm_angle.psi, 1e-12);
+  EXPECT_NEAR(control::diagnostic(manifest, out, "x_N"), rho * d.arm_angle.psi, 1e-12);  // simple o: x_N = rho0 psi
 }
 
 TEST_F(LawTest, EmergencyRampsTheTaskDownAndResumesWithHysteresis) {
@@ -149,7 +152,7 @@ TEST_F(LawTest, EmergencyRampsTheTaskDownAndResumesWithHysteresis) {
   law->update(in, out);
   EXPECT_EQ(out.mode, control::Mode::kEmergency);
   EXPECT_TRUE(out.request_hold);
-  EXPECT_NE(out.Q, 0.0);  // still repelling, at f_max
+  EXPECT_NE(control::diagnostic(law.library().manifest(), out, "Q"), 0.0);  // still repelling, at f_max
   // Between d_lim and d_lim + hysteresis: still in emergency.
   in = input(0.012);
   law->update(in, out);

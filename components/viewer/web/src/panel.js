@@ -13,6 +13,11 @@ function cell(id, text, value) {
 
 const mm = (v) => (v === null || v === undefined ? '–' : `${(v * 1e3).toFixed(1)} mm`);
 const deg = (v) => `${(v * 180 / Math.PI).toFixed(2)}°`;
+// A status's diagnostic by name; null when absent or not computed.
+const diagnostic = (s, name) => {
+  const d = (s.diagnostics || []).find(([n]) => n === name);
+  return d ? d[1] : null;
+};
 
 // A small time plot of one series; horizontal reference lines in their own colours.
 class Plot {
@@ -85,8 +90,7 @@ export class Panel {
     if (s) {
       cell('mode', MODES[s.mode] || String(s.mode), s.mode).className = `v mode-${s.mode}`;
       cell('law', s.law, s.law);
-      cell('psi', deg(s.psi), s.psi);
-      cell('f-n', `${s.f_N.toFixed(3)} N`, s.f_N);
+      this.showDiagnostics(s.diagnostics || []);
       cell('ee-error', mm(s.ee_error), s.ee_error);
     }
     const dNow = s ? s.d_min : frame.d_report;
@@ -95,7 +99,24 @@ export class Panel {
     cell('closest', c && c.d !== null ? `${mm(c.d)} at ${c.t.toFixed(2)} s` : '–', c ? c.d : null);
     const d = frame.d_report !== undefined ? frame.d_report : (s ? s.d_min : null);
     this.distance.push(frame.t, d);
-    if (s) this.psi.push(frame.t, s.psi);
+    if (s) this.psi.push(frame.t, diagnostic(s, 'psi'));
+  }
+  // The law's own values by name (ControllerStatus.diagnostics), a row each; an arm angle in
+  // degrees, the rest as sent (SI).
+  showDiagnostics(list) {
+    const table = document.getElementById('diagnostics');
+    for (const [name, value] of list) {
+      const id = `diagnostic-${name}`;
+      if (!document.getElementById(id)) {
+        const row = table.insertRow();
+        row.insertCell().textContent = name;
+        const v = row.insertCell();
+        v.className = 'v';
+        v.id = id;
+      }
+      const text = value === null ? '–' : name === 'psi' ? deg(value) : Number(value).toPrecision(4);
+      cell(id, text, value);
+    }
   }
   draw() { this.distance.draw(); this.psi.draw(); }
 }

@@ -2,7 +2,7 @@
 //
 // A law has no ports. The controller gives it the arm model once (configure) and every cycle a
 // ControlInput (state, references, distance witnesses, time); the law writes a ControlOutput
-// (joint torques, mode, diagnostics).
+// (joint torques, mode, and the law's own named diagnostics, which its manifest declares).
 //
 // Real-time contract of update():
 //   - called once per control cycle (1 kHz), on the controller's thread, never concurrently;
@@ -17,6 +17,8 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
+#include <string_view>
 
 #include "selfmotion/arm/arm_part.hpp"
 #include "selfmotion/arm/model.hpp"
@@ -81,12 +83,24 @@ struct ControlOutput {
   Vector7 tau = Vector7::Zero();  // N m
   Mode mode = Mode::kNormal;
   bool request_hold = false;      // ask the trajectory to hold (time scaling)
-  // Diagnostics, published in ControllerStatus.
-  double psi = 0.0, x_N = 0.0, f_N = 0.0, Q = 0.0, d_min = 0.0;
-  double repulsion = 0.0;  // sum of f(d_i) over the witnesses, N
-  double ee_position_error = 0.0, ee_orientation_error = 0.0;
+  // What every law reports, published in ControllerStatus.
+  double d_min = 0.0;      // m, the nearest witness the law used
+  double repulsion = 0.0;  // N, the sum of the repulsive forces over the witnesses (0: none)
+  double ee_position_error = 0.0, ee_orientation_error = 0.0;  // m, rad
   Vector7 q_ddot = Vector7::Zero();  // the joint acceleration the law commands
+  // The law's own diagnostics, in the order its manifest declares them (ManifestBuilder::
+  // diagnostic); the status carries them by name. The controller sets all to NaN before every
+  // update(): a value the law does not write this cycle goes out as NaN.
+  std::array<double, kMaxDiagnostics> diagnostics{};
 };
+
+// The value of the diagnostic `name` in `out`, by the law's manifest; NaN when the law does not
+// declare it. For tests and tools (a linear search by name, not for the real-time path).
+inline double diagnostic(const PluginManifest& law, const ControlOutput& out, std::string_view name) {
+  for (std::size_t i = 0; i < law.diagnostics.size() && i < kMaxDiagnostics; ++i)
+    if (law.diagnostics[i].name == name) return out.diagnostics[i];
+  return std::numeric_limits<double>::quiet_NaN();
+}
 
 class ControlLaw {
  public:

@@ -5,19 +5,25 @@
 //
 // Columns: time_ns, cycle (the sample's stamp), then each field flattened: arrays with an index
 // suffix (q0..q6), 3-vectors with _x _y _z, quaternions with _w _x _y _z, the witnesses of a
-// DistanceReport as w0_.. w7_. Numbers are written shortest-round-trip (std::to_chars), so a
-// parsed value equals the recorded one; text fields have ',' '"' and line breaks replaced by '_'.
+// DistanceReport as w0_.. w7_, a ControllerStatus's diagnostics by their own names. Numbers are
+// written shortest-round-trip (std::to_chars), so a parsed value equals the recorded one; text fields have ',' '"' and line breaks replaced by '_'.
 #pragma once
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <string>
 #include <type_traits>
 
 #include "selfmotion/runtime/messages.hpp"
 
 namespace selfmotion::recording {
+
+// The diagnostic slots of a ControllerStatus (the IDL's array).
+inline constexpr std::size_t kStatusDiagnostics = sizeof(msg::ControllerStatus::diagnostics) / sizeof(msg::Diagnostic);
 
 // Appends values of one row to a fixed buffer; never allocates.
 class RowWriter {
@@ -100,6 +106,8 @@ inline constexpr const char* kIndex[] = {"0", "1", "2", "3", "4", "5", "6", "7",
 inline constexpr const char* kXyz[] = {"_x", "_y", "_z"};
 inline constexpr const char* kWxyz[] = {"_w", "_x", "_y", "_z"};
 inline constexpr const char* kWitness[] = {"w0_", "w1_", "w2_", "w3_", "w4_", "w5_", "w6_", "w7_"};
+inline constexpr const char* kDiagnostic[] = {"diagnostic0", "diagnostic1", "diagnostic2", "diagnostic3",
+                                              "diagnostic4", "diagnostic5", "diagnostic6", "diagnostic7"};
 static_assert(sizeof(kIndex) / sizeof(kIndex[0]) >= 16);
 
 // name + suffix[i] for every element; the suffix table gives the column names.
@@ -180,15 +188,43 @@ void visit(V& v, const msg::ControllerStatus& m) {
   detail::stamp(v, m.stamp);
   v.field("", "mode", m.mode);
   v.text("", "law", m.law, sizeof(m.law));
-  v.field("", "psi", m.psi);
-  v.field("", "x_N", m.x_N);
-  v.field("", "f_N", m.f_N);
-  v.field("", "Q", m.Q);
   v.field("", "repulsion", m.repulsion);
   v.field("", "d_min", m.d_min);
   v.field("", "ee_position_error", m.ee_position_error);
   v.field("", "ee_orientation_error", m.ee_orientation_error);
   v.field("", "errors", m.errors);
+  // Then one column per diagnostic, named by it (psi, x_N, ...): the header comes from the first
+  // sample (csv_header(sample)), and the controller keeps its slots for the whole run.
+  const std::size_t n = std::min<std::size_t>(m.diagnostic_count, kStatusDiagnostics);
+  for (std::size_t k = 0; k < n; ++k) {
+    const msg::Diagnostic& d = m.diagnostics[k];
+    v.field("", d.name[0] != '\0' ? d.name : detail::kDiagnostic[k], d.value);
+  }
+}
+
+// Brings `m`'s diagnostics into `layout`'s slots by name (the file's columns): a name the layout
+// lacks is dropped, a slot `m` lacks is NaN. A status from a controller keeps its slots, so this
+// changes nothing; it keeps a file whole if a status from another publisher arrives.
+inline void align_diagnostics(const msg::ControllerStatus& layout, msg::ControllerStatus& m) noexcept {
+  const std::size_t n = std::min<std::size_t>(layout.diagnostic_count, kStatusDiagnostics);
+  const std::size_t have = std::min<std::size_t>(m.diagnostic_count, kStatusDiagnostics);
+  bool same = n == have;
+  for (std::size_t k = 0; same && k < n; ++k)
+    same = std::strncmp(layout.diagnostics[k].name, m.diagnostics[k].name, sizeof(m.diagnostics[k].name)) == 0;
+  if (same) return;
+  msg::Diagnostic aligned[kStatusDiagnostics];
+  for (std::size_t k = 0; k < n; ++k) {
+    aligned[k] = layout.diagnostics[k];
+    aligned[k].value = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t j = 0; j < have; ++j) {
+      if (std::strncmp(layout.diagnostics[k].name, m.diagnostics[j].name, sizeof(m.diagnostics[j].name)) == 0) {
+        aligned[k].value = m.diagnostics[j].value;
+        break;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) m.diagnostics[k] = aligned[k];
+  m.diagnostic_count = static_cast<std::uint32_t>(n);
 }
 
 template <class V>
@@ -214,13 +250,18 @@ void visit(V& v, const msg::Health& m) {
   v.field("", "step_time_p99_s", m.step_time_p99_s);
 }
 
+// The header of a file whose first sample is `first` (a ControllerStatus names its diagnostics'
+// columns after the sample's; every other type has the same header whatever the sample).
 template <class T>
-std::string csv_header() {
+std::string csv_header(const T& first) {
   HeaderWriter h;
-  T zero{};
-  visit(h, zero);
+  visit(h, first);
   h.end_row();
   return h.line();
+}
+template <class T>
+std::string csv_header() {
+  return csv_header(T{});
 }
 
 template <class T>

@@ -20,7 +20,7 @@
 #include "selfmotion/runtime/status.hpp"
 
 #ifndef SELFMOTION_PLUGIN_ABI_VERSION
-#define SELFMOTION_PLUGIN_ABI_VERSION 3
+#define SELFMOTION_PLUGIN_ABI_VERSION 4
 #endif
 
 namespace selfmotion {
@@ -41,6 +41,17 @@ struct PortSpec {
   bool ground_truth = false;
 };
 
+// A named value a control law reports every cycle beside its torques (the arm angle, a null-space
+// coordinate, ...): the controller's status carries it by name to the recorder, the viewer, the
+// ROS 2 bridge and the run's summary. A law declares at most kMaxDiagnostics of them.
+inline constexpr std::size_t kMaxDiagnostics = 8;
+inline constexpr std::size_t kMaxDiagnosticName = 15;  // characters: [A-Za-z0-9_], a letter first
+struct DiagnosticSpec {
+  std::string name;
+  std::string unit;  // SI ("rad", "m", "N", "N m"); empty: dimensionless
+  std::string description;
+};
+
 struct PluginManifest {
   std::string name;
   PluginKind kind = PluginKind::kComponent;
@@ -56,6 +67,8 @@ struct PluginManifest {
   // Judges or records a run (task monitor, recorder): it has no outputs, so it may read the
   // simulation's ground truth without the control side learning of it.
   bool observer = false;
+  // A control law's diagnostics, in the order of ControlOutput::diagnostics (control_law.hpp).
+  std::vector<DiagnosticSpec> diagnostics;
 
   const PortSpec* find_input(const std::string& port) const;
   const PortSpec* find_output(const std::string& port) const;
@@ -102,6 +115,9 @@ class ManifestBuilder {
   // Marks the plugin as an observer (PluginManifest::observer); one with outputs is a
   // programming error: build() throws.
   ManifestBuilder& observer();
+  // Declares a control law's next diagnostic (DiagnosticSpec); a component's, a bad name, a
+  // repeated one or more than kMaxDiagnostics are programming errors: build() throws.
+  ManifestBuilder& diagnostic(std::string name, std::string unit, std::string description);
 
   // Rules over the parameters (parameters.hpp): checked by `selfmotion validate` at the
   // parameter's place and by the runtime before configure. A rule naming a parameter the

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstring>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -26,6 +28,7 @@ using PointCloud = selfmotion_msgs_PointCloud;
 using MapUpdate = selfmotion_msgs_MapUpdate;
 using Witness = selfmotion_msgs_Witness;
 using DistanceReport = selfmotion_msgs_DistanceReport;
+using Diagnostic = selfmotion_msgs_Diagnostic;
 using ControllerStatus = selfmotion_msgs_ControllerStatus;
 using JointPath = selfmotion_msgs_JointPath;
 using Health = selfmotion_msgs_Health;
@@ -77,6 +80,23 @@ SELFMOTION_DECLARE_MESSAGE(msg::NodeRequest)
 SELFMOTION_DECLARE_MESSAGE(msg::NodeReply)
 SELFMOTION_DECLARE_MESSAGE(msg::JointReference)
 #undef SELFMOTION_DECLARE_MESSAGE
+
+// The slot of a status's diagnostic `name` (psi, x_N, ...), or -1 when the status has none. A
+// controller keeps its slots for a run: a reader looks a name up once and checks the slot's name
+// after that (diagnostic_at). No allocation: fine on a real-time path.
+inline int find_diagnostic(const msg::ControllerStatus& s, std::string_view name) noexcept {
+  const std::uint32_t n = s.diagnostic_count < 8 ? s.diagnostic_count : 8;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::string_view have(s.diagnostics[k].name, strnlen(s.diagnostics[k].name, sizeof(s.diagnostics[k].name)));
+    if (have == name) return static_cast<int>(k);
+  }
+  return -1;
+}
+// The value of diagnostic `name`, NaN when the status has none (or the law left it unset).
+inline double diagnostic_value(const msg::ControllerStatus& s, std::string_view name) noexcept {
+  const int k = find_diagnostic(s, name);
+  return k < 0 ? std::numeric_limits<double>::quiet_NaN() : s.diagnostics[k].value;
+}
 
 // Copies a bounded C string field (char[N]) from a string, truncating; always terminated.
 template <std::size_t N>

@@ -18,7 +18,8 @@
 //   LoadsByNameWithAManifestOfItsKind   a control law's manifest, no ports, every parameter described
 //   StartsBumplessAtRest                at rest on its reference, start() then update() = gravity (1 % of effort)
 //   UpdateAllocatesNothingAndLocksNothing  200 updates: no malloc, no mutex lock on the calling thread
-//   FiniteTorquesForRandomValidStates   300 random states within the joint limits: finite torques
+//   FiniteTorquesForRandomValidStates   300 random states within the joint limits: finite torques;
+//                                       each declared diagnostic computed in some, no other written
 //   RefusesOutOfRangeParametersByName   the graph validator refuses its first bounded number set
 //                                       10x out of range, naming the law and the parameter
 // and the suite `ConformanceCounters` checks the counters themselves see an allocation and a lock.
