@@ -9,7 +9,8 @@ selfmotion::PluginManifest PostureHold::manifest() {
   selfmotion::ManifestBuilder m(SELFMOTION_PLUGIN_NAME, selfmotion::PluginKind::kControlLaw,
                                 "holds the posture it starts from");
   m.param_double("kp", 100.0, 0.0, 1e5, "1/s^2", "joint stiffness")
-      .param_double("kd", 20.0, 0.0, 1e4, "1/s", "joint damping");
+      .param_double("kd", 20.0, 0.0, 1e4, "1/s", "joint damping")
+      .diagnostic("posture_error", "rad", "the largest joint's distance from the held posture");
   return m.build();
 }
 
@@ -35,6 +36,7 @@ void PostureHold::update(const selfmotion::control::ControlInput& in, selfmotion
   out.q_ddot = kp_ * (q_hold_ - in.q) - kd_ * in.q_dot;
   out.tau = data_->M * out.q_ddot + data_->nle;
   out.mode = selfmotion::control::Mode::kNormal;
+  out.diagnostics[0] = (q_hold_ - in.q).cwiseAbs().maxCoeff();  // the manifest's first diagnostic
 }
 
 }  // namespace lab
