@@ -117,6 +117,12 @@ ManifestBuilder& ManifestBuilder::rule_count_matches(std::string list, std::stri
   return rule(selfmotion::rule_count_matches(std::move(list), std::move(other), per, offset, std::move(message)));
 }
 
+ManifestBuilder& ManifestBuilder::unit(std::string unit) {
+  if (m_.params.empty()) throw std::logic_error(m_.name + ": unit(\"" + unit + "\") before any parameter");
+  m_.params.back().unit = std::move(unit);
+  return *this;
+}
+
 ManifestBuilder& ManifestBuilder::from_section(std::string entry) {
   if (m_.params.empty()) throw std::logic_error(m_.name + ": from_section(\"" + entry + "\") before any parameter");
   m_.params.back().section = std::move(entry);

@@ -90,6 +90,9 @@ class ManifestBuilder {
                                  std::optional<std::size_t> size, double min, double max,
                                  std::string unit, std::string description);
 
+  // The last declared parameter's unit ("ms", "cycles"), for the shorthands that take none
+  // (param_int); shown by `plugins --describe` and in the pages' tables.
+  ManifestBuilder& unit(std::string unit);
   // The last declared parameter takes this graph section entry when a node leaves it unset
   // ("robot.urdf"; ParamSpec::section). A name outside the known sections, or a world.* entry
   // of a manifest not marked simulation(), is a programming error: build() throws.
