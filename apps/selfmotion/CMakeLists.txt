@@ -1,6 +1,7 @@
 add_executable(selfmotion_cli
   main.cpp
   graph_commands.cpp
+  plugin_markdown.cpp
   outcome.cpp
   echo_command.cpp
   request_command.cpp

@@ -11,6 +11,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "outcome.hpp"
+#include "plugin_markdown.hpp"
 #include "selfmotion/runtime/graph.hpp"
 #include "selfmotion/runtime/runtime.hpp"
 
@@ -45,10 +46,16 @@ Prints GRAPH as Graphviz DOT (nodes grouped by host), e.g.  selfmotion graph g.y
 With --view, the graph as `selfmotion run GRAPH --view` would run it: the viewer node and its feeds.
 )";
 
-constexpr const char* kPluginsUsage = R"(usage: selfmotion plugins [--describe NAME]
+constexpr const char* kPluginsUsage = R"(usage: selfmotion plugins [--describe NAME [--markdown [--ports]]]
 
 Lists the plugins on the search path ($SELFMOTION_PLUGIN_PATH, then the lib/selfmotion/plugins
 folder beside the selfmotion binary), or prints one plugin's ports and parameters.
+
+options:
+  --describe NAME   one plugin's ports and parameters, from its manifest
+  --markdown        with --describe: its parameter table in Markdown, as its page has it
+                    (docs/components/update_tables.sh pastes it into the pages)
+  --ports           with --markdown: its ports table instead
 )";
 
 std::atomic<bool> g_signalled{false};
@@ -221,11 +228,17 @@ int graph_command(int argc, char** argv) {
 }
 
 int plugins_command(int argc, char** argv) {
-  Args args(argc, argv, {"--describe"}, {});
+  Args args(argc, argv, {"--describe"}, {"--markdown", "--ports"});
   if (args.help()) return std::fputs(kPluginsUsage, stdout), 0;
   if (!args.error().empty()) return usage_error("plugins", args.error(), kPluginsUsage);
   if (!args.positional().empty()) {
     return usage_error("plugins", "unexpected argument '" + args.positional()[0] + "' (use --describe NAME)", kPluginsUsage);
+  }
+  if (args.has("--markdown") && !args.value("--describe")) {
+    return usage_error("plugins", "--markdown needs --describe NAME", kPluginsUsage);
+  }
+  if (args.has("--ports") && !args.has("--markdown")) {
+    return usage_error("plugins", "--ports needs --markdown", kPluginsUsage);
   }
   PluginRegistry registry;
   if (auto name = args.value("--describe")) {
@@ -237,22 +250,27 @@ int plugins_command(int argc, char** argv) {
       return 2;
     }
     const auto& m = lib->manifest();
+    if (args.has("--markdown")) {
+      std::fputs((args.has("--ports") ? ports_markdown(m) : parameters_markdown(m)).c_str(), stdout);
+      return 0;
+    }
     std::printf("%s (%s)\n  %s\n  library: %s\n", m.name.c_str(), to_string(m.kind), m.description.c_str(),
                 lib->path().c_str());
     if (m.simulation) std::printf("  side: simulation (may read the graph's world:)\n");
     else if (m.observer) std::printf("  side: observer (judges or records a run; may read the ground truth)\n");
     else if (m.kind == PluginKind::kComponent) std::printf("  side: control (knows the world through its inputs and known:)\n");
-    auto ports = [](const char* title, const std::vector<PortSpec>& list) {
+    // PortSpec::required means something for inputs only.
+    auto ports = [](const char* title, const std::vector<PortSpec>& list, bool inputs) {
       std::printf("%s:\n", title);
       if (list.empty()) std::printf("  (none)\n");
       for (const auto& p : list) {
         std::printf("  %-20s %-36s %s%s%s\n", p.name.c_str(), p.type->name, p.description.c_str(),
-                    p.required ? "" : " (optional)", p.ground_truth ? " (ground truth)" : "");
+                    inputs && !p.required ? " (optional)" : "", p.ground_truth ? " (ground truth)" : "");
       }
     };
     if (m.kind == PluginKind::kComponent) {
-      ports("inputs", m.inputs);
-      ports("outputs", m.outputs);
+      ports("inputs", m.inputs, true);
+      ports("outputs", m.outputs, false);
     }
     std::printf("parameters:\n");
     if (m.params.empty()) std::printf("  (none)\n");
@@ -264,7 +282,7 @@ int plugins_command(int argc, char** argv) {
       if (!p.choices.empty()) range = " one of " + to_string(ParamValue(p.choices));
       const std::string section = p.section.empty() ? "" : ", from the graph's " + p.section;
       std::printf("  %-20s %-15s %s%s%s%s\n      %s\n", p.name.c_str(), to_string(p.type),
-                  p.default_value ? ("default " + to_string(*p.default_value)).c_str() : "REQUIRED",
+                  p.default_value ? ("default " + default_text(*p.default_value)).c_str() : "REQUIRED",
                   p.unit.empty() ? "" : (" " + p.unit).c_str(), range.c_str(), section.c_str(), p.description.c_str());
     }
     return 0;

@@ -19,7 +19,9 @@ commands:
                          run a graph (all nodes, or those of host H)
   validate GRAPH [--set ...]   check a graph without running it
   graph GRAPH [--view]         print the graph as Graphviz DOT
-  plugins [--describe NAME]    list plugins, or print one's ports and parameters
+  plugins [--describe NAME [--markdown [--ports]]]
+                               list plugins, or print one's ports and parameters
+                               (--markdown: its page's parameter table)
   echo TOPIC [--count N] [--timeout S] [--domain N]
                                print a topic's samples as JSON lines
   experiment SPEC [--out DIR]  run an experiment's runs, check them, plot them

@@ -127,6 +127,8 @@ TEST(CliErrors, ValidateGraphPlugins) {
       {"plugins --describe nosuch", 2, "selfmotion plugins: unknown plugin 'nosuch' (searched: " + std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins)"},
       {"plugins extra", 2, "selfmotion plugins: unexpected argument 'extra' (use --describe NAME)"},
       {"plugins --describe", 2, "selfmotion plugins: --describe needs a value"},
+      {"plugins --markdown", 2, "selfmotion plugins: --markdown needs --describe NAME"},
+      {"plugins --describe relay --ports", 2, "selfmotion plugins: --ports needs --markdown"},
       {"nosuch", 2, "selfmotion: unknown command 'nosuch'"},
       {"", 2, "selfmotion - a dataflow runtime for redundant-arm control"},
       {"validate " + file("empty_graph.yaml", ""), 2,
@@ -138,6 +140,21 @@ TEST(CliErrors, ValidateGraphPlugins) {
   EXPECT_EQ(ok.exit_code, 0) << ok.out;
   const auto bad = run_process(kCli + " validate " + kGraph + " --set=controller.nullspace_avoidance.K=abc 2>&1", 60);
   EXPECT_EQ(bad.exit_code, 2) << bad.out;
+}
+
+// The pages' tables come from here (docs/components/update_tables.sh); an empty default is "".
+TEST(CliErrors, PluginsDescribeMarkdown) {
+  const auto md = run_process(kCli + " plugins --describe controller --markdown 2>&1", 60);
+  ASSERT_EQ(md.exit_code, 0) << md.out;
+  EXPECT_EQ(md.out.rfind("| parameter | default | range | description |\n|---|---|---|---|\n", 0), 0u) << md.out;
+  EXPECT_NE(md.out.find("| `urdf` | required (graph: `robot.urdf`) | |"), std::string::npos) << md.out;
+  EXPECT_NE(md.out.find("| `tip` | \"\" (graph: `robot.tip`) | |"), std::string::npos) << md.out;
+  EXPECT_NE(md.out.find("| `stale_state_ms` | 5 | [0.1, 10000] ms |"), std::string::npos) << md.out;
+  const auto ports = run_process(kCli + " plugins --describe controller --markdown --ports 2>&1", 60);
+  EXPECT_NE(ports.out.find("| `joint_state` | in, required | JointState |"), std::string::npos) << ports.out;
+  const auto plain = run_process(kCli + " plugins --describe controller 2>&1", 60);
+  EXPECT_NE(plain.out.find("default \"\""), std::string::npos) << plain.out;
+  EXPECT_EQ(plain.out.find("default ,"), std::string::npos) << plain.out;
 }
 
 TEST(CliErrors, EchoSwitchRequest) {
