@@ -73,43 +73,59 @@ class ArmSimulator final : public Component, private sim::StepObserver {
         .output<msg::SimTruth>("truth", "true arm-obstacle distances and contacts")
         .ground_truth()
         .output<msg::JointState>("joint_state_truth", "the simulated joints, for tests and recorders")
-        .param_string("urdf", "", {}, "robot description (relative: to the graph's folder); empty: the scene's robot.urdf")
+        .param_string("urdf", "", {},
+                      "robot description, 7 revolute joints (relative: to the graph's folder); empty: the scene's "
+                      "robot.urdf (relative: to the scene file's folder); validate opens and parses it")
         .from_section("robot.urdf")
-        .param_string("scene", "", {}, "scene file, docs/SCENES.md (relative: to the graph's folder); empty: no obstacles")
+        .param_string("scene", "", {},
+                      "scene file, docs/SCENES.md (relative: to the graph's folder); empty: no obstacles, base at "
+                      "the origin; validate opens and parses it")
         .from_section("world.scene")
         .param_string("geometry", "", {},
-                      "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
+                      "link capsules file, docs/PERCEPTION.md schema (relative: to the graph's folder); empty: "
+                      "<urdf folder>/<robot>.geometry.yaml if it exists; 'none': never")
         .from_section("robot.geometry")
-        .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
+        .param_double("link_radius", 0.04, 0.001, 1.0, "m",
+                      "capsule radius when there is no geometry file (one capsule per moving link, from its origin "
+                      "to each child link's origin)")
         .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg", "initial joint positions")
         .from_section("robot.q0_deg")
         .param_int("local_port", ppseco::kDefaultJointPort, 1, 65535, "UDP port of the joints on 127.0.0.1")
         .param_int("peer_port", ppseco::kDefaultHostPort, 1, 65535, "UDP port of the driver on 127.0.0.1")
-        .param_double("timestep", 0.001, 1e-4, 0.01, "s", "integration step, one bus cycle")
-        .param_string("integrator", "rk4", {"euler", "rk4", "implicit"}, "MuJoCo integrator")
+        .param_double("timestep", 0.001, 1e-4, 0.01, "s", "integration step = one bus cycle = one joint tick")
+        .param_string("integrator", "rk4", {"euler", "rk4", "implicit"},
+                      "MuJoCo integrator: euler (MuJoCo's semi-implicit, damping implicit), rk4, implicit")
         .param_bool("gravity", true, "simulate gravity")
-        .param_double("mass_scale", 1.0, 0.1, 10.0, "", "model mismatch: factor on every link mass")
-        .param_double("inertia_scale", 1.0, 0.1, 10.0, "", "model mismatch: factor on every link inertia")
-        .param_double("viscous_friction", 0.0, 0.0, 100.0, "N m s/rad", "joint viscous friction")
-        .param_double("coulomb_friction", 0.0, 0.0, 100.0, "N m", "joint Coulomb friction")
+        .param_double("mass_scale", 1.0, 0.1, 10.0, "", "model mismatch: factor on every link's mass")
+        .param_double("inertia_scale", 1.0, 0.1, 10.0, "",
+                      "model mismatch: factor on every link's inertia about its centre of mass")
+        .param_double("viscous_friction", 0.0, 0.0, 100.0, "N m s/rad", "joint damping (viscous friction)")
+        .param_double("coulomb_friction", 0.0, 0.0, 100.0, "N m", "joint friction loss (Coulomb friction)")
         .param_double("armature", 0.0, 0.0, 10.0, "kg m^2", "rotor inertia added to every joint")
         .param_bool("enforce_limits", true, "position and velocity limits raise joint faults")
-        .param_double("hold_timeconst", 0.01, 0.002, 1.0, "s", "joint-side position loop time constant")
+        .param_double("hold_timeconst", 0.01, 0.002, 1.0, "s",
+                      "time constant of the joint-side position loop (mode position_hold)")
         .param_int("watchdog_cycles", ppseco::kDefaultWatchdogCycles, 1, 255,
-                   "watchdog N before the first command frame sets it")
-        .param_double("command_drop_probability", 0.0, 0.0, 1.0, "", "host frames lost")
-        .param_double("command_corrupt_probability", 0.0, 0.0, 1.0, "", "host frames with a flipped bit")
+                   "watchdog N until the first command frame brings its own")
+        .unit("ticks")
+        .param_double("command_drop_probability", 0.0, 0.0, 1.0, "", "host frames lost before the joints read them")
+        .param_double("command_corrupt_probability", 0.0, 0.0, 1.0, "",
+                      "host frames with one bit flipped before the joints read them")
         .param_double("status_drop_probability", 0.0, 0.0, 1.0, "", "answers lost")
-        .param_double("status_corrupt_probability", 0.0, 0.0, 1.0, "", "answers with a flipped bit")
-        .param_double("status_delay_probability", 0.0, 0.0, 1.0, "", "answers held back")
-        .param_int("status_delay_cycles", 2, 1, 30, "how long a delayed answer is held back, cycles")
-        .param_int("fault_seed", 1, 0, std::numeric_limits<std::int64_t>::max(), "seed of the fault injection")
-        .param_int("silent_joint", 0, 0, 7, "joint that stops answering (1..7), 0: none")
+        .param_double("status_corrupt_probability", 0.0, 0.0, 1.0, "", "answers with one bit flipped")
+        .param_double("status_delay_probability", 0.0, 0.0, 1.0, "", "answers held back (for status_delay_cycles)")
+        .param_int("status_delay_cycles", 2, 1, 30, "how long a delayed answer is held back")
+        .unit("ticks")
+        .param_int("fault_seed", 1, 0, std::numeric_limits<std::int64_t>::max(), "seed of all fault decisions")
+        .param_int("silent_joint", 0, 0, 7, "joint 1..7 that stops answering; 0: none")
         .param_int("silent_after_cycles", 0, 0, std::numeric_limits<std::int64_t>::max(),
-                   "cycles after the first command until it falls silent; 0: from power-up")
+                   "ticks after the first command frame until it falls silent; 0: silent from power-up (then also "
+                   "missing from enumeration)")
+        .unit("ticks")
         .param_string("silent_mode", "frozen", {"frozen", "internal_fault"},
-                      "frozen: its status entry stops changing; internal_fault: marked faulted")
-        .param_int("truth_every", 1, 1, 100000, "publish truth every N physics steps")
+                      "frozen: its status entry repeats what it last said, applied_sequence stops advancing; "
+                      "internal_fault: the entry is also marked state fault, fault bit internal")
+        .param_int("truth_every", 1, 1, 100000, "publish truth and joint_state_truth every N physics steps")
         .rule(file_rules::urdf_file_rule("urdf"))
         .rule(file_rules::scene_file_rule("scene"))
         .build();

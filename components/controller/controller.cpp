@@ -61,22 +61,29 @@ PluginManifest Controller::manifest() {
       .input<msg::DistanceReport>("distance", "distance witnesses", false)
       .output<msg::JointCommand>("command", "joint torques, or a safe hold")
       .output<msg::ControllerStatus>("status", "mode and diagnostics, every cycle")
-      .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file)")
+      .param_string("urdf", std::nullopt, {},
+                    "robot description (relative to the graph file); validate loads it: an S-R-S chain, the tip, "
+                    "revolute joints with lower < upper")
       .from_section("robot.urdf")
       .param_string("tip", std::string(), {}, "tip frame (empty: the end of the chain)")
       .from_section("robot.tip")
-      .param_string("law", std::nullopt, {}, "the control law active at start; one of the node's laws:")
+      .param_string("law", std::nullopt, {}, "the control law active at start: one of the node's laws:")
       .param_string("path_law", std::string(), {},
-                    "law that follows joint paths: switched to while a joint reference moves, back when it is done "
-                    "(empty: no automatic hand-over)")
+                    "the law that follows joint paths (e.g. joint_trajectory): switched to when a joint reference "
+                    "in phase moving arrives, back to the previous law at its phase done (empty: no automatic "
+                    "hand-over)")
       .param_double("period_s", 1e-3, 1e-5, 1.0, "s", "control period the laws integrate with")
-      .param_double("stale_state_ms", 5.0, 0.1, 1e4, "ms", "a joint state older than this: safe hold")
-      .param_double("stale_reference_ms", 50.0, 0.1, 1e5, "ms", "a reference older than this: safe hold")
-      .param_double("stale_distance_ms", 50.0, 0.1, 1e5, "ms", "a distance report older than this: safe hold")
+      .param_double("stale_state_ms", 5.0, 0.1, 1e4, "ms",
+                    "realtime: a joint state older than this gives a safe hold")
+      .param_double("stale_reference_ms", 50.0, 0.1, 1e5, "ms",
+                    "realtime: a reference older than this gives a safe hold")
+      .param_double("stale_distance_ms", 50.0, 0.1, 1e5, "ms",
+                    "realtime: a distance report older than this gives a safe hold")
       .param_double("lockstep_wait_ms", 1000.0, 1.0, 1e5, "ms",
-                    "lockstep: how long to wait for the inputs matching a joint-state cycle")
+                    "lockstep: how long a cycle waits for its matching reference and distance report")
       .param_double("switch_blend_ms", 20.0, 0.0, 1000.0, "ms", "torque cross-fade of a law switch")
-      .param_double("torque_limit_ratio", 1.0, 0.0, 10.0, "", "commanded torques clamped to this x the effort limits")
+      .param_double("torque_limit_ratio", 1.0, 0.0, 10.0, "",
+                    "commands are clamped to this times the URDF effort limits")
       .rule(file_rules::urdf_file_rule("urdf", {.tip_param = "tip", .srs = true, .required = true}))
       .build();
 }

@@ -72,32 +72,46 @@ class DepthSensor final : public Component {
         .simulation()
         .input<msg::JointState>("joint_state", "arm pose; the arm is at q0_deg until one arrives", false)
         .output<msg::PointCloud>("points", "hits in the sensor frame, with the sensor pose")
-        .param_string("urdf", "", {}, "robot description (relative: to the graph's folder); empty: the scene's robot.urdf")
+        .param_string("urdf", "", {},
+                      "robot description, as the arm simulator's, so the sensor sees the simulated arm (relative: "
+                      "to the graph's folder); empty: the scene's robot.urdf; validate opens and parses it")
         .from_section("robot.urdf")
-        .param_string("scene", "", {}, "scene file, docs/SCENES.md (relative: to the graph's folder); empty: no obstacles")
+        .param_string("scene", "", {},
+                      "scene file, docs/SCENES.md, as the arm simulator's, so the sensor sees the simulated world "
+                      "(relative: to the graph's folder); empty: no obstacles; validate opens and parses it")
         .from_section("world.scene")
         .param_string("geometry", "", {},
-                      "link capsules file; empty: <urdf folder>/<robot>.geometry.yaml if present, 'none': never")
+                      "link capsules file, as the arm simulator's (relative: to the graph's folder); empty: <urdf "
+                      "folder>/<robot>.geometry.yaml if it exists; 'none': never")
         .from_section("robot.geometry")
-        .param_double("link_radius", 0.04, 0.001, 1.0, "m", "capsule radius when there is no geometry file")
+        .param_double("link_radius", 0.04, 0.001, 1.0, "m",
+                      "capsule radius when there is no geometry file, as the arm simulator's")
         .param_doubles("position", std::vector<double>{1.5, 0.0, 0.0}, std::nullopt, -100, 100, "m",
-                       "sensor origin in the base frame, 3 values per camera")
+                       "sensor origin, base frame; 3 values per camera (a rig of N cameras: 3N)")
         .param_doubles("look_at", std::vector<double>{0.0, 0.0, -0.4}, std::nullopt, -100, 100, "m",
-                       "a point on the optical axis, base frame, 3 values per camera")
+                       "a point on the optical axis, base frame; 3 values per camera")
         .param_doubles("up", std::vector<double>{0.0, 0.0, 1.0}, std::nullopt, -1, 1, "",
-                       "image up direction, base frame: 3 values for every camera, or 3 per camera")
-        .param_int("width", 160, 1, 4096, "image width, pixels")
-        .param_int("height", 120, 1, 4096, "image height, pixels")
-        .param_double("fov_deg", 60.0, 1.0, 179.0, "deg", "horizontal field of view")
-        .param_double("min_range", 0.05, 0.0, 100.0, "m", "nearer hits are dropped")
-        .param_double("max_range", 4.0, 0.01, 100.0, "m", "farther hits are dropped")
+                       "the image's up direction, base frame, as far as the optical axis allows (any, when "
+                       "parallel); 3 values for every camera, or 3 per camera")
+        .param_int("width", 160, 1, 4096, "image width")
+        .unit("pixels")
+        .param_int("height", 120, 1, 4096, "image height")
+        .unit("pixels")
+        .param_double("fov_deg", 60.0, 1.0, 179.0, "deg",
+                      "horizontal field of view; square pixels, so the vertical one follows from the aspect ratio")
+        .param_double("min_range", 0.05, 0.0, 100.0, "m", "nearer hits are dropped (after the noise)")
+        .param_double("max_range", 4.0, 0.01, 100.0, "m", "farther hits are dropped (after the noise)")
         .param_double("clear_range", 0.0, 0.0, 100.0, "m",
-                      "a ray without a return within max_range is sent as free up to here (0: dropped)")
-        .param_double("noise_sigma", 0.0, 0.0, 1.0, "m", "Gaussian range noise")
-        .param_int("seed", 1, 0, std::numeric_limits<std::int64_t>::max(), "noise seed")
-        .param_bool("see_arm", true, "the arm blocks rays")
-        .param_double("rate_hz", 10.0, 0.01, 1000.0, "Hz", "triggered: scans per second of simulated time")
-        .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg", "arm pose before a joint state")
+                      "at most max_range: a ray that hits nothing within max_range goes out in the cloud's "
+                      "clear_xyz as a point at this range, free up to it (0: dropped), so that what left the view "
+                      "into open space is cleared from the map")
+        .param_double("noise_sigma", 0.0, 0.0, 1.0, "m", "Gaussian noise on each pixel's range, along its ray")
+        .param_int("seed", 1, 0, std::numeric_limits<std::int64_t>::max(),
+                   "noise seed: the same seed and poses give the same clouds")
+        .param_bool("see_arm", true, "false: rays pass through the arm (the obstacles alone)")
+        .param_double("rate_hz", 10.0, 0.01, 1000.0, "Hz", "triggered activation: scans per second of simulated time")
+        .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg",
+                       "the arm's pose before the first joint state")
         .from_section("robot.q0_deg")
         .rule(file_rules::urdf_file_rule("urdf"))
         .rule(file_rules::scene_file_rule("scene"))

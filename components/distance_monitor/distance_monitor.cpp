@@ -66,25 +66,36 @@ class DistanceMonitor final : public Component {
         .input<msg::JointState>("joint_state", "arm pose; triggers the step")
         .input<msg::MapUpdate>("map", "occupancy map from octomap_fusion", false)
         .output<msg::DistanceReport>("distance", "minimum distance and one witness pair per obstacle")
-        .param_string("geometry", std::nullopt, {}, "arm capsules, configs/robots/NAME.geometry.yaml")
+        .param_string("geometry", std::nullopt, {},
+                      "the arm's capsules, configs/robots/NAME.geometry.yaml; validate parses it against its robot")
         .from_section("robot.geometry")
-        .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
+        .param_string("urdf", std::string(), {},
+                      "robot description (empty: the geometry file's urdf:); validate loads it")
         .from_section("robot.urdf")
-        .param_bool("arm_plane", true, "include the triangle S-E-W between upper arm and forearm")
+        .param_bool("arm_plane", true,
+                    "include the triangle S-E-W between upper arm and forearm, thickened by the thinner link's "
+                    "radius")
         .param_double("d_max", 0.2, 1e-3, 10.0, "m", "report range: obstacles farther away are not reported")
         .param_int("max_witnesses", 8, 0, 8, "K: witness pairs per report, one per obstacle")
         .param_string("fixtures", std::string(), {},
-                      "fixtures the deployment declares (a scene file of their own), measured exactly and dropped "
-                      "from the map; empty: the map only")
+                      "the fixtures the deployment declares (a scene file of their own, docs/SCENES.md), measured "
+                      "exactly, their voxels dropped from the map; poses go to the base frame through its "
+                      "robot.base; validate loads it; empty: the map only. The graph's world: file is refused here "
+                      "(the truth firewall, docs/ARCHITECTURE.md)")
         .from_section("known.fixtures")
-        .param_int("block_size", 8, 1, 64, "voxels per broad-phase block edge (a power of two)")
-        .param_int("cluster_reach", 2, 1, 4, "voxels this close (Chebyshev, in voxels) are one obstacle")
+        .param_int("block_size", 8, 1, 64, "voxels per edge of a broad-phase block; a power of two")
+        .unit("voxels")
+        .param_int("cluster_reach", 2, 1, 4,
+                   "voxels whose keys differ by at most this in every axis are one obstacle (1: 26-neighbours; 2 "
+                   "bridges one-voxel gaps)")
+        .unit("voxels")
         .param_bool("wait_for_map", false, "publish nothing until the first map has arrived")
         .param_double("map_poll_ms", 2.0, 0.1, 1000.0, "ms", "how often the map thread looks for updates")
         .param_double("map_latency_ms", 100.0, 1.0, 10000.0, "ms",
-                      "lockstep: the sensor chain's latency L; at time t the map holds the clouds taken up to t - L")
+                      "lockstep: the sensor chain's latency L; the step of simulated time t uses the map of every "
+                      "cloud taken at or before t - L, and of none after")
         .param_double("map_wait_ms", 30000.0, 1.0, 600000.0, "ms",
-                      "lockstep: how long (wall clock) a step waits for its map before the run faults")
+                      "lockstep: how long (wall clock) a step waits for that map before the run faults")
         .rule(file_rules::urdf_file_rule("urdf"))
         .rule(file_rules::geometry_file_rule("geometry", "urdf", true))
         .rule(file_rules::scene_file_rule("fixtures"))

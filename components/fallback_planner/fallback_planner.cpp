@@ -59,46 +59,69 @@ class FallbackPlanner final : public Component {
         .input<msg::MapUpdate>("map", "fused occupancy map", false)
         .input<msg::CartesianReference>("goal", "the task's goal pose, from the trajectory's goal output", false)
         .output<msg::JointPath>("path", "timed joint path to the goal")
-        .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file)")
+        .param_string("urdf", std::nullopt, {},
+                      "robot description (relative to the graph file); validate opens and parses it")
         .from_section("robot.urdf")
         .param_string("tip", std::string(), {}, "tip frame (empty: the end of the chain)")
         .from_section("robot.tip")
-        .param_string("geometry", std::nullopt, {}, "arm capsules (configs/robots/NAME.geometry.yaml)")
+        .param_string("geometry", std::nullopt, {},
+                      "the arm's capsules (configs/robots/NAME.geometry.yaml), as the distance monitor uses them; "
+                      "validate opens and parses it")
         .from_section("robot.geometry")
         .param_string("fixtures", std::string(), {},
-                      "fixtures the deployment declares (a scene file of their own), known exactly; empty: the map only")
+                      "the fixtures the deployment declares (a scene file of their own), counted exactly (empty: "
+                      "the map only); map voxels within a voxel diagonal of one are dropped, as in the monitor; "
+                      "validate opens and parses it; the world: file is refused")
         .from_section("known.fixtures")
         .param_doubles("goal_position", std::vector<double>{}, std::nullopt, -100.0, 100.0, "m",
-                       "a fixed goal tool point in B (3 values); empty: the goal input (the trajectory's task)")
+                       "a fixed goal tool point in B (3 values), for a planner without a trajectory; empty: the "
+                       "goal input (connecting both is refused at configure; neither too)")
         .param_doubles("goal_orientation_wxyz", std::vector<double>{0.0, 1.0, 0.0, 0.0}, 4, -1.0, 1.0, "",
-                       "the task's goal tool orientation, unit quaternion w,x,y,z")
-        .param_string("planner", std::string("RRTConnect"), planning::planner_names(), "OMPL geometric planner")
-        .param_double("time_budget_s", 1.0, 1e-3, 600.0, "s", "planning time budget (wall clock)")
-        .param_double("simplify_budget_s", 0.05, 0.0, 60.0, "s", "path simplification budget")
+                       "the fixed goal's tool orientation in B, unit quaternion w,x,y,z")
+        .param_string("planner", std::string("RRTConnect"), planning::planner_names(),
+                      "OMPL geometric planner by name")
+        .param_double("time_budget_s", 1.0, 1e-3, 600.0, "s", "planning budget (wall clock; realtime graphs)")
+        .param_double("simplify_budget_s", 0.05, 0.0, 60.0, "s",
+                      "budget of the shortcutting that follows (realtime graphs; lockstep runs its 10 rounds)")
         .param_double("margin", 0.02, 0.0, 1.0, "m", "clearance every state of the path keeps")
-        .param_double("min_margin", 0.012, 0.0, 1.0, "m", "least margin for a start already closer than margin")
-        .param_double("d_max", 0.08, 0.01, 10.0, "m", "range of the validity queries (their cost grows with it)")
+        .param_double("min_margin", 0.012, 0.0, 1.0, "m",
+                      "a start closer than margin + 2 mm relaxes it to 2 mm below its own clearance, but not below "
+                      "this")
+        .param_double("d_max", 0.08, 0.01, 10.0, "m",
+                      "range of the validity queries (their cost grows with it; a state farther than d_max counts "
+                      "as d_max)")
         .param_double("goal_d_max", 0.25, 0.01, 10.0, "m", "range of the goal family's clearance queries")
         .param_double("range", 0.0, 0.0, 100.0, "rad", "planner step in joint space (0: OMPL's default)")
-        .param_bool("enabled", true, "plan at all (false: only report triggers)")
-        .param_bool("on_fallback_request", true, "plan when the controller reports fallback requested")
-        .param_double("emergency_trigger_ms", 500.0, 0.0, 1e6, "ms", "plan when an emergency lasts this long")
+        .param_bool("enabled", true, "false: triggers are logged, nothing is planned")
+        .param_bool("on_fallback_request", true, "plan on kModeFallbackRequested")
+        .param_double("emergency_trigger_ms", 500.0, 0.0, 1e6, "ms",
+                      "plan when kModeEmergency lasts this long (0: never)")
         .param_int("max_plans", 3, 1, 1000, "plans per run at most")
-        .param_double("cooldown_s", 1.0, 0.0, 1e4, "s", "no trigger this long after a path ends")
-        .param_double("settle_speed", 0.05, 0.0, 100.0, "rad/s", "plan once every joint is slower than this")
+        .param_double("cooldown_s", 1.0, 0.0, 1e4, "s", "no trigger this long after a path's end")
+        .param_double("settle_speed", 0.05, 0.0, 100.0, "rad/s",
+                      "a trigger plans once every joint is slower than this")
         .param_double("settle_timeout_s", 1.5, 0.0, 100.0, "s", "or once this long has passed since the trigger")
-        .param_double("velocity_ratio", 0.5, 1e-3, 1.0, "", "path speed limit as a share of the URDF limits")
-        .param_double("max_acceleration", 2.0, 1e-3, 1e3, "rad/s^2", "path acceleration limit")
-        .param_double("sample_period_s", 0.05, 1e-3, 10.0, "s", "time between published waypoints")
-        .param_string("path_law", std::string("joint_trajectory"), {}, "the law that follows paths (no trigger while it runs)")
+        .param_double("velocity_ratio", 0.5, 1e-3, 1.0, "",
+                      "the path's speed limit: this share of the URDF speed limits")
+        .param_double("max_acceleration", 2.0, 1e-3, 1e3, "rad/s^2", "the path's acceleration limit")
+        .param_double("sample_period_s", 0.05, 1e-3, 10.0, "s",
+                      "time between waypoints (doubled until the path fits in 512)")
+        .param_string("path_law", std::string("joint_trajectory"), {},
+                      "the controller's law that follows paths: no trigger while the status names it")
         .param_double("plan_duration_ms", 500.0, 20.0, 60000.0, "ms",
-                      "lockstep: the simulated time a plan takes; its path is due that long after its trigger")
-        .param_int("max_iterations", 200000, 1, 100000000, "lockstep: planner iterations a plan may take (no wall-clock budget)")
-        .param_int("seed", 1, 1, 4294967295, "OMPL's random seed, set once per process before the first planner (0 not allowed)")
+                      "lockstep: the simulated time a plan counts for; the path is due this long after the status "
+                      "it was planned at")
+        .param_int("max_iterations", 200000, 1, 100000000,
+                   "lockstep: the planner's iterations (calls of its termination condition) a plan may take, "
+                   "instead of a wall-clock budget")
+        .param_int("seed", 1, 1, 4294967295,
+                   "OMPL's random seed, set once per process before its first planner exists")
         .param_double("map_latency_ms", 100.0, 1.0, 10000.0, "ms",
-                      "lockstep: a plan at time t uses the map of the clouds taken up to t - L (as the monitor)")
+                      "lockstep: a plan at time t uses the map of the clouds taken up to t - L, as the distance "
+                      "monitor")
         .param_double("map_wait_ms", 30000.0, 1.0, 600000.0, "ms",
-                      "lockstep: how long (wall clock) a plan waits for its map or joint state before the run faults")
+                      "lockstep: how long (wall clock) a plan waits for that map, or for the joint state of its "
+                      "status, before the run faults")
         .rule(file_rules::urdf_file_rule("urdf", {.tip_param = "tip", .required = true}))
         .rule(file_rules::geometry_file_rule("geometry", "urdf", true))
         .rule(file_rules::scene_file_rule("fixtures"))

@@ -23,9 +23,13 @@ class LatencyProbe final : public Component {
     return ManifestBuilder("latency_probe", PluginKind::kComponent,
                            "age of JointState samples on delivery (round trip of a ping chain)")
         .input<msg::JointState>("in", "samples stamped by a ping on this host")
-        .param_string("report_file", std::string(), {}, "statistics written here as JSON at cleanup (empty: log only)")
+        .param_string("report_file", std::string(), {},
+                      "statistics written here as JSON at cleanup (empty: log only)")
         .param_int("warmup", 200, 0, 1000000, "first samples left out of the statistics")
-        .param_int("capacity", 1000000, 1, 100000000, "samples kept for the statistics")
+        .unit("samples")
+        .param_int("capacity", 1000000, 1, 100000000,
+                   "samples kept for the statistics; reserved in configure, so the step allocates nothing")
+        .unit("samples")
         .build();
   }
 

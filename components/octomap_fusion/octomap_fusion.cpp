@@ -66,30 +66,43 @@ class OctomapFusion final : public Component {
         .input<msg::JointState>("joint_state", "arm pose for the self-filter", false)
         .output<msg::MapUpdate>("map", "the octree, full or the changed leaves")
         .param_double("resolution", 0.01, 1e-3, 1.0, "m", "voxel edge")
-        .param_double("max_range", 3.0, 0.0, 100.0, "m", "points beyond clear their ray to here (0: no limit)")
+        .param_double("max_range", 3.0, 0.0, 100.0, "m",
+                      "a point farther away clears its ray up to here and hits nothing (0: no limit)")
         .param_double("prob_hit", 0.7, 0.5, 1.0, "", "occupancy probability of a hit")
         .param_double("prob_miss", 0.35, 0.0, 0.5, "", "occupancy probability of a miss")
         .param_double("clamping_min", 0.12, 0.0, 0.5, "", "lower probability clamp")
         .param_double("clamping_max", 0.8, 0.5, 1.0, "",
-                      "upper probability clamp (0.8 with prob_miss 0.35: a voxel seen free 3 times is free)")
+                      "upper probability clamp; with prob_miss 0.35 a voxel seen free in 3 frames is free again")
         .param_double("occupancy_threshold", 0.5, 0.0, 1.0, "", "occupied above this probability")
-        .param_double("publish_rate", 0.0, 0.0, 1000.0, "Hz", "map publications per second (0: after every cloud)")
-        .param_bool("incremental", false, "publish the changed leaves between full maps")
-        .param_int("full_every", 10, 1, 1000000, "with incremental: every Nth publication is a full map")
-        .param_string("prior_map", std::string(), {}, "map to start from, .bt or .ot (empty: none)")
-        .param_string("save_path", std::string(), {}, ".bt written at cleanup and on 'save' (empty: none)")
-        .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
+        .param_double("publish_rate", 0.0, 0.0, 1000.0, "Hz",
+                      "map publications per second of the clouds' time stamps (0: after every cloud; realtime: "
+                      "after every scan of a camera rig, the clouds that share a stamp and wait together)")
+        .param_bool("incremental", false, "publish only the changed leaves between full maps")
+        .param_int("full_every", 10, 1, 1000000,
+                   "with incremental: every Nth publication is a full map (the first is)")
+        .param_string("prior_map", std::string(), {},
+                      ".bt or .ot file to start from, relative to the graph file; its resolution must be resolution "
+                      "(empty: none)")
+        .param_string("save_path", std::string(), {},
+                      ".bt written at cleanup (and by 'save' without an argument; empty: none)")
+        .param_string("urdf", std::string(), {},
+                      "robot description (empty: the geometry file's urdf:); validate opens and parses it")
         .from_section("robot.urdf")
-        .param_string("geometry", std::string(), {}, "arm capsules for the self-filter (empty: no filter)")
+        .param_string("geometry", std::string(), {},
+                      "the arm's capsules for the self-filter (configs/robots/NAME.geometry.yaml); empty: no "
+                      "self-filter; validate opens and parses it")
         .from_section("robot.geometry")
         .param_double("seen_through_bin_mrad", 0.0, 0.0, 100.0, "mrad",
-                      "clear occupied voxels a scan saw through, with rays binned this finely (0: off; about 1.5 pixels)")
+                      "clear the occupied voxels a scan saw through, its rays binned by direction this finely "
+                      "(about 1.5 pixels; 0: off); the rays without a return are then not cast")
         .param_bool("cast_rays", true,
-                    "clear the space every ray crosses (false: only the occupied voxels a scan saw through, which "
-                    "needs seen_through_bin_mrad; the map then knows occupied space, not free space)")
-        .param_double("self_filter_padding", 0.015, 0.0, 1.0, "m", "points this close to a capsule are the arm")
+                    "clear the space every ray crosses; false: only the occupied voxels a scan saw through (needs "
+                    "seen_through_bin_mrad > 0, else configure fails); the map then holds occupied space, not free "
+                    "space")
+        .param_double("self_filter_padding", 0.015, 0.0, 1.0, "m",
+                      "points closer than this to a capsule's surface are the arm")
         .param_double("self_filter_wait_ms", 200.0, 0.0, 10000.0, "ms",
-                      "how long a cloud waits for the joint state of its time stamp")
+                      "how long a cloud newer than every joint state waits for the joint state of its stamp")
         .param_double("self_filter_max_offset_ms", 5.0, 0.0, 10000.0, "ms",
                       "a cloud with no joint state this close to its stamp is dropped (its arm pose is unknown)")
         .rule(file_rules::urdf_file_rule("urdf"))

@@ -50,25 +50,36 @@ PluginManifest PpsecoDriver::manifest() {
                                 false)
       .output<msg::JointState>("joint_state", "q, q_dot, measured torque, status bits, driver state; every cycle")
       .output<msg::Health>("health", "bus counters and the driver state, at health_rate_hz")
-      .param_string("transport", std::string("udp"), {"udp", "device"}, "udp: the simulator on 127.0.0.1; device: hardware")
+      .param_string("transport", std::string("udp"), {"udp", "device"},
+                    "udp: the simulator on 127.0.0.1; device: the joints' device (hardware)")
       .param_int("local_port", 47101, 0, 65535, "udp: the driver's port on 127.0.0.1 (0: any free port)")
       .param_int("peer_port", 47102, 1, 65535, "udp: the joints' (simulator's) port on 127.0.0.1")
-      .param_string("device", std::string("/dev/ppseco0"), {}, "device: path of the joints' device")
+      .param_string("device", std::string("/dev/ppseco0"), {},
+                    "device: path of the joints' device (a packet device, or a byte stream such as a pty)")
       .param_string("urdf", std::string(), {},
-                    "robot description giving effort and position limits (relative to the graph file); "
-                    "empty: effort_limits only")
+                    "robot description giving effort and position limits (relative to the graph file; validate "
+                    "opens and parses it); empty: effort_limits only")
       .from_section("robot.urdf")
       .param_doubles("effort_limits", std::vector<double>{}, std::nullopt, 0.0, 1e6, "N m",
-                     "7 torque limits; with urdf the smaller of the two applies")
-      .param_int("max_state_age_cycles", 3, 1, 1000, "K: a torque command is sent only if built on a state this recent")
+                     "7 torque limits; with urdf the smaller of the two applies. With neither, configure fails")
+      .param_int("max_state_age_cycles", 3, 1, 1000,
+                 "K: a torque command is sent only if built on a state at most K cycles old")
+      .unit("cycles")
       .param_int("command_timeout_cycles", 3, 1, 1000,
-                 "cycles without a valid controller command before the safe hold (bounds K from above); "
-                 "lockstep: timed-out steps the driver waits before running cycles without the controller")
+                 "no valid command for this many cycles: safe hold. The machine has one bound: min(K, this). "
+                 "Lockstep: also the timed-out steps waited before cycles run without the controller")
+      .unit("cycles")
       .param_int("link_loss_cycles", 20, 2, 100000, "L: cycles without any accepted frame before the link is lost")
+      .unit("cycles")
       .param_int("enable_timeout_cycles", 200, 1, 100000, "E: enable frames before all joints must report holding")
+      .unit("frames")
       .param_int("fault_clear_cycles", 50, 1, 100000, "clear-fault frames one operator reset sends at most")
-      .param_int("watchdog_cycles", 5, 1, 255, "N: the joints brake after this many cycles without a valid command")
-      .param_double("period_us", 1000.0, 10.0, 1e6, "us", "bus cycle: lockstep time stamps (cycle x period)")
+      .unit("frames")
+      .param_int("watchdog_cycles", 5, 1, 255,
+                 "N, sent in every command frame: the joints brake after this many cycles without a valid command; "
+                 "must be below L")
+      .unit("cycles")
+      .param_double("period_us", 1000.0, 10.0, 1e6, "us", "the bus cycle, for lockstep time stamps (cycle x period)")
       .param_double("status_wait_us", 800.0, 0.0, 1e6, "us", "realtime: how long a step waits for its cycle's status")
       .param_double("lockstep_wait_ms", 1000.0, 1.0, 60000.0, "ms", "lockstep: how long each frame waits for its answer")
       .param_double("health_rate_hz", 10.0, 0.01, 1000.0, "Hz", "how often the health counters are published")

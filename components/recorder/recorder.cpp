@@ -143,10 +143,13 @@ class Recorder final : public Component {
         .input<msg::SimTruth>("truth", "simulator ground truth", false)
         .input<msg::Health>("health", "health counters", false)
         .param_string("output_dir", std::string("recordings/run"), {},
-                      "folder of the CSV files (created; relative to the working directory)")
+                      "folder of the CSV files, created if missing, relative to the working directory; files in it "
+                      "are overwritten")
         .param_int("decimation", 1, 1, 1000000, "write every Nth sample of each port (1: all)")
         .param_bool("mcap", false, "also write <output_dir>/recording.mcap (ROS /joint_states and /tf, every port as CDR)")
-        .param_string("urdf", "", {}, "robot description, for the MCAP file's joint names and /tf (relative: to the graph's folder)")
+        .param_string("urdf", "", {},
+                      "the arm, for the MCAP file's joint names and /tf (relative: to the graph's folder; validate "
+                      "opens and parses it); empty: no /joint_states, no /tf")
         .from_section("robot.urdf")
         .rule(file_rules::urdf_file_rule("urdf"))
         .build();

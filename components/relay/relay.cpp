@@ -14,7 +14,7 @@ class Relay final : public Component {
     return ManifestBuilder("relay", PluginKind::kComponent, "echoes JointState samples, optionally scaled")
         .input<msg::JointState>("in", "samples to echo")
         .output<msg::JointState>("out", "the echoed samples")
-        .param_double("gain", 1.0, -1e6, 1e6, "", "factor applied to q and q_dot")
+        .param_double("gain", 1.0, -1e6, 1e6, "", "factor applied to q and q_dot of every echoed sample")
         .build();
   }
 

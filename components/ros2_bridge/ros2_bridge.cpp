@@ -141,7 +141,8 @@ class Ros2Bridge final : public Component {
         .output<msg::CartesianReference>("goal",
                                          "the last tool goal received on rt/selfmotion/goal (geometry_msgs/"
                                          "PoseStamped), in the base frame, phase done, no motion")
-        .param_string("urdf", std::nullopt, {}, "robot description (relative to the graph file): joint and link names")
+        .param_string("urdf", std::nullopt, {},
+                      "robot description (relative to the graph file): the joint names and the link frames")
         .from_section("robot.urdf")
         .param_string("tip", std::string(), {}, "tool frame (empty: the end of the chain)")
         .from_section("robot.tip")
@@ -151,9 +152,10 @@ class Ros2Bridge final : public Component {
         .param_bool("publish_tf", true, "publish rt/tf (the link frames from forward kinematics)")
         .param_bool("publish_clock", true,
                     "publish rt/clock (rosgraph_msgs/Clock, the graph's time) with each joint state, for ROS nodes "
-                    "with use_sim_time")
+                    "with use_sim_time; false when something else on the domain is ROS's clock")
         .param_string("namespace", std::string(), {},
-                      "ROS 2 namespace of the topics (e.g. arm: rt/arm/joint_states); empty: none")
+                      "a ROS 2 namespace for the topics: arm gives rt/arm/joint_states (/arm/joint_states in ROS); "
+                      "empty: none")
         .build();
   }
 

@@ -79,21 +79,26 @@ class TaskMonitor final : public Component {
         .from_section("robot.urdf")
         .param_string("tip", std::string(), {}, "tool frame (empty: the end of the chain), as the controller's")
         .from_section("robot.tip")
-        .param_double("settle_s", 4.0, 0.0, 1e4, "s", "done: at the goal and at rest this long; then the run stops")
+        .param_double("settle_s", 4.0, 0.0, 1e4, "s",
+                      "done: at the goal and at rest this long without a break; then the run stops")
         .param_double("done_tolerance_m", 0.001, 1e-6, 10.0, "m", "at the goal: tool point this close to the final pose")
         .param_double("done_orientation_tolerance_rad", 0.01, 1e-6, 3.2, "rad",
                       "at the goal: tool orientation this close to the final pose")
         .param_double("rest_speed_m_s", 0.001, 0.0, 100.0, "m/s", "at rest: tool-point speed at most this")
         .param_double("rest_angular_speed_rad_s", 0.1, 0.0, 100.0, "rad/s", "at rest: tool angular speed at most this")
-        .param_double("stall_s", 2.0, 0.01, 1e6, "s", "stalled: no progress this long (and the task not done)")
-        .param_double("max_duration_s", 60.0, 0.1, 1e6, "s", "stop the run after this long whatever happens")
-        .param_double("progress_period_s", 1.0, 0.0, 1e4, "s", "a progress line this often (0: none)")
+        .param_double("stall_s", 2.0, 0.01, 1e6, "s", "stalled: no progress this long, the task not done")
+        .param_double("max_duration_s", 60.0, 0.1, 1e6, "s",
+                      "stop the run after this long in any case (the run's time: simulated in lockstep)")
+        .param_double("progress_period_s", 1.0, 0.0, 1e4, "s",
+                      "a progress line this often (simulated time in lockstep; 0: none)")
         .param_double("reaction_distance_m", 0.05, 0.0, 10.0, "m",
                       "reaction_ms counts from the first cycle the true distance is below this (the law's d_safe)")
         .param_double("compare_below_m", 0.1, 0.0, 100.0, "m",
-                      "the seen distance is compared with the truth where the truth is below this")
+                      "perception is checked where the true distance is below this: the seen distance is compared "
+                      "with the truth")
         .param_double("overstatement_tolerance_m", 0.001, 0.0, 1.0, "m",
-                      "perception_overstated_cycles counts cycles seen farther than the truth by more")
+                      "a cycle counts as overstated (perception_overstated_cycles) when seen farther than the truth "
+                      "by more")
         .build();
   }
 

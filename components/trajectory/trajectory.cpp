@@ -87,24 +87,30 @@ class Trajectory final : public Component {
         .param_doubles("waypoints", std::vector<double>{0.2, 0.0, -0.5, 0.0, 0.0, -0.5}, std::nullopt, -100.0, 100.0,
                        "m", "tool-point waypoints in the base frame, flattened x,y,z triples, at least 2 points")
         .param_doubles("durations", std::vector<double>{6.0}, std::nullopt, 1e-3, 1e6, "s",
-                       "duration of each segment (one per pair of consecutive waypoints), > 0")
+                       "duration of each segment: one per pair of consecutive waypoints (waypoints - 1), > 0")
         .param_doubles("orientation_wxyz", std::vector<double>{0.0, 1.0, 0.0, 0.0}, std::nullopt, -1.0, 1.0, "",
                        "tool orientation as a unit quaternion w,x,y,z: 4 values for every waypoint, or 4 per "
-                       "waypoint; default: 180 deg about x (tool z along -z of the base)")
+                       "waypoint; default: 180 deg about x (tool z along -z of the base, pointing straight down)")
         .param_double("start_hold_s", 2.0, 0.0, 1e6, "s", "time at the first waypoint before the first segment")
         .param_double("emergency_hold_ramp_s", 0.05, 1e-3, 60.0, "s",
-                      "a hold asked for by an emergency (or safe-hold) status stops the task this quickly")
+                      "the ramp of a hold that an emergency or safe-hold status asks for: the task stops this "
+                      "quickly; its resume takes hold_ramp_s")
         .param_double("hold_ramp_s", 0.5, 1e-3, 60.0, "s",
                       "duration of the time-scaling ramp of a hold (to rest) and of a resume")
         .param_bool("hold_on_fallback_request", false,
                     "status kModeFallbackRequested holds the task until a joint path arrives (a planner takes over)")
         .param_double("path_wait_ms", 30000.0, 1.0, 600000.0, "ms",
-                      "lockstep: how long (wall clock) a step waits for the path publisher's promise before the run faults")
+                      "lockstep, with joint_path connected: how long (wall clock) a step waits for the path "
+                      "publisher's promise before the run faults")
         .param_string("joint_path_end", std::string("resume"), {"resume", "finish"},
-                      "when a joint path ends: resume the Cartesian task, or finish it (the path reached its goal)")
+                      "when a joint path ends: resume the held Cartesian task, or finish it (the path took the tool "
+                      "to the task's goal: task time jumps to the end, the reference to the last waypoint, phase "
+                      "done)")
         .param_bool("loop", false,
-                    "repeat the task forever: after the last waypoint and loop_hold_s, back to the first, hold, again")
-        .param_double("loop_hold_s", 2.0, 0.0, 1e6, "s", "with loop: time at rest at each end of a loop")
+                    "repeat the task forever: after the last waypoint and loop_hold_s, back to the first, hold, "
+                    "again; needs joint_path_end: resume")
+        .param_double("loop_hold_s", 2.0, 0.0, 1e6, "s",
+                      "with loop: time at rest at each end of a loop (0: turn straight round, still rest-to-rest)")
         .param_string("urdf", std::string(), {},
                       "robot description (relative to the graph file); given: the task is checked against the arm "
                       "before the first reference (reach, start, feasibility: docs/PREFLIGHT.md); empty: no checks")
@@ -112,7 +118,7 @@ class Trajectory final : public Component {
         .param_string("tip", std::string(), {}, "with urdf: the tool frame (empty: the end of the chain)")
         .from_section("robot.tip")
         .param_double("start_tolerance", 0.01, 0.0, 10.0, "m",
-                      "with urdf: the measured tool position may be this far from the first waypoint, else refused")
+                      "with urdf: how far the measured tool position may be from the first waypoint, else refused")
         .param_double("start_orientation_tolerance_deg", 5.0, 0.0, 180.0, "deg",
                       "with urdf: the measured tool orientation may be this far from the first waypoint's")
         .param_double("feasibility_margin", 0.9, 0.01, 1.0, "",

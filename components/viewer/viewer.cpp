@@ -72,20 +72,28 @@ class Viewer final : public Component {
         .input<msg::DistanceReport>("distance", "witness pairs and the minimum distance", false)
         .input<msg::ControllerStatus>("status", "controller mode, psi, f_N, d_min, errors", false)
         .input<msg::CartesianReference>("reference", "end-effector reference", false)
-        .param_string("address", std::string("127.0.0.1"), {}, "address to listen on (loopback unless the graph says otherwise)")
+        .param_string("address", std::string("127.0.0.1"), {},
+                      "listen address (loopback; another one only when the graph sets it)")
         .param_int("port", 8765, 1, 65535, "HTTP and WebSocket port")
-        .param_string("web_root", std::string(), {}, "folder of the page (empty: viewer_web/ beside the plugin)")
-        .param_string("geometry", std::string(), {}, "arm capsules, configs/robots/NAME.geometry.yaml (empty: no arm)")
+        .param_string("web_root", std::string(), {},
+                      "the page's folder (empty: viewer_web/ beside the plugin, built there, installed there)")
+        .param_string("geometry", std::string(), {},
+                      "arm capsules, configs/robots/NAME.geometry.yaml (empty: no arm); --view copies the graph's; "
+                      "validate opens and parses it")
         .from_section("robot.geometry")
-        .param_string("urdf", std::string(), {}, "robot description (empty: the geometry file's urdf:)")
+        .param_string("urdf", std::string(), {},
+                      "robot description (empty: the geometry file's urdf:); validate opens and parses it")
         .from_section("robot.urdf")
-        .param_string("scene", std::string(), {}, "scene file: its true obstacles (empty: none)")
+        .param_string("scene", std::string(), {},
+                      "scene file whose true obstacles are drawn (empty: none); --view copies the graph's; validate "
+                      "opens and parses it")
         .from_section("world.scene")
-        .param_double("d_safe", 0.05, 0.0, 10.0, "m", "witness lines nearer than this are drawn amber")
-        .param_double("d_lim", 0.01, 0.0, 10.0, "m", "witness lines nearer than this are drawn red")
+        .param_double("d_safe", 0.05, 0.0, 10.0, "m",
+                      "witness colours: green beyond d_safe, amber within; --view copies the law's")
+        .param_double("d_lim", 0.01, 0.0, 10.0, "m", "witness colours: red within d_lim; --view copies the law's")
         .param_double("map_period_s", 0.2, 0.0, 60.0, "s", "send the map's changes at most this often")
-        .param_int("max_voxels", 200000, 0, 10000000, "voxels sent at most")
-        .param_int("history_points", 20000, 10, 10000000, "points kept for the plots and paths")
+        .param_int("max_voxels", 200000, 0, 10000000, "voxels sent at most (a warning once when the map has more)")
+        .param_int("history_points", 20000, 10, 10000000, "plot and path points kept for a client that connects late")
         .param_string("replay_dir", std::string(), {}, "recorder folder to replay (empty: live)")
         .param_double("replay_speed", 1.0, 0.01, 100.0, "", "replay time per wall-clock time")
         .rule(file_rules::urdf_file_rule("urdf"))

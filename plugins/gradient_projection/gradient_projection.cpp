@@ -57,14 +57,16 @@ class GradientProjection final : public control::ControlLaw {
   static PluginManifest manifest() {
     ManifestBuilder m("gradient_projection", PluginKind::kControlLaw,
                       "peer law: distance-potential gradient projected into the task's null space (no arm angle)");
-    m.param_double("K", 6.0, 0.0, 1e4, "N m", "repulsion gain of f(d) = K (1/d - 1/d_safe)")
+    m.param_double("K", 6.0, 0.0, 1e4, "N m", "repulsion gain of f(d) = K (1/d - 1/d_safe), as nullspace_avoidance")
         .param_double("d_safe", 0.05, 1e-4, 10.0, "m", "distance below which the obstacle repels")
-        .param_double("d_lim", 0.01, 1e-5, 10.0, "m", "distance below which the repulsion is f_max (emergency)")
+        .param_double("d_lim", 0.01, 1e-5, 10.0, "m",
+                      "distance below which the repulsion is f_max (emergency); d_lim < d_safe (a manifest rule)")
         .param_double("gradient_gain", 650.0, 0.0, 1e4, "1/(kg m^2)",
                       "k_g: joint acceleration per N m of repulsion torque J_p^T f n (an inverse inertia; "
                       "650 = 1 / (M_N rho0^2), nullspace_avoidance's M_N = 0.02 kg at a 0.28 m elbow lever)")
         .param_double("joint_damping", 50.0, 0.0, 1e3, "1/s",
-                      "D_q: null-space joint damping, q_ddot_0 -= D_q q_dot (50 = D_N / M_N of nullspace_avoidance)")
+                      "D_q: null-space joint damping, q_ddot_0 -= D_q q_dot (50 = D_N / M_N of "
+                      "nullspace_avoidance); must be > 0 when gradient_gain > 0 (a manifest rule)")
         .param_double("emergency_ramp_ms", 30.0, 1.0, 1000.0, "ms", "task stiffness ramps to zero / back within this")
         .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this")
         // The arm-angle law's bounds on self-motion and its approach lead, the same names and

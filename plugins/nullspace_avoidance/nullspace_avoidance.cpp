@@ -49,18 +49,25 @@ class NullspaceAvoidance final : public control::ControlLaw {
   static PluginManifest manifest() {
     ManifestBuilder m("nullspace_avoidance", PluginKind::kControlLaw,
                       "null-space obstacle avoidance by self-motion (arm angle, potential field, mass-damper)");
-    m.param_double("K", 6.0, 0.0, 1e4, "N m", "repulsion gain of f(d) = K (1/d - 1/d_safe)")
+    m.param_double("K", 6.0, 0.0, 1e4, "N m", "repulsion gain of f(d) = K (1/d - 1/d_safe) (eq. 19 corrected)")
         .param_double("d_safe", 0.05, 1e-4, 10.0, "m", "distance below which the obstacle repels")
-        .param_double("d_lim", 0.01, 1e-5, 10.0, "m", "distance below which the repulsion is f_max (emergency)")
-        .param_double("M_N", 0.02, 0.0, 1e3, "kg", "null-space mass (0: first-order velocity loop of gain k_v)")
-        .param_double("D_N", 1.0, 1e-6, 1e5, "N s/m", "null-space damping")
+        .param_double("d_lim", 0.01, 1e-5, 10.0, "m",
+                      "distance below which the repulsion is f_max (emergency); d_lim < d_safe (a manifest rule: "
+                      "validate refuses it at the parameter)")
+        .param_double("M_N", 0.02, 0.0, 1e3, "kg",
+                      "null-space mass on x_N = rho0 o(psi) (0: first-order velocity loop of gain k_v)")
+        .param_double("D_N", 1.0, 1e-6, 1e5, "N s/m", "null-space damping on x_N")
         .param_double("K_N", 0.0, 0.0, 1e6, "N/m", "null-space stiffness back to psi = 0 (0: the paper's eq. 21)")
-        .param_double("k_v", 1000.0, 1.0, 1e5, "1/s", "velocity-loop gain when M_N = 0 (stable for k_v dt < ~1)")
+        .param_double("k_v", 1000.0, 1.0, 1e5, "1/s",
+                      "velocity-loop gain when M_N = 0 (stable for k_v dt < ~1; refused above k_v dt = 1.5)")
         .param_string("o_function", std::string("simple"), {"simple", "classic", "euler"},
                       "null-space coordinate from the arm angle (Table 1): psi, sin psi, 2 sin(psi/2)")
-        .param_double("emergency_ramp_ms", 30.0, 1.0, 1000.0, "ms", "task gains ramp to zero / back within this")
+        .param_double("emergency_ramp_ms", 30.0, 1.0, 1000.0, "ms",
+                      "below d_lim the task gains ramp to zero within this (not when the part too close is one "
+                      "self-motion cannot move), back above d_lim + resume_hysteresis")
         .param_double("resume_hysteresis", 0.005, 0.0, 1.0, "m", "leave emergency above d_lim + this")
-        .param_double("fallback_window_ms", 200.0, 1.0, 1e5, "ms", "how long self-motion must be stuck")
+        .param_double("fallback_window_ms", 200.0, 1.0, 1e5, "ms",
+                      "\"fallback requested\" when self-motion has had no leverage and d has not grown for this long")
         .param_double("fallback_q_ratio", 0.05, 0.0, 1.0, "", "self-motion is stuck when |Q| is below this share of sum f |dp/dpsi|")
         .param_double("max_joint_speed_ratio", 0.5, 0.0, 1.0, "",
                       "share of each joint's velocity limit the self-motion may use (0: unbounded, the paper's law)")
@@ -77,7 +84,8 @@ class NullspaceAvoidance final : public control::ControlLaw {
         .param_double("joint_acceleration_limit", 10.0, 1e-3, 1e4, "rad/s^2",
                       "the joints' acceleration limit (URDF has none), for max_joint_acceleration_ratio")
         .param_double("observer_ms", 50.0, 0.0, 1e4, "ms",
-                      "null-space disturbance observer time constant (0: off, the paper's law)");
+                      "null-space disturbance observer time constant (0: off, the paper's law; "
+                      "docs/CONTROL_LAWS.md, deviations)");
     m.rule_less("d_lim", "d_safe", "d_lim < d_safe (the emergency distance inside the repulsion's reach)");
     control::ExtendedInverseDynamics::declare_params(m);
     return m.build();
