@@ -18,3 +18,10 @@ target_link_libraries(selfmotion_cli PRIVATE selfmotion::runtime selfmotion::arm
 target_compile_options(selfmotion_cli PRIVATE ${SELFMOTION_WARNINGS})
 # The CLI is the one binary users start: building it builds the plugins it loads.
 add_dependencies(selfmotion_cli selfmotion_plugins)
+
+# `cmake --build build --target docs_tables`: the pages' parameter tables, regenerated from the
+# manifests (docs/components/update_tables.sh; the docs_tables_test checks them).
+add_custom_target(docs_tables
+  COMMAND bash ${PROJECT_SOURCE_DIR}/docs/components/update_tables.sh ${PROJECT_BINARY_DIR}
+  DEPENDS selfmotion_cli
+  COMMENT "Regenerating the generated tables of docs/components/*.md and docs/CONTROL_LAWS.md")
