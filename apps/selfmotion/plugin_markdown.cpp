@@ -85,14 +85,12 @@ std::string parameters_markdown(const PluginManifest& m) {
 
 std::string ports_markdown(const PluginManifest& m) {
   std::string out = "| port | direction | type | description |\n|---|---|---|---|\n";
-  for (const auto& p : m.inputs) {
-    out += "| " + code(p.name) + " | " + (p.required ? "in, required" : "in, optional") + " | " + short_type(p.type->name) +
-           " | " + cell(p.description) + " |\n";
-  }
-  for (const auto& p : m.outputs) {
-    out += "| " + code(p.name) + " | " + (p.ground_truth ? "out, ground truth" : "out") + " | " + short_type(p.type->name) +
-           " | " + cell(p.description) + " |\n";
-  }
+  const auto row = [&out](const PortSpec& p, const char* direction) {
+    out += "| " + code(p.name) + " | " + direction + " | " + short_type(p.type->name) + " | " + cell(p.description) +
+           " |\n";
+  };
+  for (const auto& p : m.inputs) row(p, p.required ? "in, required" : "in, optional");
+  for (const auto& p : m.outputs) row(p, p.ground_truth ? "out, ground truth" : "out");
   return out;
 }
 
