@@ -285,6 +285,13 @@ int plugins_command(int argc, char** argv) {
                   p.default_value ? ("default " + default_text(*p.default_value)).c_str() : "REQUIRED",
                   p.unit.empty() ? "" : (" " + p.unit).c_str(), range.c_str(), section.c_str(), p.description.c_str());
     }
+    if (m.kind == PluginKind::kControlLaw) {
+      // What the controller's status carries of this law, by name (ControlOutput::diagnostics).
+      std::printf("diagnostics:\n");
+      if (m.diagnostics.empty()) std::printf("  (none)\n");
+      for (const auto& d : m.diagnostics)
+        std::printf("  %-20s %-15s %s\n", d.name.c_str(), d.unit.empty() ? "-" : d.unit.c_str(), d.description.c_str());
+    }
     return 0;
   }
   std::printf("search path:\n");

@@ -155,6 +155,13 @@ TEST(CliErrors, PluginsDescribeMarkdown) {
   const auto plain = run_process(kCli + " plugins --describe controller 2>&1", 60);
   EXPECT_NE(plain.out.find("default \"\""), std::string::npos) << plain.out;
   EXPECT_EQ(plain.out.find("default ,"), std::string::npos) << plain.out;
+  // A law lists the diagnostics its status carries, with their units.
+  const auto law = run_process(kCli + " plugins --describe nullspace_avoidance 2>&1", 60);
+  ASSERT_EQ(law.exit_code, 0) << law.out;
+  const std::size_t at = law.out.find("diagnostics:\n");
+  ASSERT_NE(at, std::string::npos) << law.out;
+  for (const char* line : {"  psi                  rad", "  x_N                  m", "  f_N                  N", "  Q                    N m"})
+    EXPECT_NE(law.out.find(line, at), std::string::npos) << line << "\n" << law.out;
 }
 
 TEST(CliErrors, EchoSwitchRequest) {
