@@ -1,7 +1,9 @@
 // The MCAP file's CDR: sensor_msgs/msg/JointState against bytes computed by hand; Cyclone's CDR
 // of every selfmotion type the recorder takes against an independent field-by-field encoder of
 // selfmotion_msgs.idl (so the omgidl channels say what their schema says); and the MCAP
-// writer's framing (magic, record lengths, summary offsets, footer).
+// writer's framing (magic, record lengths, summary offsets, footer); the reader of
+// geometry_msgs/msg/PoseStamped (the viewer's Foxglove goals) against bytes computed by hand, and
+// its refusal of malformed bytes.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -201,6 +203,53 @@ void expect_cyclone_matches(T m) {
   encode_selfmotion(ours, m);
   cyclone_cdr(cyclone, *MessageTraits<T>::type().descriptor, &m);
   EXPECT_EQ(hex(cyclone), hex(ours)) << MessageTraits<T>::type().name;
+}
+
+// PoseStamped {sec 7, nanosec 9, frame_id "base", position (1, -2, 0.5), orientation (0, 0, 0, 1)}:
+// the string ends at byte 17 after the header, the doubles start aligned at 24.
+Bytes pose_stamped_bytes() {
+  Bytes b = {0x00, 0x01, 0x00, 0x00, 7, 0, 0, 0, 9, 0, 0, 0, 5, 0, 0, 0, 'b', 'a', 's', 'e', 0};
+  b.resize(4 + 24, 0);
+  for (double v : {1.0, -2.0, 0.5, 0.0, 0.0, 0.0, 1.0}) {
+    std::uint8_t raw[8];
+    std::memcpy(raw, &v, 8);
+    b.insert(b.end(), raw, raw + 8);
+  }
+  return b;
+}
+
+TEST(RosCdrReader, PoseStampedMatchesHandComputedBytes) {
+  const Bytes b = pose_stamped_bytes();
+  ASSERT_EQ(b.size(), 84u);
+  RosPoseStamped m;
+  ASSERT_EQ(decode_ros_pose_stamped(b.data(), b.size(), m), "");
+  EXPECT_EQ(m.sec, 7);
+  EXPECT_EQ(m.nanosec, 9u);
+  EXPECT_EQ(m.frame_id, "base");
+  EXPECT_EQ(m.position[0], 1.0);
+  EXPECT_EQ(m.position[1], -2.0);
+  EXPECT_EQ(m.position[2], 0.5);
+  EXPECT_EQ(m.orientation_xyzw[3], 1.0);
+  Bytes written;
+  encode_ros_pose_stamped(written, m);
+  EXPECT_EQ(hex(written), hex(b));
+}
+
+TEST(RosCdrReader, RefusesMalformedBytesAndSaysWhere) {
+  const Bytes good = pose_stamped_bytes();
+  RosPoseStamped m;
+  for (std::size_t n = 0; n < good.size(); ++n) {
+    EXPECT_NE(decode_ros_pose_stamped(good.data(), n, m), "") << "truncated to " << n << " bytes";
+  }
+  Bytes big_endian = good;
+  big_endian[1] = 0x00;
+  EXPECT_NE(decode_ros_pose_stamped(big_endian.data(), big_endian.size(), m).find("00 01"), std::string::npos);
+  Bytes long_string = good;
+  long_string[12] = 0xff;  // frame_id length 255: past the end
+  EXPECT_NE(decode_ros_pose_stamped(long_string.data(), long_string.size(), m).find("does not fit"), std::string::npos);
+  Bytes no_nul_length = good;
+  no_nul_length[12] = 0;  // length 0: not even the NUL
+  EXPECT_NE(decode_ros_pose_stamped(no_nul_length.data(), no_nul_length.size(), m), "");
 }
 
 TEST(McapCdr, CycloneWritesEverySelfmotionTypeAsItsIdlSays) {
