@@ -44,7 +44,7 @@ add_custom_command(
 add_custom_target(selfmotion_viewer_web DEPENDS ${VIEWER_WEB_DIR}/viewer.js ${VIEWER_WEB_DIR}/index.html)
 
 # Frames, recordings, voxel sets and the server: a static library for the plugin and its tests.
-add_library(selfmotion_viewer_core STATIC frames.cpp recording.cpp recording_mcap.cpp voxel_set.cpp web_server.cpp)
+add_library(selfmotion_viewer_core STATIC foxglove_server.cpp frames.cpp recording.cpp recording_mcap.cpp voxel_set.cpp web_server.cpp)
 target_include_directories(selfmotion_viewer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(selfmotion_viewer_core PUBLIC selfmotion::arm selfmotion::geometry selfmotion::scene
   selfmotion::runtime selfmotion::recording civetweb::civetweb)

@@ -1,6 +1,8 @@
 // viewer: a live 3D view of a running graph in the browser, or of a recorded run (replay). It
 // serves the page (three.js, built at build time into viewer_web/ beside this plugin) and a
-// WebSocket /ws over which it streams JSON messages (frames.hpp).
+// WebSocket /ws over which it streams JSON messages (frames.hpp). With foxglove_port set it also
+// speaks the Foxglove WebSocket protocol on that port (foxglove_server.hpp): /joint_states and /tf
+// as ROS 2 CDR for Foxglove Studio, and tool goals from it on /selfmotion/goal.
 //
 // Ports (in, all optional):
 //   joint_state  JointState          the arm: capsules and S-E-W triangle by forward kinematics, tip path
@@ -8,13 +10,21 @@
 //   distance     DistanceReport      witness pairs; every report counts for the closest approach
 //   status       ControllerStatus    mode, law, psi, f_N, d_min, end-effector error
 //   reference    CartesianReference  the reference path of the tip
+// Ports (out):
+//   goal         CartesianReference  the last valid goal a Foxglove client sent on /selfmotion/goal
+//                                    (base frame, phase done), written by the next step
 // Params:  address, port, web_root, geometry, urdf, scene, d_safe, d_lim, map_period_s,
-//          max_voxels, history_points, replay_dir, replay_speed (docs/components/viewer.md).
+//          max_voxels, history_points, replay_dir, replay_speed, foxglove_port
+//          (docs/components/viewer.md).
+// Summary: viewer.frames_sent, .clients, .closest_distance_m; with Foxglove on: .foxglove_clients,
+//          .foxglove_messages_sent, .foxglove_goals_received, .foxglove_goals_rejected,
+//          .foxglove_bad_requests.
 // Rate:    periodic, `rate: 30` (each step sends one frame to every client).
 // Threading: the step runs on the viewer's own thread: it takes the newest sample of each port
 //          (older ones are dropped, never queued), all waiting distance reports, and all map
 //          updates; civetweb serves HTTP and reads WebSockets on its own threads. Nothing here
-//          is on the real-time path: publishers never wait for the viewer.
+//          is on the real-time path: publishers never wait for the viewer. The Foxglove endpoint
+//          encodes and sends on its own thread; the step only hands it the newest joint state.
 // Replay:  with replay_dir set the ports are unused; the samples come from the recorder's CSV
 //          files, and the page's play / pause / seek messages move the time.
 #include <dlfcn.h>
@@ -24,9 +34,11 @@
 #include <filesystem>
 #include <memory>
 
+#include "foxglove_server.hpp"
 #include "frames.hpp"
 #include "recording.hpp"
 #include "selfmotion/geometry/occupied_map.hpp"
+#include "selfmotion/geometry/arm_geometry.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "voxel_set.hpp"
@@ -72,6 +84,9 @@ class Viewer final : public Component {
         .input<msg::DistanceReport>("distance", "witness pairs and the minimum distance", false)
         .input<msg::ControllerStatus>("status", "controller mode, psi, f_N, d_min, errors", false)
         .input<msg::CartesianReference>("reference", "end-effector reference", false)
+        .output<msg::CartesianReference>("goal",
+                                         "the last tool goal a Foxglove client sent on /selfmotion/goal (geometry_msgs/"
+                                         "PoseStamped), in the base frame, phase done, no motion")
         .param_string("address", std::string("127.0.0.1"), {}, "address to listen on (loopback unless the graph says otherwise)")
         .param_int("port", 8765, 1, 65535, "HTTP and WebSocket port")
         .param_string("web_root", std::string(), {}, "folder of the page (empty: viewer_web/ beside the plugin)")
@@ -88,6 +103,9 @@ class Viewer final : public Component {
         .param_int("history_points", 20000, 10, 10000000, "points kept for the plots and paths")
         .param_string("replay_dir", std::string(), {}, "recorder folder to replay (empty: live)")
         .param_double("replay_speed", 1.0, 0.01, 100.0, "", "replay time per wall-clock time")
+        .param_int("foxglove_port", 0, 0, 65535,
+                   "Foxglove WebSocket port (foxglove.websocket.v1: /joint_states, /tf, goals on /selfmotion/goal) "
+                   "on the address above; 0: off. Needs the robot's urdf")
         .rule(file_rules::urdf_file_rule("urdf"))
         .rule(file_rules::geometry_file_rule("geometry", "urdf"))
         .rule(file_rules::scene_file_rule("scene"))
@@ -103,6 +121,7 @@ class Viewer final : public Component {
     distance_in_ = ctx.input<msg::DistanceReport>("distance");
     status_in_ = ctx.input<msg::ControllerStatus>("status");
     reference_in_ = ctx.input<msg::CartesianReference>("reference");
+    goal_out_ = ctx.output<msg::CartesianReference>("goal");
     options_.address = p.get_string("address");
     options_.port = static_cast<int>(p.get_int("port"));
     options_.root = p.get_string("web_root").empty() ? default_web_root() : ctx.resolve_path(p.get_string("web_root"));
@@ -116,6 +135,7 @@ class Viewer final : public Component {
     map_ = geometry::OccupiedMap(max_voxels_);
     history_points_ = static_cast<std::size_t>(p.get_int("history_points"));
     speed_ = p.get_double("replay_speed");
+    if (Status s = configure_foxglove(ctx); !s.ok()) return s;
     try {
       if (!p.get_string("geometry").empty()) {
         const std::string urdf = p.get_string("urdf").empty() ? std::string() : ctx.resolve_path(p.get_string("urdf"));
@@ -152,6 +172,16 @@ class Viewer final : public Component {
       return Status::Error(e.what());
     }
     log_->info("viewer on http://{}:{}/ ({})", options_.address, options_.port, recording_ ? "replay" : "live");
+    if (foxglove_model_) {
+      try {
+        foxglove_ = std::make_unique<viewer::FoxgloveServer>(foxglove_options_, foxglove_model_, log_);
+      } catch (const std::exception& e) {
+        server_.reset();
+        return Status::Error("parameter 'foxglove_port': " + std::string(e.what()));
+      }
+      log_->info("Foxglove WebSocket on ws://{}:{} (/joint_states, /tf; goals on /selfmotion/goal)",
+                 foxglove_options_.address, foxglove_options_.port);
+    }
     return Status::Ok();
   }
 
@@ -162,6 +192,7 @@ class Viewer final : public Component {
       voxel_delta_ = nullptr;
     }
     server_->broadcast(frame.dump(), [this] { return hello().dump(); });
+    if (foxglove_) step_foxglove();
     return StepResult::kOk;
   }
 
@@ -171,6 +202,18 @@ class Viewer final : public Component {
       ctx_->report("viewer.clients", static_cast<std::int64_t>(server_->clients_seen()));
     }
     if (std::isfinite(closest_.d)) ctx_->report("viewer.closest_distance_m", closest_.d);
+    if (foxglove_) {
+      const viewer::FoxgloveServer::Counters c = foxglove_->counters();
+      auto count = [](std::uint64_t v) { return static_cast<std::int64_t>(v); };
+      ctx_->report("viewer.foxglove_clients", count(c.clients));
+      ctx_->report("viewer.foxglove_messages_sent", count(c.messages_sent));
+      ctx_->report("viewer.foxglove_goals_received", count(c.goals_received));
+      ctx_->report("viewer.foxglove_goals_rejected", count(c.goals_rejected));
+      ctx_->report("viewer.foxglove_bad_requests", count(c.bad_requests));
+      log_->info("foxglove summary: {} clients, {} messages sent, {} goals received, {} rejected, {} bad requests",
+                 c.clients, c.messages_sent, c.goals_received, c.goals_rejected, c.bad_requests);
+      foxglove_.reset();
+    }
     server_.reset();
     return Status::Ok();
   }
@@ -181,6 +224,48 @@ class Viewer final : public Component {
 
  private:
   double rel_s(std::int64_t t_ns) const { return static_cast<double>(t_ns - t0_ns_) * 1e-9; }
+
+  // foxglove_port > 0: the endpoint's options and the robot model it needs (joint names, /tf).
+  Status configure_foxglove(Context& ctx) {
+    const Parameters& p = ctx.params();
+    foxglove_options_.port = static_cast<int>(p.get_int("foxglove_port"));
+    if (foxglove_options_.port == 0) return Status::Ok();
+    if (foxglove_options_.port == options_.port) {
+      return Status::Error("parameter 'foxglove_port': expected a port other than 'port' (" + std::to_string(options_.port) + ")");
+    }
+    foxglove_options_.address = options_.address;
+    foxglove_options_.graph = ctx.graph_name();
+    foxglove_options_.name = "selfmotion viewer (" + ctx.graph_name() + ")";
+    std::string urdf = p.get_string("urdf").empty() ? std::string() : ctx.resolve_path(p.get_string("urdf"));
+    try {
+      if (urdf.empty() && !p.get_string("geometry").empty()) {
+        urdf = geometry::geometry_urdf_path(ctx.resolve_path(p.get_string("geometry")));
+      }
+      if (urdf.empty()) return Status::Error("parameter 'foxglove_port': the endpoint needs the robot: set urdf or geometry");
+      foxglove_model_ = std::make_shared<const arm::ArmModel>(arm::ArmModel::from_urdf_file(urdf));
+    } catch (const std::exception& e) {
+      return Status::Error("parameter 'foxglove_port': the robot '" + urdf + "': " + e.what());
+    }
+    return Status::Ok();
+  }
+
+  // Hands the newest joint state (live: the one taken this step; replay: the one at the replay
+  // time) to the endpoint's thread, and gives a goal from a client out on `goal`.
+  void step_foxglove() {
+    if (!recording_ && js_fresh_) {
+      foxglove_->publish(js_);
+    } else if (recording_) {
+      const long i = viewer::last_at(recording_->joint_state, t_ns_);
+      if (i >= 0 && i != replay_js_published_) foxglove_->publish(recording_->joint_state[static_cast<std::size_t>(i)]);
+      replay_js_published_ = i;
+    }
+    js_fresh_ = false;
+    msg::CartesianReference goal{};
+    if (foxglove_->take_goal(goal)) {
+      goal.stamp = have_js_ ? js_.stamp : msg::Stamp{ctx_->now_ns(), 0};
+      goal_out_->write(goal);
+    }
+  }
 
   json hello() const {
     json voxels = {{"type", "voxels"}, {"full", true}, {"resolution", voxel_resolution_}};
@@ -227,7 +312,7 @@ class Viewer final : public Component {
   json live_frame(const StepInfo& info) {
     if (joint_in_->take(js_)) {
       if (!have_t0_) t0_ns_ = js_.stamp.time_ns, have_t0_ = true;
-      have_js_ = true;
+      have_js_ = js_fresh_ = true;
     }
     bool have_d = have_d_;
     distance_in_->take_each(scratch_distance_, [&](const msg::DistanceReport& r) {
@@ -351,6 +436,12 @@ class Viewer final : public Component {
   InputPort<msg::CartesianReference>* reference_in_ = nullptr;
   viewer::WebServer::Options options_;
   std::unique_ptr<viewer::WebServer> server_;
+  OutputPort<msg::CartesianReference>* goal_out_ = nullptr;
+  viewer::FoxgloveServer::Options foxglove_options_;
+  std::shared_ptr<const arm::ArmModel> foxglove_model_;  // set when foxglove_port > 0
+  std::unique_ptr<viewer::FoxgloveServer> foxglove_;
+  bool js_fresh_ = false;
+  long replay_js_published_ = -1;
   std::unique_ptr<viewer::ArmPoser> arm_;
   json obstacles_ = json::array();
   scene::Scene scene_;
@@ -386,6 +477,7 @@ class Viewer final : public Component {
 
  public:
   ~Viewer() override {
+    foxglove_.reset();
     server_.reset();
     dds_sample_free(&scratch_map_, &selfmotion_msgs_MapUpdate_desc, DDS_FREE_CONTENTS);
   }
