@@ -67,8 +67,10 @@ FoxgloveServer::FoxgloveServer(const Options& options, std::shared_ptr<const arm
 
   mg_init_library(0);
   const std::string listen = options.address + ":" + std::to_string(options.port);
+  // A write to a client that stopped reading gives up after request_timeout_ms, so that a stuck
+  // client holds the sender thread (and the viewer's shutdown) for seconds at most.
   const char* config[] = {"listening_ports", listen.c_str(), "num_threads", "8", "websocket_timeout_ms", "3600000",
-                          nullptr};
+                          "request_timeout_ms", "5000", nullptr};
   mg_callbacks callbacks{};
   char error[256] = {0};
   mg_init_data init{};

@@ -50,7 +50,7 @@ namespace selfmotion::viewer {
 class FoxgloveServer {
  public:
   struct Options {
-    std::string address = "127.0.0.1";
+    std::string address = "127.0.0.1";  // the viewer always keeps it on loopback (goals come in here)
     int port = 0;
     std::string name = "selfmotion viewer";  // serverInfo's name
     std::string graph;                        // in serverInfo's metadata

@@ -77,7 +77,8 @@ class Viewer final : public Component {
   static PluginManifest manifest() {
     return ManifestBuilder("viewer", PluginKind::kComponent,
                            "live 3D view in the browser (arm, map, witnesses, paths, status) or a replay of a recording")
-        // A display: it shows the simulated world's true obstacles and feeds no other node.
+        // A display: it shows the simulated world's true obstacles; its one output, goal, carries
+        // only what a Foxglove user sends, never what the viewer knows of the world.
         .simulation()
         .input<msg::JointState>("joint_state", "arm pose", false)
         .input<msg::MapUpdate>("map", "occupancy map (full or incremental)", false)
@@ -105,7 +106,7 @@ class Viewer final : public Component {
         .param_double("replay_speed", 1.0, 0.01, 100.0, "", "replay time per wall-clock time")
         .param_int("foxglove_port", 0, 0, 65535,
                    "Foxglove WebSocket port (foxglove.websocket.v1: /joint_states, /tf, goals on /selfmotion/goal) "
-                   "on the address above; 0: off. Needs the robot's urdf")
+                   "on 127.0.0.1 only; 0: off. Needs the robot's urdf")
         .rule(file_rules::urdf_file_rule("urdf"))
         .rule(file_rules::geometry_file_rule("geometry", "urdf"))
         .rule(file_rules::scene_file_rule("scene"))
@@ -233,7 +234,8 @@ class Viewer final : public Component {
     if (foxglove_options_.port == options_.port) {
       return Status::Error("parameter 'foxglove_port': expected a port other than 'port' (" + std::to_string(options_.port) + ")");
     }
-    foxglove_options_.address = options_.address;
+    // Loopback whatever `address` says: a client here may send the arm goals.
+    foxglove_options_.address = "127.0.0.1";
     foxglove_options_.graph = ctx.graph_name();
     foxglove_options_.name = "selfmotion viewer (" + ctx.graph_name() + ")";
     std::string urdf = p.get_string("urdf").empty() ? std::string() : ctx.resolve_path(p.get_string("urdf"));
