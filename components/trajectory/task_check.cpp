@@ -84,6 +84,33 @@ std::string TaskCheck::check_reach(const CartesianPath& path, std::size_t segmen
   return {};
 }
 
+arm::ReachResult TaskCheck::reach(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const noexcept {
+  return arm::srs_reach(reach_, p, q.toRotationMatrix(), 1e-9);
+}
+
+std::string TaskCheck::goal_out_of_reach(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const {
+  const arm::ReachResult r = reach(p, q);
+  if (r.reachable) return {};
+  return "the goal at " + fmt3(p) + " m with orientation (w x y z) " + quat(q) + " is out of reach: " +
+         out_of_reach(r, reach_);
+}
+
+std::string TaskCheck::check_goal_segment(const CartesianPath::Segment& seg) const {
+  constexpr int kSamples = 200;
+  for (int k = 1; k < kSamples; ++k) {
+    const double s = static_cast<double>(k) / kSamples;
+    const Eigen::Vector3d p = seg.p_a + s * seg.dp;
+    const Eigen::Quaterniond q = seg.quat_a * Eigen::Quaterniond(Eigen::AngleAxisd(seg.angle * s, seg.axis_body));
+    const arm::ReachResult r = arm::srs_reach(reach_, p, q.toRotationMatrix(), 1e-9);
+    if (!r.reachable) {
+      return "the straight line from the reference at " + fmt3(seg.p_a) + " m to the goal at " +
+             fmt3(Eigen::Vector3d(seg.p_a + seg.dp)) + " m leaves the arm's reach " + num("%.0f", 100 * s) +
+             " % of the way, at " + fmt3(p) + " m: " + out_of_reach(r, reach_);
+    }
+  }
+  return {};
+}
+
 std::string TaskCheck::check_start(const CartesianPath& path, const arm::Vector7& q, double tolerance_m,
                                    double tolerance_rad) {
   arm::forward_kinematics(*model_, data_, q);

@@ -48,6 +48,12 @@ class TaskCheck {
   // point along the path's first `segments` segments is within reach, else the first that is not.
   std::string check_reach(const CartesianPath& path, std::size_t segments) const;
 
+  // A goal (goal_plan.hpp): the pose's reach (allocation-free), and the message when it is out of
+  // reach; the segment to it sampled as a waypoint's segment is.
+  arm::ReachResult reach(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const noexcept;
+  std::string goal_out_of_reach(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const;
+  std::string check_goal_segment(const CartesianPath::Segment& segment) const;
+
   // Empty when the tool at q is within the tolerances of the path's start pose.
   std::string check_start(const CartesianPath& path, const arm::Vector7& q, double tolerance_m,
                           double tolerance_rad);

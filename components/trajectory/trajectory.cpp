@@ -20,6 +20,15 @@
 //                           the task, kModeNormal or kModeAvoiding resumes it; with
 //                           hold_on_fallback_request, kModeFallbackRequested holds it until a
 //                           joint path arrives
+//          new_goal         (CartesianReference) optional in; a tool goal received at run time
+//                           (p_B, quat_B; e.g. the ros2_bridge's goal): it replaces the rest of
+//                           the task. The task comes to rest first (at once where the reference
+//                           rests, else along a hold ramp), then the goal is checked from there
+//                           (goal_plan.hpp, on a worker thread: reach along the segment, the
+//                           shortest feasible duration from the measured q) and followed by one
+//                           rest-to-rest segment; a refused goal leaves the task as it was (it
+//                           resumes), logged (throttled) and counted; an accepted one is
+//                           re-published on `goal`. Needs urdf.
 //          joint_path       (JointPath) optional in; a timed joint path, followed by cubic Hermite
 //                           interpolation; the Cartesian task holds until the path ends, then
 //                           resumes, or with joint_path_end: finish ends where the path took the tool.
@@ -31,7 +40,11 @@
 // Params:  waypoints, durations, orientation_wxyz, start_hold_s, hold_ramp_s, emergency_hold_ramp_s,
 //          hold_on_fallback_request, joint_path_end, loop, loop_hold_s; with urdf (and tip) the
 //          pre-flight (task_check.hpp): start_tolerance, start_orientation_tolerance_deg,
-//          feasibility_margin, joint_acceleration_limit (see manifest()).
+//          feasibility_margin, joint_acceleration_limit; goals: goal_min_duration_s,
+//          goal_max_duration_s (see manifest()).
+// Summary (with new_goal connected): <node>.goals_received, .goals_accepted, .goals_refused,
+//          .goals_superseded; of the last accepted goal: .goal_position_m, .goal_orientation_wxyz,
+//          .goal_duration_s, .goal_shortest_duration_s.
 // Pre-flight (with urdf): at configure every waypoint and segment within reach (Status::Invalid);
 //          on the first joint state the measured tool at the first waypoint and every segment
 //          feasible from the measured q; nothing is published before that has passed, and a
@@ -44,7 +57,9 @@
 //     joint state's stamp unchanged, so the controller pairs reference and state of one cycle.
 // Holding is time scaling: task time advances at sigma in [0, 1], ramped over hold_ramp_s along
 // the same polynomial; the published v and a are the exact derivatives of the published p.
-// Threading: step on the node's thread; on_request on the service thread (atomic hand-over).
+// Threading: step on the node's thread; on_request on the service thread (atomic hand-over);
+// with new_goal, a worker thread plans goals (one job at a time, handed over through an atomic;
+// a lockstep step waits for its job, so a goal starts at the cycle it was checked in).
 // Real-time: the step allocates nothing, locks nothing of its own, throws nothing; logs only on
 // events (a completed loop among them), at most ten lines a second of each kind.
 #include <algorithm>
@@ -56,6 +71,7 @@
 #include <utility>
 #include <vector>
 
+#include "goal_plan.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "task_check.hpp"
@@ -84,6 +100,10 @@ class Trajectory final : public Component {
         .input<msg::ControllerStatus>("status", "emergency or safe hold holds the task, normal/avoiding resumes",
                                       false)
         .input<msg::JointPath>("joint_path", "timed joint path to follow before resuming the task", false)
+        .input<msg::CartesianReference>("new_goal",
+                                        "a tool goal at run time (p_B, quat_B): replaces the rest of the task after "
+                                        "the same checks as a waypoint's; needs urdf",
+                                        false)
         .param_doubles("waypoints", std::vector<double>{0.2, 0.0, -0.5, 0.0, 0.0, -0.5}, std::nullopt, -100.0, 100.0,
                        "m", "tool-point waypoints in the base frame, flattened x,y,z triples, at least 2 points")
         .param_doubles("durations", std::vector<double>{6.0}, std::nullopt, 1e-3, 1e6, "s",
@@ -119,6 +139,11 @@ class Trajectory final : public Component {
                       "with urdf: every segment's peak joint velocity and acceleration within this x the limits")
         .param_double("joint_acceleration_limit", 10.0, 1e-3, 1e4, "rad/s^2",
                       "with urdf: the joints' acceleration limit (URDF has none; velocity limits come from it)")
+        .param_double("goal_min_duration_s", 1.0, 1e-3, 1e4, "s",
+                      "new_goal: a goal's segment lasts the shortest feasible duration (feasibility_margin x the "
+                      "joints' limits), but at least this")
+        .param_double("goal_max_duration_s", 60.0, 1e-3, 1e6, "s",
+                      "new_goal: a goal whose shortest feasible duration is longer is refused")
         .rule_multiple_of("waypoints", 3, 2, "x,y,z triples, at least 2 points (6 values)")
         .rule_count_matches("durations", "waypoints", 3, -1, "one duration per segment (waypoints / 3 - 1 values)")
         .rule(orientation_rule())
@@ -189,7 +214,9 @@ class Trajectory final : public Component {
       try {
         arm::LoadOptions o;
         o.tip_frame = p.get_string("tip");
-        check_ = std::make_unique<tj::TaskCheck>(std::make_shared<const arm::ArmModel>(arm::ArmModel::from_urdf_file(path, o)));
+        auto model = std::make_shared<const arm::ArmModel>(arm::ArmModel::from_urdf_file(path, o));
+        check_ = std::make_unique<tj::TaskCheck>(model);
+        goal_check_ = std::make_unique<tj::TaskCheck>(model);  // the worker's own workspace
       } catch (const std::exception& e) {
         return Status::Invalid("parameter 'urdf' (" + path + "): " + e.what());
       }
@@ -201,6 +228,10 @@ class Trajectory final : public Component {
       margin_ = p.get_double("feasibility_margin");
       a_max_ = arm::Vector7::Constant(p.get_double("joint_acceleration_limit"));
     }
+    goal_limits_.margin = margin_;
+    goal_limits_.a_max = a_max_;
+    goal_limits_.min_duration_s = p.get_double("goal_min_duration_s");
+    goal_limits_.max_duration_s = p.get_double("goal_max_duration_s");
     ctx_ = &ctx;
 
     reference_ = ctx.output<msg::CartesianReference>("reference");
@@ -217,7 +248,13 @@ class Trajectory final : public Component {
     joint_state_ = ctx.input<msg::JointState>("joint_state");
     status_ = ctx.input<msg::ControllerStatus>("status");
     joint_path_ = ctx.input<msg::JointPath>("joint_path");
+    new_goal_ = ctx.input<msg::CartesianReference>("new_goal");
+    goals_on_ = new_goal_->connected();
     lockstep_ = ctx.clock_mode() == ClockMode::kLockstep;
+    if (goals_on_ && !check_) {
+      return Status::Invalid("input 'new_goal' connected: expected parameter 'urdf' set (a goal from outside is "
+                             "checked against the arm before the reference goes there), got it empty");
+    }
     if (check_ && !joint_state_->connected()) {
       return Status::Invalid("parameter 'urdf': expected joint_state connected (the start and feasibility checks need "
                              "the measured state), got it unconnected");
@@ -253,16 +290,27 @@ class Trajectory final : public Component {
     refused_ = false;
     done_logged_ = false;
     loops_logged_ = 0;
+    goal_pending_ = false;
+    goals_received_ = goals_accepted_ = goals_refused_ = goals_superseded_ = goal_logs_skipped_ = 0;
+    last_goal_log_ = -1e9;
+    have_q_ = false;
+    if (goals_on_) start_worker();
     return Status::Ok();
   }
 
   StepResult step(const StepInfo& info) override {
     if (lockstep_) {
       joint_state_->take_each(state_sample_, [this](const msg::JointState& s) {
-        if (preflight(s)) tick(s.stamp);
+        if (!preflight(s)) return;
+        if (goals_on_) note_state(s);
+        tick(s.stamp);
       });
     } else {
-      if (!preflight_passed_ && joint_state_->take(state_sample_)) preflight(state_sample_);
+      if (!preflight_passed_ && joint_state_->take(state_sample_)) {
+        if (preflight(state_sample_)) note_state(state_sample_);
+      } else if (goals_on_ && joint_state_->take(state_sample_)) {
+        note_state(state_sample_);
+      }
       if (preflight_passed_) tick(msg::Stamp{info.time_ns, info.cycle});
     }
     return StepResult::kOk;
@@ -276,16 +324,34 @@ class Trajectory final : public Component {
   }
 
   Status deactivate() override {
+    stop_worker();
+    if (goals_on_) {
+      const std::string n = ctx_->node_name() + ".";
+      ctx_->report(n + "goals_received", static_cast<std::int64_t>(goals_received_));
+      ctx_->report(n + "goals_accepted", static_cast<std::int64_t>(goals_accepted_));
+      ctx_->report(n + "goals_refused", static_cast<std::int64_t>(goals_refused_));
+      ctx_->report(n + "goals_superseded", static_cast<std::int64_t>(goals_superseded_));
+      if (goals_accepted_ > 0) {
+        ctx_->report(n + "goal_position_m", std::vector<double>(goal_.p_B, goal_.p_B + 3));
+        ctx_->report(n + "goal_orientation_wxyz", std::vector<double>(goal_.quat_B, goal_.quat_B + 4));
+        ctx_->report(n + "goal_duration_s", last_goal_duration_);
+        ctx_->report(n + "goal_shortest_duration_s", last_goal_shortest_);
+      }
+    }
     if (path_lockstep_) ctx_->report(ctx_->node_name() + ".path_wait_max_ms", 1e-6 * static_cast<double>(path_wait_max_ns_));
     return Status::Ok();
   }
 
   Status cleanup() override {
+    stop_worker();
     free_path_buffer();
     return Status::Ok();
   }
 
-  ~Trajectory() override { free_path_buffer(); }
+  ~Trajectory() override {
+    stop_worker();
+    free_path_buffer();
+  }
 
  private:
   enum : int { kRequestNone = 0, kRequestHold = 1, kRequestResume = 2 };
@@ -336,6 +402,7 @@ class Trajectory final : public Component {
     }
     const unsigned holds_before = generator_.hold_sources();
     take_inputs(t, stamp.time_ns);
+    if (goals_on_) service_goals(t, stamp);
     tj::Phase phase;
     generator_.update(t, cartesian_, phase);
     log_hold_change(holds_before, t);
@@ -452,6 +519,171 @@ class Trajectory final : public Component {
     }
   }
 
+  // ---- Goals at run time (new_goal) ----
+  // The loop hands one job at a time to the worker: kJobIdle -> (loop) kJobSubmitted -> (worker)
+  // kJobDone -> (loop, having read it) kJobIdle. kJobStop ends the worker.
+  enum : int { kJobIdle = 0, kJobSubmitted = 1, kJobDone = 2, kJobStop = 3 };
+  struct GoalJob {
+    // Written by the loop before kJobSubmitted.
+    Eigen::Vector3d p_start = Eigen::Vector3d::Zero(), p_goal = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond quat_start = Eigen::Quaterniond::Identity();
+    double quat_goal[4] = {1, 0, 0, 0};
+    arm::Vector7 q = arm::Vector7::Zero();
+    // Written by the worker before kJobDone.
+    tj::GoalPlan plan;
+  };
+
+  void start_worker() {
+    stop_worker();
+    job_state_.store(kJobIdle, std::memory_order_release);
+    worker_ = std::thread([this] { run_worker(); });
+  }
+
+  void stop_worker() noexcept {
+    if (!worker_.joinable()) return;
+    job_state_.store(kJobStop, std::memory_order_release);
+    job_state_.notify_all();
+    worker_.join();
+  }
+
+  void run_worker() {
+    for (;;) {
+      int s = job_state_.load(std::memory_order_acquire);
+      while (s != kJobSubmitted && s != kJobStop) {
+        job_state_.wait(s, std::memory_order_acquire);
+        s = job_state_.load(std::memory_order_acquire);
+      }
+      if (s == kJobStop) return;
+      try {
+        job_.plan = tj::plan_goal(*goal_check_, job_.p_start, job_.quat_start, job_.q, job_.p_goal, job_.quat_goal,
+                                  goal_limits_);
+      } catch (const std::exception& e) {
+        job_.plan = tj::GoalPlan{};
+        job_.plan.error = std::string("the goal's check failed: ") + e.what();
+      }
+      int expected = kJobSubmitted;  // a stop meanwhile wins
+      job_state_.compare_exchange_strong(expected, kJobDone, std::memory_order_acq_rel);
+    }
+  }
+
+  void note_state(const msg::JointState& s) noexcept {
+    for (int i = 0; i < arm::kDof; ++i) q_measured_[i] = s.q[i];
+    have_q_ = true;
+  }
+
+  // One step's goal work, before the reference is computed: new goals (screened at once), the
+  // worker's answer, and a goal waiting for the task to come to rest.
+  void service_goals(double t, const msg::Stamp& stamp) noexcept {
+    new_goal_->take_each(goal_sample_, [this, t](const msg::CartesianReference& g) { take_goal(g, t); });
+    if (job_state_.load(std::memory_order_acquire) == kJobDone) apply_plan(t, stamp);
+    if (!goal_pending_ || job_state_.load(std::memory_order_acquire) != kJobIdle) return;
+    if ((generator_.hold_sources() & tj::kHoldGoal) == 0) generator_.hold_for_goal(t);
+    if (!generator_.at_rest_for_goal(t) || !have_q_) return;
+    // At rest: the goal is checked from here, the reference's pose and the measured arm.
+    tj::CartesianSample rest;
+    generator_.sample(t, rest);
+    job_.p_start = rest.p_B;
+    job_.quat_start = rest.quat_B;
+    job_.q = q_measured_;
+    for (int i = 0; i < 3; ++i) job_.p_goal[i] = pending_goal_.p_B[i];
+    for (int i = 0; i < 4; ++i) job_.quat_goal[i] = pending_goal_.quat_B[i];
+    goal_pending_ = false;
+    job_state_.store(kJobSubmitted, std::memory_order_release);
+    job_state_.notify_one();
+    if (lockstep_ && wait_for_plan()) apply_plan(t, stamp);
+  }
+
+  // Lockstep: the loop waits for the check, as it waits for the bus (wall-clock bound: a fault).
+  bool wait_for_plan() noexcept {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (job_state_.load(std::memory_order_acquire) != kJobDone) {
+      if (ctx_->stopping()) return false;
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::nanoseconds(path_wait_ns_)) {
+        ctx_->fault("lockstep: a goal's check took longer than path_wait_ms = " +
+                    std::to_string(1e-6 * static_cast<double>(path_wait_ns_)) + " ms");
+        return false;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    return true;
+  }
+
+  void take_goal(const msg::CartesianReference& g, double t) noexcept {
+    ++goals_received_;
+    const Eigen::Vector3d p(g.p_B[0], g.p_B[1], g.p_B[2]);
+    const tj::GoalScreen screen = tj::screen_goal(*check_, p, g.quat_B);
+    if (screen != tj::GoalScreen::kOk) {
+      refuse_goal(t, p, tj::describe_screen(screen, *check_, p, g.quat_B));
+      return;
+    }
+    if (generator_.joint_path_active()) {
+      refuse_goal(t, p, "a planned joint path is being followed (the goal would start from where it left the task)");
+      return;
+    }
+    if (goal_pending_) {
+      ++goals_superseded_;
+      logger_->info("goal ({:.4f}, {:.4f}, {:.4f}) m replaced by a newer one before it was checked",
+                    pending_goal_.p_B[0], pending_goal_.p_B[1], pending_goal_.p_B[2]);
+    }
+    pending_goal_ = g;
+    goal_pending_ = true;
+  }
+
+  // A refused goal: counted, logged at most ten times a second (the skipped ones counted in the
+  // next line); the task goes on as it was.
+  void refuse_goal(double t, const Eigen::Vector3d& p, const std::string& why) noexcept {
+    ++goals_refused_;
+    if (t - last_goal_log_ < 0.1) {
+      ++goal_logs_skipped_;
+      return;
+    }
+    last_goal_log_ = t;
+    logger_->warn("goal ({:.4f}, {:.4f}, {:.4f}) m refused at t = {:.3f} s: {}; the task goes on{}", p.x(), p.y(),
+                  p.z(), t, why,
+                  goal_logs_skipped_ ? " (" + std::to_string(goal_logs_skipped_) + " more refused, not logged)" : "");
+    goal_logs_skipped_ = 0;
+  }
+
+  // The worker's answer: a newer goal waiting makes it moot (the task stays held for that one).
+  void apply_plan(double t, const msg::Stamp& stamp) noexcept {
+    tj::GoalPlan& plan = job_.plan;
+    const Eigen::Vector3d p_goal = job_.p_goal;
+    job_state_.store(kJobIdle, std::memory_order_release);
+    if (goal_pending_) {
+      ++goals_superseded_;
+      logger_->info("goal ({:.4f}, {:.4f}, {:.4f}) m replaced by a newer one while it was checked", p_goal.x(),
+                    p_goal.y(), p_goal.z());
+      return;
+    }
+    if (!plan.error.empty()) {
+      refuse_goal(t, p_goal, plan.error);
+      generator_.release_goal_hold(t);
+      return;
+    }
+    generator_.start_goal(t, plan.path);
+    ++goals_accepted_;
+    last_goal_duration_ = plan.duration;
+    last_goal_shortest_ = plan.shortest;
+    const tj::CartesianPath::Segment& seg = generator_goal_segment();
+    // The task's goal is now this one: the fallback planner's follows.
+    for (int i = 0; i < 3; ++i) goal_.p_B[i] = p_goal[i];
+    const Eigen::Quaterniond q_end = seg.quat_a * Eigen::Quaterniond(Eigen::AngleAxisd(seg.angle, seg.axis_body));
+    goal_.quat_B[0] = q_end.w();
+    goal_.quat_B[1] = q_end.x();
+    goal_.quat_B[2] = q_end.y();
+    goal_.quat_B[3] = q_end.z();
+    goal_.stamp = stamp;
+    goal_out_->write(goal_);
+    logger_->info("goal ({:.4f}, {:.4f}, {:.4f}) m accepted at t = {:.3f} s: from ({:.4f}, {:.4f}, {:.4f}) m in "
+                  "{:.3f} s (shortest feasible {:.3f} s, joint {})",
+                  p_goal.x(), p_goal.y(), p_goal.z(), t, seg.p_a.x(), seg.p_a.y(), seg.p_a.z(), plan.duration,
+                  plan.shortest, plan.joint + 1);
+  }
+
+  const tj::CartesianPath::Segment& generator_goal_segment() const noexcept {
+    return generator_.goal_path().segments().front();
+  }
+
   void log_hold_change(unsigned before, double t) noexcept {
     const unsigned after = generator_.hold_sources();
     if ((before != 0) != (after != 0) && t - last_hold_log_ >= 0.1) {
@@ -465,6 +697,7 @@ class Trajectory final : public Component {
 
   tj::TrajectoryGenerator generator_;
   std::unique_ptr<tj::TaskCheck> check_;  // with urdf: the pre-flight
+  std::unique_ptr<tj::TaskCheck> goal_check_;  // with urdf: the goal worker's
   Context* ctx_ = nullptr;
   std::size_t segments_ = 0;  // the user's segments (a loop's path has more)
   double start_tolerance_ = 0.01, start_tolerance_rad_ = 0.1, margin_ = 0.9;
@@ -480,6 +713,7 @@ class Trajectory final : public Component {
   InputPort<msg::JointState>* joint_state_ = nullptr;
   InputPort<msg::ControllerStatus>* status_ = nullptr;
   InputPort<msg::JointPath>* joint_path_ = nullptr;
+  InputPort<msg::CartesianReference>* new_goal_ = nullptr;
   msg::JointState state_sample_{};
   msg::ControllerStatus status_sample_{};
   msg::JointPath path_sample_{};
@@ -487,6 +721,17 @@ class Trajectory final : public Component {
   bool path_lockstep_ = false, pending_ = false, path_wait_faulted_ = false;
   std::int64_t path_watermark_ns_ = 0, path_wait_ns_ = 30'000'000'000, path_wait_max_ns_ = 0;
   std::atomic<int> request_{kRequestNone};
+  // Goals (new_goal connected).
+  bool goals_on_ = false, goal_pending_ = false, have_q_ = false;
+  msg::CartesianReference goal_sample_{}, pending_goal_{};
+  arm::Vector7 q_measured_ = arm::Vector7::Zero();
+  tj::GoalLimits goal_limits_;
+  GoalJob job_;
+  std::atomic<int> job_state_{kJobIdle};
+  std::thread worker_;
+  std::uint64_t goals_received_ = 0, goals_accepted_ = 0, goals_refused_ = 0, goals_superseded_ = 0;
+  std::uint64_t goal_logs_skipped_ = 0;
+  double last_goal_log_ = -1e9, last_goal_duration_ = 0, last_goal_shortest_ = 0;
   std::shared_ptr<spdlog::logger> logger_;
   std::int64_t t0_ns_ = 0;
   std::uint64_t loops_logged_ = 0;

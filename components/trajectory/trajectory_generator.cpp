@@ -1,6 +1,8 @@
 #include "trajectory_generator.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace selfmotion::trajectory {
 
@@ -56,6 +58,7 @@ std::string TrajectoryGenerator::configure(const TrajectoryConfig& c) {
   emergency_hold_ramp_s_ = c.emergency_hold_ramp_s;
   holds_ = 0;
   path_active_ = false;
+  goal_active_ = false;
   path_finishes_task_ = c.path_finishes_task;
   return {};
 }
@@ -72,17 +75,74 @@ void TrajectoryGenerator::update(double t, CartesianSample& out, Phase& phase) n
   if (path_active_ && t - path_t0_ >= spline_.end_time()) {
     path_active_ = false;
     set_hold(kHoldJointPath, false, t);
-    if (path_finishes_task_) scaling_.reset(t, holds_ ? 0.0 : 1.0, path_.end_time());
+    if (path_finishes_task_) scaling_.reset(t, holds_ ? 0.0 : 1.0, end_time());
   }
   const TimeScaling::State s = scaling_.at(t);
+  // A goal waiting to be checked is not the old end: never done meanwhile.
+  const bool goal_waits = (holds_ & kHoldGoal) != 0;
+  if (goal_active_) {
+    evaluate(s.T, s.sigma, s.sigma_dot, out);
+    if (s.T >= end_time() && !goal_waits) phase = Phase::kDone;
+    else if (holds_ != 0) phase = Phase::kHolding;
+    else phase = Phase::kMoving;
+    return;
+  }
   const double T = loop_time(s.T);
   path_.evaluate(T, s.sigma, s.sigma_dot, out);
   const double in_loop = T - path_.start_hold_s();
   const bool loop_rest = loop_ && ((in_loop >= forth_s_ && in_loop < forth_s_ + loop_hold_s_) ||
                                    in_loop >= loop_period_ - loop_hold_s_);
-  if (!loop_ && s.T >= path_.end_time()) phase = Phase::kDone;
+  if (!loop_ && s.T >= path_.end_time() && !goal_waits) phase = Phase::kDone;
   else if (holds_ != 0 || T < path_.start_hold_s() || loop_rest) phase = Phase::kHolding;
   else phase = Phase::kMoving;
+}
+
+void TrajectoryGenerator::evaluate(double T, double sigma, double sigma_dot, CartesianSample& out) const noexcept {
+  if (goal_active_ && T >= goal_T0_) {
+    goal_path_.evaluate(T - goal_T0_, sigma, sigma_dot, out);
+    out.progress = goal_progress0_ + (1.0 - goal_progress0_) * out.progress;
+    return;
+  }
+  path_.evaluate(loop_time(T), sigma, sigma_dot, out);
+}
+
+void TrajectoryGenerator::sample(double t, CartesianSample& out) const noexcept {
+  const TimeScaling::State s = scaling_.at(t);
+  evaluate(s.T, s.sigma, s.sigma_dot, out);
+}
+
+namespace {
+// The reference's velocity and acceleration vanish exactly (segment ends, holds at rest).
+bool at_rest(const CartesianSample& x) noexcept {
+  return x.v_B.isZero(0.0) && x.w_B.isZero(0.0) && x.a_B.isZero(0.0) && x.alpha_B.isZero(0.0);
+}
+}  // namespace
+
+void TrajectoryGenerator::hold_for_goal(double t) noexcept {
+  CartesianSample now;
+  sample(t, now);
+  set_hold(kHoldGoal, true, t);
+  // Where the path rests (its first three derivatives vanish) sigma may stop at once.
+  if (at_rest(now)) scaling_.reset(t, 0.0, scaling_.at(t).T);
+}
+
+bool TrajectoryGenerator::at_rest_for_goal(double t) const noexcept {
+  if ((holds_ & kHoldGoal) == 0 || scaling_.target() != 0.0) return false;
+  const TimeScaling::State s = scaling_.at(t);
+  return s.sigma == 0.0 && s.sigma_dot == 0.0;
+}
+
+void TrajectoryGenerator::start_goal(double t, CartesianPath& segment) noexcept {
+  const TimeScaling::State s = scaling_.at(t);
+  CartesianSample now;
+  evaluate(s.T, s.sigma, s.sigma_dot, now);
+  goal_progress0_ = now.progress;
+  std::swap(goal_path_, segment);
+  goal_T0_ = s.T;
+  goal_active_ = true;
+  holds_ &= ~static_cast<unsigned>(kHoldGoal);
+  // The segment starts at rest (s' = s'' = s''' = 0 at u = 0): sigma may jump to 1 there.
+  scaling_.reset(t, holds_ ? 0.0 : 1.0, s.T);
 }
 
 double TrajectoryGenerator::loop_time(double T) const noexcept {
@@ -92,7 +152,9 @@ double TrajectoryGenerator::loop_time(double T) const noexcept {
 }
 
 std::uint64_t TrajectoryGenerator::loops(double t) const noexcept {
-  const double T = scaling_.at(t).T - path_.start_hold_s();
+  // A goal ended the loop: the count stops where it started.
+  const double T_now = scaling_.at(t).T;
+  const double T = (goal_active_ ? std::min(T_now, goal_T0_) : T_now) - path_.start_hold_s();
   if (!loop_ || T < 0) return 0;
   return static_cast<std::uint64_t>(std::floor(T / loop_period_));
 }

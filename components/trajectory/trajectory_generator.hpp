@@ -23,7 +23,11 @@ namespace selfmotion::trajectory {
 enum class Phase : std::uint8_t { kMoving = 0, kHolding = 1, kDone = 2 };
 
 // kHoldFallback: the controller asked for a fallback plan; held until a joint path arrives.
-enum HoldSource : unsigned { kHoldRequest = 1u, kHoldStatus = 2u, kHoldJointPath = 4u, kHoldFallback = 8u };
+// kHoldGoal: a goal received at run time waits for the reference to come to rest (and is
+// checked there); while it asks, the phase is never kDone (the old end is no longer the goal).
+enum HoldSource : unsigned {
+  kHoldRequest = 1u, kHoldStatus = 2u, kHoldJointPath = 4u, kHoldFallback = 8u, kHoldGoal = 16u
+};
 
 struct TrajectoryConfig {
   std::vector<double> waypoints;         // x,y,z triples, m
@@ -63,6 +67,23 @@ class TrajectoryGenerator {
   bool joint_path_active() const noexcept { return path_active_; }
   bool has_joint_path() const noexcept { return !spline_.empty(); }
 
+  // Goals received at run time (docs/components/trajectory.md, "Goals"). hold_for_goal asks the
+  // task to come to rest: at once when the reference is at rest at t (the path's derivatives
+  // vanish there, so sigma may drop to 0 without a jump), else along a hold ramp. at_rest_for_goal
+  // is true once sigma is 0 and stays 0. start_goal (at rest) replaces the rest of the task by
+  // `segment` (a one-segment path from the reference's pose at rest, start hold 0): its task
+  // time starts at the current T, sigma goes to 1 at once (the segment starts at rest) unless
+  // another source holds; progress runs from its value at rest to 1 over the segment. The path
+  // is swapped in (no allocation); the previous goal path comes back in `segment`.
+  // release_goal_hold: the goal was refused; the task goes on (a resume ramp) if nothing else holds.
+  void hold_for_goal(double t) noexcept;
+  bool at_rest_for_goal(double t) const noexcept;
+  void start_goal(double t, CartesianPath& segment) noexcept;
+  void release_goal_hold(double t) noexcept { set_hold(kHoldGoal, false, t); }
+  bool goal_active() const noexcept { return goal_active_; }
+  // The reference at real time t without ending a joint path (the pose a goal starts from).
+  void sample(double t, CartesianSample& out) const noexcept;
+
   // The Cartesian reference at real time t; ends a finished joint path first (and, with
   // path_finishes_task, the task: its time jumps to the end, the reference to the last waypoint).
   void update(double t, CartesianSample& out, Phase& phase) noexcept;
@@ -73,6 +94,7 @@ class TrajectoryGenerator {
   std::uint64_t loops(double t) const noexcept;
 
   const CartesianPath& path() const noexcept { return path_; }
+  const CartesianPath& goal_path() const noexcept { return goal_path_; }  // the last goal's (valid once goal_active())
   TimeScaling::State scaling(double t) const noexcept { return scaling_.at(t); }
 
  private:
@@ -86,6 +108,12 @@ class TrajectoryGenerator {
   // With loop: the path is forth, hold, back, hold; T past the start hold wraps by its period.
   double loop_period_ = 0, forth_s_ = 0, loop_hold_s_ = 0;
   double loop_time(double T) const noexcept;
+  // With a goal: its one-segment path from task time goal_T0_ on, progress from goal_progress0_.
+  CartesianPath goal_path_;
+  bool goal_active_ = false;
+  double goal_T0_ = 0, goal_progress0_ = 0;
+  double end_time() const noexcept { return goal_active_ ? goal_T0_ + goal_path_.end_time() : path_.end_time(); }
+  void evaluate(double T, double sigma, double sigma_dot, CartesianSample& out) const noexcept;
 };
 
 }  // namespace selfmotion::trajectory

@@ -12,3 +12,8 @@ add_dependencies(trajectory_end_to_end_test selfmotion_cli selfmotion_trajectory
 
 # The pre-flight checks of the task against the arm (reach, start, feasibility).
 selfmotion_add_test(trajectory_task_check_test SOURCES task_check_test.cpp LIBRARIES selfmotion_trajectory_core TIMEOUT 120)
+
+# Goals received at run time (new_goal): the plugin through the real loader, in-process on DDS
+# (domain 193), against the goal itself, the septic and finite differences.
+selfmotion_add_test(trajectory_goal_test SOURCES goal_test.cpp LIBRARIES selfmotion::testing Eigen3::Eigen TIMEOUT 300)
+add_dependencies(trajectory_goal_test selfmotion_trajectory)
