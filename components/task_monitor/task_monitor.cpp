@@ -14,7 +14,8 @@
 //                 done_tolerance_m and done_orientation_tolerance_rad of it
 //   at rest       tool-point speed <= rest_speed_m_s and angular speed <= rest_angular_speed_rad_s
 //   done          at the goal and at rest without a break for settle_s (task_done; stops the run)
-//   progressing   the reference's progress changes, or the tool comes closer to the reference than
+//   progressing   the reference's progress or pose changes (a goal after the task's end moves the
+//                 pose at progress 1), or the tool comes closer to the reference than
 //                 ever since (by a tenth of a tolerance), or it is at the goal
 //   stalled       not done, the task started moving, and no progress for the last stall_s of the
 //                 run; in phase done, no progress for stall_s and settle_s stops the run (nothing
@@ -416,7 +417,10 @@ class TaskMonitor final : public Component {
     // Progress: the reference moved on, or the tool came closer to it than ever since (by a tenth
     // of a tolerance: a tool that vibrates in place makes none), or it is at the goal.
     bool progressed = at_goal;
-    if (!ref.started || ref.progress != judged_progress_) {
+    // The reference moved on: its progress changed, or its pose (a goal received at run time, after
+    // the task's end, moves the pose at progress 1).
+    const bool moved = ref.p != judged_p_ || ref.q.coeffs() != judged_q_.coeffs();
+    if (!ref.started || ref.progress != judged_progress_ || moved) {
       progressed = true;
       best_error_ = error;
       best_orientation_error_ = orientation_error;
@@ -428,6 +432,8 @@ class TaskMonitor final : public Component {
     }
     if (progressed) last_progress_t_ = t;
     judged_progress_ = ref.progress;
+    judged_p_ = ref.p;
+    judged_q_ = ref.q;
 
     if (!done_ && settling_ && t - settle_from_ >= settle_s_) {
       done_ = true;
@@ -556,6 +562,8 @@ class TaskMonitor final : public Component {
   std::uint64_t judged_cycles_ = 0;
   double settle_from_ = 0.0, last_progress_t_ = 0.0, last_judged_t_ = 0.0, judged_progress_ = -1.0;
   double best_error_ = 0.0, best_orientation_error_ = 0.0;  // since the reference last moved on
+  Eigen::Vector3d judged_p_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond judged_q_ = Eigen::Quaterniond::Identity();
   double max_ee_error_ = 0.0, max_ee_error_moving_ = 0.0, final_error_ = 0.0, final_orientation_error_ = 0.0;
   double final_speed_ = 0.0;
   // Time.
