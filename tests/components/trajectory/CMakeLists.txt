@@ -15,5 +15,6 @@ selfmotion_add_test(trajectory_task_check_test SOURCES task_check_test.cpp LIBRA
 
 # Goals received at run time (new_goal): the plugin through the real loader, in-process on DDS
 # (domain 193), against the goal itself, the septic and finite differences.
-selfmotion_add_test(trajectory_goal_test SOURCES goal_test.cpp LIBRARIES selfmotion::testing Eigen3::Eigen TIMEOUT 300)
+selfmotion_add_test(trajectory_goal_test SOURCES goal_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/malloc_counter.c
+                    LIBRARIES selfmotion::testing Eigen3::Eigen TIMEOUT 300)
 add_dependencies(trajectory_goal_test selfmotion_trajectory)

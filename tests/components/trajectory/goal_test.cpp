@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include "selfmotion/runtime/plugin_loader.hpp"
+#include "selfmotion/testing/malloc_counter.h"
 #include "selfmotion/testing/test_context.hpp"
 
 namespace {
@@ -428,6 +429,30 @@ TEST(TrajectoryGoal, RealtimeGoalIsFollowedOnceChecked) {
   EXPECT_LT((p_of(refs.back()) - g).norm(), 1e-15);
   EXPECT_EQ(refs.back().phase, selfmotion_msgs_kPhaseDone);
   expect_derivatives_match(refs, 1, refs.size());
+}
+
+// With new_goal connected and no goal coming, a real-time step allocates nothing beyond the
+// reference's dds_write (a baseline in the same run), as without it.
+TEST(TrajectoryGoal, IdleGoalInputAllocatesNothing) {
+  Dut d({{"waypoints", std::vector<double>{0.2, 0.0, -0.5, 0.0, 0.0, -0.5}}, {"durations", std::vector<double>{1.0}}},
+        ClockMode::kRealtime);
+  ASSERT_TRUE(d.configure().ok());
+  ASSERT_TRUE(d.ctx.push("joint_state", start_state()));
+  long steps = 0;
+  for (std::uint64_t k = 0; k < 1300; ++k) {
+    if (k == 600) malloc_counter_start();  // moving, no event (no log line)
+    d.instance->step(StepInfo{Dut::kT0 + static_cast<std::int64_t>(k) * 1000000, k, 1000000, false});
+    if (k == 1099) steps = malloc_counter_stop();
+  }
+  d.ctx.published<msg::CartesianReference>("reference");
+  selfmotion::testing::Endpoint<msg::CartesianReference> writer(participant(), "sm/dut/reference", true);
+  msg::CartesianReference ref{};
+  for (int k = 0; k < 100; ++k) writer.write(ref);
+  malloc_counter_start();
+  for (int k = 0; k < 500; ++k) writer.write(ref);
+  const long writes = malloc_counter_stop();
+  std::printf("500 steps with new_goal connected: %ld allocations; 500 dds_write: %ld\n", steps, writes);
+  EXPECT_LE(steps, writes);
 }
 
 }  // namespace
