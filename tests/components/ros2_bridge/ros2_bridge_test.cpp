@@ -238,9 +238,12 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
     if (n > 0) dds_return_loan(status_reader, samples, n);
   }
 
-  // The clock: the graph's (simulated) time, as the joint states' stamps.
+  // The clock: the graph's (simulated) time, as the joint states' stamps. The bridge writes a
+  // step's clock after its joint state, on another topic, so the clock of the last joint state
+  // taken may still be on its way: wait for it (an event; the bound only fails the test).
   std::int64_t clock_ns = -1;
-  {
+  const dds_entity_t clock_cond = dds_create_readcondition(clock_reader, DDS_ANY_STATE);
+  for (int round = 0; round < 30 && (stamps.empty() || clock_ns < stamps.back()); ++round) {
     void* samples[10] = {nullptr};
     dds_sample_info_t infos[10];
     const dds_return_t n = dds_take(clock_reader, samples, infos, 10, 10);
@@ -250,6 +253,7 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
       clock_ns = std::max(clock_ns, static_cast<std::int64_t>(c->clock.sec) * 1000000000 + c->clock.nanosec);
     }
     if (n > 0) dds_return_loan(clock_reader, samples, n);
+    if (n <= 0 && !stamps.empty() && clock_ns < stamps.back()) wait_any(tp.participant, {clock_cond}, 1.0);
   }
 
   selfmotion::testing::ProcessResult r = ended ? early : stop_process(run, SIGINT, 60);
@@ -295,7 +299,9 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
   EXPECT_TRUE(status_values.count("d_min_m"));
   // The law's diagnostics under their own names, the arm angle in rad (a real number).
   for (const char* name : {"psi", "x_N", "f_N", "Q"}) EXPECT_TRUE(status_values.count(name)) << name;
-  if (status_values.count("psi")) EXPECT_LT(std::abs(std::stod(status_values["psi"])), M_PI);
+  if (status_values.count("psi")) {
+    EXPECT_LT(std::abs(std::stod(status_values["psi"])), M_PI);
+  }
   EXPECT_LE(status_level, 2);
 
   const auto s = nlohmann::json::parse(read_file(summary));
