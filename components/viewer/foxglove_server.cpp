@@ -12,6 +12,7 @@
 
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/recording/cdr.hpp"
+#include "web_server.hpp"
 
 namespace selfmotion::viewer {
 
@@ -65,26 +66,12 @@ FoxgloveServer::FoxgloveServer(const Options& options, std::shared_ptr<const arm
   session_id_ = std::to_string(std::chrono::system_clock::now().time_since_epoch().count());
   frame_.reserve(4096);
 
-  mg_init_library(0);
   const std::string listen = options.address + ":" + std::to_string(options.port);
   // A write to a client that stopped reading gives up after request_timeout_ms, so that a stuck
   // client holds the sender thread (and the viewer's shutdown) for seconds at most.
   const char* config[] = {"listening_ports", listen.c_str(), "num_threads", "8", "websocket_timeout_ms", "3600000",
                           "request_timeout_ms", "5000", nullptr};
-  mg_callbacks callbacks{};
-  char error[256] = {0};
-  mg_init_data init{};
-  init.callbacks = &callbacks;
-  init.user_data = this;
-  init.configuration_options = config;
-  mg_error_data err{};
-  err.text = error;
-  err.text_buffer_size = sizeof(error);
-  ctx_ = mg_start2(&init, &err);
-  if (!ctx_) {
-    mg_exit_library();
-    throw std::runtime_error("cannot listen on " + listen + ": " + (error[0] ? error : "civetweb failed to start"));
-  }
+  ctx_ = start_civetweb(listen, config, this);
   // civetweb answers the handshake with this subprotocol when the client offers it.
   static const char* protocols[] = {kSubprotocol};
   static mg_websocket_subprotocols subprotocols{1, protocols};

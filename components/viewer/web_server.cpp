@@ -7,25 +7,33 @@
 
 namespace selfmotion::viewer {
 
-WebServer::WebServer(const Options& options, MessageHandler on_message) : on_message_(std::move(on_message)) {
+mg_context* start_civetweb(const std::string& listen, const char** config, void* user_data) {
   mg_init_library(0);
+  mg_callbacks callbacks{};
+  char error[256] = {0};
+  mg_init_data init{};
+  init.callbacks = &callbacks;
+  init.user_data = user_data;
+  init.configuration_options = config;
+  mg_error_data err{};
+  err.text = error;
+  err.text_buffer_size = sizeof(error);
+  mg_context* ctx = mg_start2(&init, &err);
+  if (!ctx) {
+    mg_exit_library();
+    throw std::runtime_error("cannot listen on " + listen + ": " + (error[0] ? error : "civetweb failed to start"));
+  }
+  return ctx;
+}
+
+WebServer::WebServer(const Options& options, MessageHandler on_message) : on_message_(std::move(on_message)) {
   const std::string listen = options.address + ":" + std::to_string(options.port);
   // Few threads: a handful of browser tabs, each holding one WebSocket worker.
   const char* config[] = {"listening_ports", listen.c_str(),       "document_root", options.root.c_str(),
                           "num_threads",     "8",                  "enable_directory_listing", "no",
                           "enable_keep_alive", "yes",              "websocket_timeout_ms", "3600000",
                           nullptr};
-  mg_callbacks callbacks{};
-  char error[256] = {0};
-  mg_init_data init{};
-  init.callbacks = &callbacks;
-  init.user_data = this;
-  init.configuration_options = config;
-  mg_error_data err{};
-  err.text = error;
-  err.text_buffer_size = sizeof(error);
-  ctx_ = mg_start2(&init, &err);
-  if (!ctx_) throw std::runtime_error("cannot listen on " + listen + ": " + (error[0] ? error : "civetweb failed to start"));
+  ctx_ = start_civetweb(listen, config, this);
   mg_set_websocket_handler(ctx_, "/ws", &WebServer::on_connect, &WebServer::on_ready, &WebServer::on_data,
                            &WebServer::on_close, this);
 }

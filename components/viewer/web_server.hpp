@@ -21,6 +21,12 @@ struct mg_connection;
 
 namespace selfmotion::viewer {
 
+// Starts a civetweb server listening on `listen` ("address:port") with `config` (name, value
+// pairs ending in nullptr, `listening_ports` among them) and `user_data` for its callbacks;
+// throws with civetweb's reason when it cannot listen. The caller mg_stop()s the context and
+// calls mg_exit_library() when done; on a throw nothing is left to release.
+mg_context* start_civetweb(const std::string& listen, const char** config, void* user_data);
+
 class WebServer {
  public:
   struct Options {
