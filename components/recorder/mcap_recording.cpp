@@ -1,6 +1,7 @@
 #include "mcap_recording.hpp"
 
 #include "selfmotion/recording/cdr.hpp"
+#include "selfmotion/recording/ros2_tf.hpp"
 #include "selfmotion/arm/data.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/arm/model.hpp"
@@ -49,18 +50,8 @@ void McapRecording::write_joint_state(const std::uint16_t (&channels)[3], std::u
   arm::Vector7 q;
   for (int i = 0; i < 7; ++i) q[i] = m.q[i];
   arm::forward_kinematics(*model_, *data_, q);
-  const auto& frames = model_->frames();
   CdrWriter w(buffer_);
-  w.put<std::uint32_t>(static_cast<std::uint32_t>(frames.size() - 1));
-  for (std::size_t k = 1; k < frames.size(); ++k) {  // frames[0] is the base
-    const arm::FrameInfo& f = frames[k];
-    const Eigen::Isometry3d X_BF = data_->X_BL[static_cast<std::size_t>(f.body)] * f.X_LF;
-    const Eigen::Vector3d p = X_BF.translation();
-    const Eigen::Quaterniond r(X_BF.rotation());
-    const double p_B[3] = {p.x(), p.y(), p.z()};
-    const double quat_xyzw[4] = {r.x(), r.y(), r.z(), r.w()};
-    put_transform_stamped(w, m.stamp.time_ns, frames[0].name, f.name, p_B, quat_xyzw);
-  }
+  put_arm_tf_message(w, *model_, *data_, m.stamp.time_ns);
   writer_.write_message(channels[2], t, t, buffer_.data(), buffer_.size());
 }
 

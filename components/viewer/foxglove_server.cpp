@@ -12,6 +12,7 @@
 
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/recording/cdr.hpp"
+#include "selfmotion/recording/ros2_tf.hpp"
 #include "web_server.hpp"
 
 namespace selfmotion::viewer {
@@ -396,18 +397,8 @@ void FoxgloveServer::encode_tf(const msg::JointState& state) {
   arm::Vector7 q;
   for (int i = 0; i < arm::kDof; ++i) q[i] = state.q[i];
   arm::forward_kinematics(*model_, *data_, q);
-  const auto& frames = model_->frames();
   recording::CdrWriter w(tf_cdr_);
-  w.put<std::uint32_t>(static_cast<std::uint32_t>(frames.size() - 1));
-  for (std::size_t k = 1; k < frames.size(); ++k) {
-    const arm::FrameInfo& f = frames[k];
-    const Eigen::Isometry3d X_BF = data_->X_BL[static_cast<std::size_t>(f.body)] * f.X_LF;
-    const Eigen::Vector3d p = X_BF.translation();
-    const Eigen::Quaterniond r(X_BF.rotation());
-    const double p_B[3] = {p.x(), p.y(), p.z()};
-    const double quat_xyzw[4] = {r.x(), r.y(), r.z(), r.w()};
-    recording::put_transform_stamped(w, state.stamp.time_ns, frames[0].name, f.name, p_B, quat_xyzw);
-  }
+  recording::put_arm_tf_message(w, *model_, *data_, state.stamp.time_ns);
 }
 
 void FoxgloveServer::send_channel(std::uint32_t channel, std::uint64_t t_ns, const std::vector<std::uint8_t>& payload) {
