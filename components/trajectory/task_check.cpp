@@ -67,19 +67,24 @@ std::string TaskCheck::check_reach(const CartesianPath& path, std::size_t segmen
     }
   }
   for (std::size_t i = 0; i < segments; ++i) {
-    const auto& seg = segs[i];
-    constexpr int kSamples = 200;
-    for (int k = 1; k < kSamples; ++k) {
-      const double s = static_cast<double>(k) / kSamples;
-      const Eigen::Vector3d p = seg.p_a + s * seg.dp;
-      const Eigen::Quaterniond q = seg.quat_a * Eigen::Quaterniond(Eigen::AngleAxisd(seg.angle * s, seg.axis_body));
-      const arm::ReachResult r = arm::srs_reach(reach_, p, q.toRotationMatrix(), 1e-9);
-      if (!r.reachable) {
-        return "segment " + std::to_string(i) + " (waypoint " + std::to_string(i) + " -> " + std::to_string(i + 1) +
-               ") leaves the arm's reach " + num("%.0f", 100 * s) + " % of the way, at " + fmt3(p) + " m: " +
-               out_of_reach(r, reach_);
-      }
+    const SegmentMiss miss = first_miss(segs[i]);
+    if (miss.s >= 0) {
+      return "segment " + std::to_string(i) + " (waypoint " + std::to_string(i) + " -> " + std::to_string(i + 1) +
+             ") leaves the arm's reach " + num("%.0f", 100 * miss.s) + " % of the way, at " + fmt3(miss.p) + " m: " +
+             out_of_reach(miss.reach, reach_);
     }
+  }
+  return {};
+}
+
+TaskCheck::SegmentMiss TaskCheck::first_miss(const CartesianPath::Segment& seg) const noexcept {
+  constexpr int kSamples = 200;
+  for (int k = 1; k < kSamples; ++k) {
+    const double s = static_cast<double>(k) / kSamples;
+    const Eigen::Vector3d p = seg.p_a + s * seg.dp;
+    const Eigen::Quaterniond q = seg.quat_a * Eigen::Quaterniond(Eigen::AngleAxisd(seg.angle * s, seg.axis_body));
+    const arm::ReachResult r = arm::srs_reach(reach_, p, q.toRotationMatrix(), 1e-9);
+    if (!r.reachable) return SegmentMiss{s, p, r};
   }
   return {};
 }
@@ -96,19 +101,11 @@ std::string TaskCheck::goal_out_of_reach(const Eigen::Vector3d& p, const Eigen::
 }
 
 std::string TaskCheck::check_goal_segment(const CartesianPath::Segment& seg) const {
-  constexpr int kSamples = 200;
-  for (int k = 1; k < kSamples; ++k) {
-    const double s = static_cast<double>(k) / kSamples;
-    const Eigen::Vector3d p = seg.p_a + s * seg.dp;
-    const Eigen::Quaterniond q = seg.quat_a * Eigen::Quaterniond(Eigen::AngleAxisd(seg.angle * s, seg.axis_body));
-    const arm::ReachResult r = arm::srs_reach(reach_, p, q.toRotationMatrix(), 1e-9);
-    if (!r.reachable) {
-      return "the straight line from the reference at " + fmt3(seg.p_a) + " m to the goal at " +
-             fmt3(Eigen::Vector3d(seg.p_a + seg.dp)) + " m leaves the arm's reach " + num("%.0f", 100 * s) +
-             " % of the way, at " + fmt3(p) + " m: " + out_of_reach(r, reach_);
-    }
-  }
-  return {};
+  const SegmentMiss miss = first_miss(seg);
+  if (miss.s < 0) return {};
+  return "the straight line from the reference at " + fmt3(seg.p_a) + " m to the goal at " +
+         fmt3(Eigen::Vector3d(seg.p_a + seg.dp)) + " m leaves the arm's reach " + num("%.0f", 100 * miss.s) +
+         " % of the way, at " + fmt3(miss.p) + " m: " + out_of_reach(miss.reach, reach_);
 }
 
 std::string TaskCheck::check_start(const CartesianPath& path, const arm::Vector7& q, double tolerance_m,

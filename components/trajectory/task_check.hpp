@@ -73,6 +73,14 @@ class TaskCheck {
   arm::Vector7 velocity_limits() const { return v_max_; }
 
  private:
+  // The first of a segment's interior samples (200 along it) out of the arm's reach: how far
+  // along it is (s in (0, 1)), where, and why; s < 0 when every sample is in reach.
+  struct SegmentMiss {
+    double s = -1;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    arm::ReachResult reach;
+  };
+  SegmentMiss first_miss(const CartesianPath::Segment& segment) const noexcept;
   arm::Vector7 rate(const arm::Vector7& q, const arm::Vector6& x_s);  // dq/ds = J# X'
   std::shared_ptr<const arm::ArmModel> model_;
   arm::SrsReach reach_;
