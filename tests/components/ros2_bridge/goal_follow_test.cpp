@@ -25,10 +25,12 @@
 
 #include "ros2_msgs.h"
 #include "selfmotion/runtime/dds.hpp"
+#include "ros2_side.hpp"
 #include "support/process.hpp"
 
 namespace {
 
+using ros2_test::Ros2Side;
 using selfmotion::testing::kTestTimeScale;
 using selfmotion::testing::read_file;
 using selfmotion::testing::spawn_process;
@@ -42,54 +44,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// ROS 2's default QoS (reliable, keep last `depth`, volatile), XCDR1 as rmw_cyclonedds_cpp sets.
-dds_qos_t* ros2_qos(int depth) {
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
-  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
-  dds_qset_data_representation(q, 1, xcdr1);
-  return q;
-}
-
-struct Ros2Side {
-  Ros2Side() {
-    const std::string xml = selfmotion::dds::loopback_config_xml();
-    domain = dds_create_domain(kDomain, xml.c_str());
-    participant = dds_create_participant(kDomain, nullptr, nullptr);
-  }
-  ~Ros2Side() {
-    if (participant > 0) dds_delete(participant);
-    if (domain > 0) dds_delete(domain);
-  }
-  dds_entity_t endpoint(const dds_topic_descriptor_t* desc, const char* name, int depth, bool writer) {
-    const dds_entity_t topic = dds_create_topic(participant, desc, name, nullptr, nullptr);
-    EXPECT_GT(topic, 0) << name << ": " << dds_strretcode(topic);
-    dds_qos_t* q = ros2_qos(depth);
-    const dds_entity_t e =
-        writer ? dds_create_writer(participant, topic, q, nullptr) : dds_create_reader(participant, topic, q, nullptr);
-    dds_delete_qos(q);
-    EXPECT_GT(e, 0) << name << ": " << dds_strretcode(e);
-    return e;
-  }
-  // Waits until `entity`'s status or data triggers, or timeout_s; true when it did.
-  bool wait(dds_entity_t condition, double timeout_s) {
-    const dds_entity_t ws = dds_create_waitset(participant);
-    dds_waitset_attach(ws, condition, condition);
-    const dds_return_t n = dds_waitset_wait(ws, nullptr, 0, static_cast<dds_duration_t>(DDS_SECS(1) * timeout_s));
-    dds_delete(ws);
-    return n > 0;
-  }
-  dds_entity_t domain = 0, participant = 0;
-};
-
 std::int64_t ns(const builtin_interfaces_msg_dds__Time_& t) {
   return static_cast<std::int64_t>(t.sec) * 1000000000 + t.nanosec;
 }
 
 TEST(Ros2GoalFollow, ThePublishedGoalIsWhereTheToolEnds) {
-  Ros2Side ros;
+  Ros2Side ros(kDomain);
   ASSERT_GT(ros.participant, 0) << dds_strretcode(ros.participant);
   const dds_entity_t goal_writer =
       ros.endpoint(&geometry_msgs_msg_dds__PoseStamped__desc, "rt/selfmotion/goal", 10, true);
@@ -117,7 +77,7 @@ TEST(Ros2GoalFollow, ThePublishedGoalIsWhereTheToolEnds) {
   // The bridge's goal reader matched.
   dds_publication_matched_status_t pm{};
   while (pm.current_count == 0 && !ended && seconds_since(t0) < bound_s) {
-    ros.wait(goal_writer, 1.0);
+    ros.wait({goal_writer}, 1.0);
     dds_get_publication_matched_status(goal_writer, &pm);
     ended = selfmotion::testing::process_ended(run, result);
   }
@@ -126,7 +86,7 @@ TEST(Ros2GoalFollow, ThePublishedGoalIsWhereTheToolEnds) {
   // Simulated time: the task holds 2 s, then moves for 6 s; the goals go out 3 s into the motion.
   std::int64_t first_ns = -1, clock_ns = -1;
   while (!ended && seconds_since(t0) < bound_s && (first_ns < 0 || clock_ns - first_ns < 5000000000)) {
-    if (ros.wait(clock_data, 1.0)) {
+    if (ros.wait({clock_data}, 1.0)) {
       void* samples[100] = {nullptr};
       dds_sample_info_t infos[100];
       const dds_return_t n = dds_take(clock_reader, samples, infos, 100, 100);
@@ -163,7 +123,7 @@ TEST(Ros2GoalFollow, ThePublishedGoalIsWhereTheToolEnds) {
   std::int64_t tool_ns = -1;
   int tf_messages = 0;
   while (!ended && seconds_since(t0) < bound_s) {
-    if (ros.wait(tf_data, 1.0)) {
+    if (ros.wait({tf_data}, 1.0)) {
       void* samples[100] = {nullptr};
       dds_sample_info_t infos[100];
       const dds_return_t n = dds_take(tf_reader, samples, infos, 100, 100);

@@ -35,10 +35,13 @@
 #include "selfmotion/arm/model.hpp"
 #include "selfmotion/runtime/dds.hpp"
 #include "selfmotion/runtime/messages.hpp"
+#include "ros2_side.hpp"
 #include "support/process.hpp"
 
 namespace {
 
+using ros2_test::ros2_qos;
+using ros2_test::Ros2Side;
 using selfmotion::testing::kTestTimeScale;
 using selfmotion::testing::read_file;
 using selfmotion::testing::spawn_process;
@@ -46,51 +49,6 @@ using selfmotion::testing::stop_process;
 
 const std::string kCli = std::string(SELFMOTION_BINARY_DIR) + "/bin/selfmotion";
 const std::string kSource = SELFMOTION_SOURCE_DIR;
-
-// A participant of the test's own on `domain`, with the runtime's loopback configuration.
-struct TestParticipant {
-  explicit TestParticipant(dds_domainid_t domain) {
-    const std::string xml = selfmotion::dds::loopback_config_xml();
-    domain_entity = dds_create_domain(domain, xml.c_str());
-    participant = dds_create_participant(domain, nullptr, nullptr);
-  }
-  ~TestParticipant() {
-    if (participant > 0) dds_delete(participant);
-    if (domain_entity > 0) dds_delete(domain_entity);
-  }
-  dds_entity_t domain_entity = 0;
-  dds_entity_t participant = 0;
-};
-
-// ROS 2's default QoS (reliable, keep last `depth`, volatile), XCDR1 as rmw_cyclonedds_cpp sets.
-dds_qos_t* ros2_qos(int depth = 10) {
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
-  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
-  dds_qset_data_representation(q, 1, xcdr1);
-  return q;
-}
-
-dds_entity_t make_reader(dds_entity_t participant, const dds_topic_descriptor_t* desc, const char* name, int depth) {
-  const dds_entity_t topic = dds_create_topic(participant, desc, name, nullptr, nullptr);
-  EXPECT_GT(topic, 0) << name << ": " << dds_strretcode(topic);
-  dds_qos_t* q = ros2_qos(depth);
-  const dds_entity_t reader = dds_create_reader(participant, topic, q, nullptr);
-  dds_delete_qos(q);
-  EXPECT_GT(reader, 0) << name << ": " << dds_strretcode(reader);
-  return reader;
-}
-
-// Waits until one of `conditions` triggers or `timeout_s` passes; true when one did.
-bool wait_any(dds_entity_t participant, const std::vector<dds_entity_t>& conditions, double timeout_s) {
-  const dds_entity_t ws = dds_create_waitset(participant);
-  for (auto c : conditions) dds_waitset_attach(ws, c, c);
-  const dds_return_t n = dds_waitset_wait(ws, nullptr, 0, DDS_SECS(1) * timeout_s);
-  dds_delete(ws);
-  return n > 0;
-}
 
 std::vector<std::string> urdf_joint_names() {
   const auto model = selfmotion::arm::ArmModel::from_urdf_file(kSource + "/configs/robots/hit_arm.urdf");
@@ -101,20 +59,20 @@ std::vector<std::string> urdf_joint_names() {
 
 TEST(Ros2Bridge, JointStatesOnTheWire) {
   constexpr int kWanted = 1000;
-  TestParticipant tp(186);
+  Ros2Side tp(186);
   ASSERT_GT(tp.participant, 0) << dds_strretcode(tp.participant);
   const dds_entity_t js_reader =
-      make_reader(tp.participant, &sensor_msgs_msg_dds__JointState__desc, "rt/joint_states", 2000);
+      tp.endpoint(&sensor_msgs_msg_dds__JointState__desc, "rt/joint_states", 2000, false);
   // The same topic once more, taken as serialised data: the encapsulation header on the wire.
   const dds_entity_t js_topic = dds_get_topic(js_reader);
   ASSERT_GT(js_topic, 0);
   dds_qos_t* q = ros2_qos(10);
   const dds_entity_t cdr_reader = dds_create_reader(tp.participant, js_topic, q, nullptr);
   dds_delete_qos(q);
-  const dds_entity_t tf_reader = make_reader(tp.participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", 100);
+  const dds_entity_t tf_reader = tp.endpoint(&tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", 100, false);
   const dds_entity_t status_reader =
-      make_reader(tp.participant, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, "rt/selfmotion/status", 100);
-  const dds_entity_t clock_reader = make_reader(tp.participant, &rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", 10);
+      tp.endpoint(&diagnostic_msgs_msg_dds__DiagnosticArray__desc, "rt/selfmotion/status", 100, false);
+  const dds_entity_t clock_reader = tp.endpoint(&rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", 10, false);
   const dds_entity_t js_cond = dds_create_readcondition(js_reader, DDS_ANY_STATE);
 
   const std::string dir = std::string(SELFMOTION_BINARY_DIR) + "/test_out/ros2_bridge_joint_states";
@@ -146,7 +104,7 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
       ended = true;
       break;
     }
-    if (!wait_any(tp.participant, {js_cond}, 1.0)) continue;
+    if (!tp.wait({js_cond}, 1.0)) continue;
     void* samples[64] = {nullptr};
     dds_sample_info_t infos[64];
     const dds_return_t n = dds_take(js_reader, samples, infos, 64, 64);
@@ -183,7 +141,7 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
   dds_return_t got_cdr = 0;
   for (int attempt = 0; attempt < 2 && got_cdr <= 0; ++attempt) {
     got_cdr = dds_takecdr(cdr_reader, &sd, 1, &info, DDS_ANY_STATE);
-    if (got_cdr <= 0 && !ended) wait_any(tp.participant, {dds_create_readcondition(cdr_reader, DDS_ANY_STATE)}, 10);
+    if (got_cdr <= 0 && !ended) tp.wait({dds_create_readcondition(cdr_reader, DDS_ANY_STATE)}, 10);
   }
   if (got_cdr > 0) {
     ddsi_serdata_to_ser(sd, 0, 4, header);
@@ -253,7 +211,7 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
       clock_ns = std::max(clock_ns, static_cast<std::int64_t>(c->clock.sec) * 1000000000 + c->clock.nanosec);
     }
     if (n > 0) dds_return_loan(clock_reader, samples, n);
-    if (n <= 0 && !stamps.empty() && clock_ns < stamps.back()) wait_any(tp.participant, {clock_cond}, 1.0);
+    if (n <= 0 && !stamps.empty() && clock_ns < stamps.back()) tp.wait({clock_cond}, 1.0);
   }
 
   selfmotion::testing::ProcessResult r = ended ? early : stop_process(run, SIGINT, 60);
@@ -310,15 +268,10 @@ TEST(Ros2Bridge, JointStatesOnTheWire) {
 }
 
 TEST(Ros2Bridge, GoalFromRos2) {
-  TestParticipant tp(187);
+  Ros2Side tp(187);
   ASSERT_GT(tp.participant, 0) << dds_strretcode(tp.participant);
   // The ROS 2 side: a writer of geometry_msgs/PoseStamped on rt/selfmotion/goal.
-  const dds_entity_t goal_topic =
-      dds_create_topic(tp.participant, &geometry_msgs_msg_dds__PoseStamped__desc, "rt/selfmotion/goal", nullptr, nullptr);
-  ASSERT_GT(goal_topic, 0);
-  dds_qos_t* q = ros2_qos(10);
-  const dds_entity_t writer = dds_create_writer(tp.participant, goal_topic, q, nullptr);
-  dds_delete_qos(q);
+  const dds_entity_t writer = tp.endpoint(&geometry_msgs_msg_dds__PoseStamped__desc, "rt/selfmotion/goal", 10, true);
   ASSERT_GT(writer, 0);
   dds_set_status_mask(writer, DDS_PUBLICATION_MATCHED_STATUS);
   // The graph side: the bridge's goal port, as the trajectory would read it.
@@ -347,7 +300,7 @@ TEST(Ros2Bridge, GoalFromRos2) {
   while (pm.current_count == 0 || sm.current_count == 0) {
     ASSERT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), bound_s)
         << "no match: " << stop_process(run).out;
-    wait_any(tp.participant, {writer, out_reader}, 1.0);
+    tp.wait({writer, out_reader}, 1.0);
     dds_get_publication_matched_status(writer, &pm);
     dds_get_subscription_matched_status(out_reader, &sm);
   }
@@ -371,7 +324,7 @@ TEST(Ros2Bridge, GoalFromRos2) {
   bool received = false;
   const auto t1 = std::chrono::steady_clock::now();
   while (!received && std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() < bound_s) {
-    if (!wait_any(tp.participant, {cond}, 1.0)) continue;
+    if (!tp.wait({cond}, 1.0)) continue;
     void* ptr = &ref;
     dds_sample_info_t info;
     while (dds_take(out_reader, &ptr, &info, 1, 1) > 0) received = received || info.valid_data;
