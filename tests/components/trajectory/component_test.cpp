@@ -12,6 +12,7 @@
 #include "selfmotion/runtime/plugin_loader.hpp"
 #include "selfmotion/testing/malloc_counter.h"
 #include "selfmotion/testing/test_context.hpp"
+#include "trajectory_test_support.hpp"
 
 namespace {
 
@@ -20,22 +21,10 @@ using selfmotion::testing::Endpoint;
 using selfmotion::testing::TestContext;
 using selfmotion::testing::TestContextOptions;
 
-const std::string kPluginDir = std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins";
 
-dds::Participant& participant() {
-  static dds::Participant p(20, dds::loopback_config_xml());
-  return p;
-}
-
-const PluginRegistry& registry() {
-  static PluginRegistry r({kPluginDir});
-  return r;
-}
-
-double s_ref(double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  return 35 * std::pow(u, 4) - 84 * std::pow(u, 5) + 70 * std::pow(u, 6) - 20 * std::pow(u, 7);
-}
+dds::Participant& participant() { return trajectory_test::participant<20>(); }
+using trajectory_test::registry;
+using trajectory_test::septic;
 
 // Inputs listed in `connected` read sm/src/<port>; the outputs are read by the context's own
 // readers (published()).
@@ -158,7 +147,7 @@ TEST(TrajectoryPlugin, RealtimeStepsPublishTheTaskAndAnswerHoldRequests) {
   // Before the hold: the septic from (0.2,0,-0.5) to (0,0,-0.5), time zero at the first step.
   for (std::uint64_t k = 0; k < 300; ++k) {
     const double t = k * 1e-3;
-    EXPECT_NEAR(refs[k].p_B[0], 0.2 - 0.2 * s_ref((t - 0.1) / 0.5), 1e-12) << k;
+    EXPECT_NEAR(refs[k].p_B[0], 0.2 - 0.2 * septic((t - 0.1) / 0.5), 1e-12) << k;
     EXPECT_EQ(refs[k].p_B[2], -0.5);
     EXPECT_NEAR(refs[k].quat_B[1], 1.0, 1e-15);
   }
@@ -204,7 +193,7 @@ TEST(TrajectoryPlugin, LockstepReferenceCarriesTheJointStateStamp) {
   for (std::uint64_t k = 0; k < refs.size(); ++k) {
     ASSERT_EQ(refs[k].stamp.cycle, 100 + k);
     ASSERT_EQ(refs[k].stamp.time_ns, sim0 + static_cast<std::int64_t>(k) * 1000000);
-    EXPECT_NEAR(refs[k].p_B[0], 0.2 - 0.2 * s_ref((k * 1e-3 - 0.1) / 0.5), 1e-12) << k;
+    EXPECT_NEAR(refs[k].p_B[0], 0.2 - 0.2 * septic((k * 1e-3 - 0.1) / 0.5), 1e-12) << k;
   }
   EXPECT_EQ(refs.back().phase, selfmotion_msgs_kPhaseDone);
 }

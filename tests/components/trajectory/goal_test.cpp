@@ -19,6 +19,7 @@
 #include "selfmotion/runtime/plugin_loader.hpp"
 #include "selfmotion/testing/malloc_counter.h"
 #include "selfmotion/testing/test_context.hpp"
+#include "trajectory_test_support.hpp"
 
 namespace {
 
@@ -27,23 +28,11 @@ using selfmotion::testing::LogTo;
 using selfmotion::testing::TestContext;
 using selfmotion::testing::TestContextOptions;
 
-const std::string kPluginDir = std::string(SELFMOTION_BINARY_DIR) + "/lib/selfmotion/plugins";
 const std::string kUrdf = std::string(SELFMOTION_SOURCE_DIR) + "/configs/robots/hit_arm.urdf";
 
-dds::Participant& participant() {
-  static dds::Participant p(193, dds::loopback_config_xml());
-  return p;
-}
-
-const PluginRegistry& registry() {
-  static PluginRegistry r({kPluginDir});
-  return r;
-}
-
-double s_ref(double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  return 35 * std::pow(u, 4) - 84 * std::pow(u, 5) + 70 * std::pow(u, 6) - 20 * std::pow(u, 7);
-}
+dds::Participant& participant() { return trajectory_test::participant<193>(); }
+using trajectory_test::registry;
+using trajectory_test::septic;
 
 // The experiment's start: the tool at (0.2, 0, -0.5), pointing down.
 msg::JointState start_state() {
@@ -194,7 +183,7 @@ TEST(TrajectoryGoal, AcceptedGoalIsOneRestToRestSegmentEndingOnIt) {
   for (std::size_t k = 0; k < refs.size(); ++k) {
     const double t = k * 1e-3;
     // Before the goal: waypoint 0; from it on: the straight line along the septic.
-    const double s = k < kGoalCycle ? 0.0 : s_ref((t - t_goal) / D);
+    const double s = k < kGoalCycle ? 0.0 : septic((t - t_goal) / D);
     const Eigen::Vector3d want = p0 + (g - p0) * s;
     ASSERT_LT((p_of(refs[k]) - want).norm(), 1e-12) << k;
     const Eigen::Quaterniond q(refs[k].quat_B[0], refs[k].quat_B[1], refs[k].quat_B[2], refs[k].quat_B[3]);
@@ -248,7 +237,7 @@ TEST(TrajectoryGoal, GoalWhileMovingBringsTheTaskToRestFirst) {
   const double D = d.reported_double("dut.goal_duration_s");
   const Eigen::Vector3d p_rest = p_of(refs[start]);  // s(0) = 0: the pose at rest
   for (std::size_t k = start; k < refs.size(); ++k) {
-    const Eigen::Vector3d want = p_rest + (g - p_rest) * s_ref((k - start) * 1e-3 / D);
+    const Eigen::Vector3d want = p_rest + (g - p_rest) * septic((k - start) * 1e-3 / D);
     ASSERT_LT((p_of(refs[k]) - want).norm(), 1e-12) << k;
   }
   EXPECT_LT((p_of(refs.back()) - g).norm(), 1e-15);
