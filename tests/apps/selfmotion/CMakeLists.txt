@@ -1,5 +1,7 @@
-# End-to-end runs of the CLI on the project's own graphs.
-selfmotion_add_test(experiment_test SOURCES experiment_test.cpp TIMEOUT 900 LABELS e2e)
+# End-to-end runs of the CLI on the project's own graphs. The limit is a failure bound: about
+# 380 s on the idle 2-core CI machine, over 900 s beside two CPU hogs and ctest -j2 (the
+# solar panel's runs alone took 640 s there).
+selfmotion_add_test(experiment_test SOURCES experiment_test.cpp TIMEOUT 2700 LABELS e2e)
 target_include_directories(experiment_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(experiment_test selfmotion_cli)
 
@@ -36,6 +38,7 @@ selfmotion_add_test(scene_study_test
   SOURCES scene_study_test.cpp ${PROJECT_SOURCE_DIR}/apps/selfmotion/scene_study.cpp
   LIBRARIES selfmotion::runtime selfmotion::arm selfmotion::geometry selfmotion::scene selfmotion::recording TIMEOUT 120)
 target_include_directories(scene_study_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/selfmotion)
-selfmotion_add_test(study_test SOURCES study_test.cpp TIMEOUT 900 LABELS e2e)
+# A failure bound: about 95 s idle, 394 s beside two CPU hogs and ctest -j2.
+selfmotion_add_test(study_test SOURCES study_test.cpp TIMEOUT 1800 LABELS e2e)
 target_include_directories(study_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(study_test selfmotion_cli selfmotion_plugins)

@@ -55,7 +55,7 @@ void expect_the_papers_thresholds(const json& s, std::initializer_list<const cha
 TEST(Experiment, SolarPanelMeetsThePapersFigures) {
   // The runs take DDS domains 81..93: no other test uses them.
   const std::string out = std::string(SELFMOTION_BINARY_DIR) + "/test_out/experiment_solar_panel";
-  const json s = run_experiment("solar_panel", 80, out, 880);
+  const json s = run_experiment("solar_panel", 80, out, 1500);
   ASSERT_FALSE(s.is_null());
   const auto sensed = {"set1", "set2", "set3", "observer_set1", "observer_set2", "observer_set3", "speed_bound_set1",
                        "stiff20_set1", "stiff20_set2", "stiff20_set3"};

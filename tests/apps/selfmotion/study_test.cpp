@@ -51,7 +51,7 @@ TEST(Study, SixScenesAreClassifiedJudgedAndTabulated) {
   // Slots 0 and 1 take DDS domains 167 and 168: no other test uses them.
   const std::string out = std::string(SELFMOTION_BINARY_DIR) + "/test_out/study_small";
   fs::remove_all(out);
-  const auto r = run_process("SELFMOTION_DOMAIN=166 " + kBin + " experiment " + kSpec + " --jobs 2 --out " + out + " 2>&1", 600);
+  const auto r = run_process("SELFMOTION_DOMAIN=166 " + kBin + " experiment " + kSpec + " --jobs 2 --out " + out + " 2>&1", 1500);
   ASSERT_EQ(r.exit_code, 0) << r.out.substr(r.out.size() > 6000 ? r.out.size() - 6000 : 0);
   EXPECT_NE(r.out.find("runs done"), std::string::npos) << "a progress line";
 

@@ -36,5 +36,6 @@ endif()
 if(TARGET selfmotion_arm_simulator AND TARGET selfmotion_ppseco_test_gravity_compensation)
   add_test(NAME recorder_mcap_graph_test
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_graph_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${_mcap_check})
-  set_tests_properties(recorder_mcap_graph_test PROPERTIES TIMEOUT 120)
+  # A failure bound: 9 s idle, 45 s beside two CPU hogs and ctest -j2.
+  set_tests_properties(recorder_mcap_graph_test PROPERTIES TIMEOUT 400)
 endif()
