@@ -7,7 +7,7 @@
 //                                       and up to max_witnesses witness pairs, nearest first;
 //                                       map_stamp_ns = the newest frame in the map measured
 // Params:  geometry (arm capsules), urdf (empty: the geometry file's urdf:), arm_plane,
-//          d_max, max_witnesses, fixtures (known:), block_size, cluster_reach,
+//          d_max, max_witnesses, witness_band, fixtures (known:), block_size, cluster_reach,
 //          wait_for_map, map_poll_ms, map_latency_ms and map_wait_ms (lockstep).
 // Trigger: `trigger: [joint_state]`, dispatch inline or thread.
 // Threading: the step is the real-time path (no allocation, no locks, no exceptions): forward
@@ -77,6 +77,10 @@ class DistanceMonitor final : public Component {
                     "radius")
         .param_double("d_max", 0.2, 1e-3, 10.0, "m", "report range: obstacles farther away are not reported")
         .param_int("max_witnesses", 8, 0, 8, "K: witness pairs per report, one per obstacle")
+        .param_double("witness_band", 2.0, 0.0, 20.0, "voxels",
+                      "a map obstacle's witness direction: the weighted mean over its voxels within this many voxel "
+                      "edges of its nearest, which a voxel staircase does not tilt (0: the nearest voxel's own pair; "
+                      "the distance is the exact minimum either way)")
         .param_string("fixtures", std::string(), {},
                       "the fixtures the deployment declares (a scene file of their own, docs/SCENES.md), measured "
                       "exactly, their voxels dropped from the map; poses go to the base frame through its "
@@ -111,6 +115,7 @@ class DistanceMonitor final : public Component {
     const Parameters& p = ctx.params();
     options_.d_max = p.get_double("d_max");
     options_.max_witnesses = static_cast<int>(p.get_int("max_witnesses"));
+    options_.witness_band_voxels = p.get_double("witness_band");
     const int block = static_cast<int>(p.get_int("block_size"));
     if ((block & (block - 1)) != 0) return Status::Error("parameter 'block_size': expected a power of two, got " + std::to_string(block));
     voxel_options_ = {block, static_cast<int>(p.get_int("cluster_reach"))};

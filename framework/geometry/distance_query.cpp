@@ -232,12 +232,14 @@ void DistanceQuery::run(const ArmPose& pose, const DistanceOptions& options, Dis
     c.regular = !is_degenerate(c.tri);
   }
 
+  std::size_t candidates = 0;
   if (voxels_ && voxels_->voxel_count() > 0) {
     std::size_t n = 0;
     for (std::uint32_t p = 0; p < parts; ++p) collect_blocks(cores[p], p, d_max, n);
     std::sort(candidates_.begin(), candidates_.begin() + static_cast<std::ptrdiff_t>(n),
               [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
     for (std::size_t i = 0; i < n; ++i) visit_block(cores[candidates_[i].part], candidates_[i], d_max);
+    candidates = n;
   }
   for (std::uint32_t p = 0; p < parts; ++p) run_known(cores[p], d_max);
 
@@ -248,6 +250,66 @@ void DistanceQuery::run(const ArmPose& pose, const DistanceOptions& options, Dis
   result.min_distance = touched_.empty() ? d_max : best_[touched_.front()].distance;
   result.count = std::min(k, static_cast<int>(touched_.size()));
   for (int i = 0; i < result.count; ++i) result.witnesses[i] = best_[touched_[i]].witness;
+  if (options.witness_band_voxels > 0 && candidates > 0)
+    smooth_witnesses(cores.data(), candidates, options.witness_band_voxels * voxels_->resolution(), result);
+}
+
+void DistanceQuery::smooth_witnesses(const Core* cores, std::size_t candidates, double band,
+                                     DistanceResult& result) noexcept {
+  const VoxelObstacles& v = *voxels_;
+  // The map's witnesses not touching, each with its sums; the reach of the farthest band.
+  struct Sum {
+    std::uint32_t slot;
+    int witness;
+    Vec3 direction, arm;
+    double weight;
+  };
+  std::array<Sum, kMaxWitnesses> sums;
+  int n = 0;
+  double reach = -kInf;
+  const auto clusters = static_cast<std::uint32_t>(v.cluster_count());
+  for (int i = 0; i < result.count; ++i) {
+    const Witness& w = result.witnesses[i];
+    const std::uint32_t slot = w.obstacle_id - kVoxelObstacleId;
+    if (w.obstacle_id < kVoxelObstacleId || slot >= clusters || !(w.distance > 0)) continue;
+    sums[n++] = {slot, i, Vec3::Zero(), Vec3::Zero(), 0.0};
+    reach = std::max(reach, w.distance + band);
+  }
+  if (n == 0) return;
+  const double half_diagonal = 0.5 * std::sqrt(3.0) * v.resolution();
+  for (std::size_t c = 0; c < candidates; ++c) {
+    const Candidate& cand = candidates_[c];
+    if (cand.bound >= reach) break;  // sorted by bound
+    const Core& core = cores[cand.part];
+    const VoxelObstacles::Block& blk = v.blocks()[cand.block];
+    for (std::uint32_t i = blk.voxel_begin; i < blk.voxel_end; ++i) {
+      const std::uint32_t slot = v.cluster_of(i);
+      Sum* sum = nullptr;
+      for (int j = 0; j < n && !sum; ++j)
+        if (sums[j].slot == slot && result.witnesses[sums[j].witness].part == core.part) sum = &sums[j];
+      if (!sum) continue;
+      const Witness& w = result.witnesses[sum->witness];
+      const double limit = w.distance + band;
+      if (core.to_point(v.center(i)).distance - core.radius - half_diagonal >= limit) continue;
+      const ClosestPair pair = core.to_box(v.voxel_box(i));
+      if (!(pair.distance > core.radius + kTouching)) continue;
+      const double d = pair.distance - core.radius;
+      if (d >= limit) continue;
+      const double weight = std::clamp(1.0 - (d - w.distance) / band, 0.0, 1.0);
+      const Vec3 c_k = (pair.p - pair.q) / pair.distance;
+      sum->direction += weight * c_k;
+      sum->arm += weight * (pair.p - core.radius * c_k);
+      sum->weight += weight;
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    const Sum& s = sums[j];
+    const double norm = s.direction.norm();
+    if (!(s.weight > 0) || !(norm > 1e-9)) continue;
+    Witness& w = result.witnesses[s.witness];
+    w.p_arm = s.arm / s.weight;
+    w.p_obstacle = w.p_arm - w.distance * (s.direction / norm);
+  }
 }
 
 }  // namespace selfmotion::geometry

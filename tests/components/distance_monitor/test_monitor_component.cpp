@@ -168,7 +168,9 @@ TEST(DistanceMonitor, ReportsMatchBruteForceOnePerJointState) {
   std::vector<sg::VoxelKey> keys;
   const octomap::OcTree tree = panel_map(keys);
   const sg::ArmGeometry g = sg::load_arm_geometry(SELFMOTION_SOURCE_DIR "/" + kGeometry, model());
-  Monitor m({{"geometry", kGeometry}, {"d_max", 0.3}});
+  // The nearest voxel's own witness pair, whose supporting plane is checked below (the band's
+  // direction is checked against an analytic plane in tests/framework/geometry).
+  Monitor m({{"geometry", kGeometry}, {"d_max", 0.3}, {"witness_band", 0.0}});
   ASSERT_TRUE(m.start.ok()) << m.start.reason();
   msg::DistanceReport r{};
   ASSERT_TRUE(m.query(paper_q0(), r));

@@ -272,6 +272,156 @@ TEST(DistanceQuery, AnalyticPlaneOfVoxels) {
   EXPECT_EQ(r.witnesses[0].part, sg::ArmPart::kArmPlane);
 }
 
+// The witness band (DistanceOptions::witness_band_voxels) ----------------------------------------
+
+// A staircase: the voxels whose centres lie within 0.6 voxel of the plane n . x = 0, over a
+// 0.6 m square; n tilted against every axis of the grid.
+const Vec3 kStairNormal = Vec3(0.3, -0.45, 1.0).normalized();
+std::vector<sg::VoxelKey> staircase() {
+  std::vector<sg::VoxelKey> keys;
+  for (int x = -30; x < 30; ++x)
+    for (int y = -30; y < 30; ++y)
+      for (int z = -30; z < 30; ++z) {
+        const sg::VoxelKey k{x, y, z};
+        if (std::abs(kStairNormal.dot(centre_of(k))) < 0.6 * kRes) keys.push_back(k);
+      }
+  return keys;
+}
+
+// A capsule parallel to the plane, its axis h above it, centred at in-plane point (s, t) and
+// turned by phi in the plane.
+sg::ArmPose capsule_over_stairs(double s, double t, double phi, double h) {
+  const Vec3 e1 = kStairNormal.cross(Vec3::UnitX()).normalized(), e2 = kStairNormal.cross(e1);
+  const Vec3 centre = s * e1 + t * e2 + h * kStairNormal;
+  const Vec3 axis = std::cos(phi) * e1 + std::sin(phi) * e2;
+  sg::ArmPose pose;
+  pose.capsule_count = 1;
+  pose.capsules[0] = {{centre - 0.12 * axis, centre + 0.12 * axis}, 0.04, sg::ArmPart::kUpperArm};
+  return pose;
+}
+
+double degrees_between(const Vec3& a, const Vec3& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+Vec3 witness_direction(const sg::Witness& w) { return (w.p_arm - w.p_obstacle).normalized(); }
+
+TEST(DistanceQueryWitnessBand, DirectionFollowsTheSurfaceNotTheStaircase) {
+  // Oracle: the plane's own normal. The nearest cube's pair tilts with the steps; the band's
+  // mean does not. The distance is the same exact minimum with and without the band.
+  auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, staircase());
+  ASSERT_EQ(voxels->cluster_count(), 1u);
+  sg::DistanceQuery query(voxels, {});
+  sg::DistanceOptions raw{0.3, 8}, band{0.3, 8};
+  band.witness_band_voxels = 2.0;
+  std::mt19937_64 gen(7);
+  std::uniform_real_distribution<double> u(-0.15, 0.15), angle(0.0, M_PI), height(0.06, 0.12);
+  double worst_raw = 0.0, worst_band = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const sg::ArmPose pose = capsule_over_stairs(u(gen), u(gen), angle(gen), height(gen));
+    sg::DistanceResult r0, r2;
+    query.run(pose, raw, r0);
+    query.run(pose, band, r2);
+    ASSERT_EQ(r0.count, 1);
+    ASSERT_EQ(r2.count, 1);
+    EXPECT_EQ(r0.min_distance, r2.min_distance) << "pose " << i;
+    const sg::Witness& w = r2.witnesses[0];
+    EXPECT_EQ(w.distance, r0.witnesses[0].distance);
+    EXPECT_EQ(w.part, sg::ArmPart::kUpperArm);
+    EXPECT_NEAR((w.p_arm - w.p_obstacle).norm(), w.distance, 1e-12);
+    // The smoothed arm point stays on (or just inside) the capsule's surface.
+    const double from_axis = point_segment(w.p_arm, pose.capsules[0].axis.a, pose.capsules[0].axis.b);
+    EXPECT_LE(from_axis, 0.04 + 1e-9);
+    EXPECT_GE(from_axis, 0.035);
+    worst_raw = std::max(worst_raw, degrees_between(witness_direction(r0.witnesses[0]), kStairNormal));
+    worst_band = std::max(worst_band, degrees_between(witness_direction(w), kStairNormal));
+  }
+  RecordProperty("worst_raw_deg", std::to_string(worst_raw));
+  RecordProperty("worst_band_deg", std::to_string(worst_band));
+  // Seen here: 9.0 deg for the nearest cube's pair, 0.3 deg for the band's.
+  EXPECT_GT(worst_raw, 5.0);  // the staircase, as the nearest cube sees it
+  EXPECT_LT(worst_band, 2.0);
+}
+
+TEST(DistanceQueryWitnessBand, MatchesTheWeightedMeanByBruteForce) {
+  // Oracle: every voxel of the map against the capsule with FCL's distance and a dense search
+  // along the axis for the arm point, weighed by hand; no broad phase, no pruning.
+  auto keys = staircase();
+  auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, keys);
+  sg::DistanceQuery query(voxels, {});
+  sg::DistanceOptions band{0.3, 8};
+  band.witness_band_voxels = 2.0;
+  const double b = 2.0 * kRes;
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-0.1, 0.1), angle(0.0, M_PI), height(0.06, 0.1);
+  for (int i = 0; i < 12; ++i) {
+    const sg::ArmPose pose = capsule_over_stairs(u(gen), u(gen), angle(gen), height(gen));
+    const sg::Segment& axis = pose.capsules[0].axis;
+    sg::DistanceResult r;
+    query.run(pose, band, r);
+    ASSERT_EQ(r.count, 1);
+    double d_min = 1e9;
+    std::vector<double> d(keys.size());
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      const sg::Aabb c = cube_of(keys[k]);
+      d[k] = oracle::box_capsule(c.lo, c.hi, axis.a, axis.b, 0.04);
+      d_min = std::min(d_min, d[k]);
+    }
+    EXPECT_NEAR(r.min_distance, d_min, 1e-7) << "pose " << i;
+    Vec3 direction = Vec3::Zero(), arm = Vec3::Zero();
+    double weight = 0.0;
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      if (d[k] >= d_min + b) continue;
+      // The axis point nearest the cube, by a dense search; the cube point nearest it.
+      const sg::Aabb c = cube_of(keys[k]);
+      Vec3 best_p = axis.a, best_q = axis.a;
+      double best = 1e9;
+      for (int j = 0; j <= 4000; ++j) {
+        const Vec3 p = axis.a + (j / 4000.0) * (axis.b - axis.a);
+        const Vec3 q = p.cwiseMax(c.lo).cwiseMin(c.hi);
+        if ((p - q).norm() < best) best = (p - q).norm(), best_p = p, best_q = q;
+      }
+      const Vec3 c_k = (best_p - best_q).normalized();
+      const double w = 1.0 - (d[k] - d_min) / b;
+      direction += w * c_k;
+      arm += w * (best_p - 0.04 * c_k);
+      weight += w;
+    }
+    const sg::Witness& w = r.witnesses[0];
+    EXPECT_LT(degrees_between(witness_direction(w), direction), 0.5) << "pose " << i;
+    EXPECT_LT((w.p_arm - arm / weight).norm(), 2e-3) << "pose " << i;
+  }
+}
+
+TEST(DistanceQueryWitnessBand, DirectionMovesSmoothlyAsTheArmSlides) {
+  // The capsule slides 6 cm along the staircase in 0.2 mm steps: the nearest cube changes many
+  // times and its pair jumps; the band's direction barely turns (oracle: the plane is flat).
+  auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, staircase());
+  sg::DistanceQuery query(voxels, {});
+  sg::DistanceOptions raw{0.3, 8}, band{0.3, 8};
+  band.witness_band_voxels = 2.0;
+  Vec3 last_raw = Vec3::Zero(), last_band = Vec3::Zero();
+  double jump_raw = 0.0, jump_band = 0.0;
+  for (int i = 0; i <= 300; ++i) {
+    const sg::ArmPose pose = capsule_over_stairs(-0.03 + 0.0002 * i, 0.01, 0.4, 0.08);
+    sg::DistanceResult r0, r2;
+    query.run(pose, raw, r0);
+    query.run(pose, band, r2);
+    const Vec3 c0 = witness_direction(r0.witnesses[0]), c2 = witness_direction(r2.witnesses[0]);
+    if (i > 0) {
+      jump_raw = std::max(jump_raw, degrees_between(c0, last_raw));
+      jump_band = std::max(jump_band, degrees_between(c2, last_band));
+    }
+    last_raw = c0;
+    last_band = c2;
+  }
+  RecordProperty("largest_step_raw_deg", std::to_string(jump_raw));
+  RecordProperty("largest_step_band_deg", std::to_string(jump_band));
+  // Seen here: 9.5 deg in one step for the nearest cube's pair, 0.007 deg for the band's.
+  EXPECT_GT(jump_raw, 5.0);
+  EXPECT_LT(jump_band, 0.5);
+}
+
 TEST(DistanceQuery, AnalyticBoxOfVoxels) {
   // A solid box [0, 0.1] x [0, 0.2] x [0, 0.05] of voxels; the capsule's end 0.1 beyond a corner.
   std::vector<sg::VoxelKey> box;

@@ -37,7 +37,10 @@ capsules:
     malloc_counter_start();
     sa::forward_kinematics(model, data, q);
     sg::pose_arm(geometry, data, pose);
-    query.run(pose, {0.3, 8}, result);
+    // Every other cycle with the witness band (the monitor's default), which walks the blocks again.
+    sg::DistanceOptions options{0.3, 8};
+    options.witness_band_voxels = (i % 2) ? 2.0 : 0.0;
+    query.run(pose, options, result);
     calls += malloc_counter_stop();
     reported += result.count;
   }

@@ -74,6 +74,16 @@ struct DistanceResult {
 struct DistanceOptions {
   double d_max = 0.2;  // [m] report range: obstacles at d_max or farther are not reported
   int max_witnesses = kMaxWitnesses;
+  // The direction of a map obstacle's witness from the surface near its minimum, not from one
+  // voxel (0: the nearest voxel's own pair). A voxelised surface is a staircase: the nearest
+  // cube's corner or edge points up to 55 deg off the surface it samples, and which cube is
+  // nearest jumps as the arm moves. With a band b (this many voxel edges), every voxel of the
+  // obstacle within d + b of the same arm part, at distance d_k along unit direction c_k from arm
+  // point a_k, weighs w_k = 1 - (d_k - d) / b; the witness keeps its distance d and part, its
+  // p_arm becomes sum w_k a_k / sum w_k and its p_obstacle lies d from there against
+  // normalise(sum w_k c_k). The weights fall to 0 at the band's edge, so the direction changes
+  // continuously with the arm's pose. A touching witness (d = 0) keeps its own pair.
+  double witness_band_voxels = 0.0;
 };
 
 class DistanceQuery {
@@ -105,6 +115,7 @@ class DistanceQuery {
   void collect_blocks(const Core& core, std::uint32_t part, double d_max, std::size_t& n) noexcept;
   void visit_block(const Core& core, const Candidate& c, double d_max) noexcept;
   void run_known(const Core& core, double d_max) noexcept;
+  void smooth_witnesses(const Core* cores, std::size_t candidates, double band, DistanceResult& result) noexcept;
 
   std::shared_ptr<const VoxelObstacles> voxels_;
   std::vector<KnownObstacle> known_;
