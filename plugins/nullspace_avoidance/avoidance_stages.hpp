@@ -6,9 +6,11 @@
 //   (a) repel             witnesses -> Q (eq. 20), the sum of f(d_i), and the leverage Q could have
 //   (b) null_space_command Q -> f_N and psi_ddot from M_N x_ddot + D_N x_dot + K_N x = f_N (eq. 21),
 //                         or its first-order form when M_N = 0
+//   (d') bound_self_motion_acceleration   keeps the psi_ddot asked for within a share of the
+//                         joints' acceleration limit along n_q
 //   (c) DisturbanceObserver   subtracts the low-passed psi_ddot_measured - psi_ddot_commanded
+//                         (after the bound: what friction takes away is given back, not cut off)
 //   (d) bound_self_motion_speed   keeps psi_dot within what the joints allow along n_q
-//   (d') bound_self_motion_acceleration   and psi_ddot within a share of their acceleration limit
 //   (e) hold_psi_limit    past the o-function's range: hold psi at its limit instead
 //   (f) ModeMachine       emergency with hysteresis and the task-gain ramp; the fallback trigger
 //

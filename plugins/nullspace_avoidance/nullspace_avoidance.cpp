@@ -159,14 +159,17 @@ class NullspaceAvoidance final : public control::ControlLaw {
     const ODerivatives o = o_function(o_, std::clamp(psi, -psi_limit_, psi_limit_));
     const NullSpaceCommand n = null_space_command(null_space_, r.Q, rho0, o, psi_dot);
     // (c) - (e) The deviations from the paper that shape the command, then the o-function's range.
-    double psi_ddot_des = observer_.correct(n.psi_ddot, psi_dot, in.dt);
-    if (speed_ratio_ > 0) {
-      const double psi_dot_max = self_motion_speed_limit(aa.n_q, joint_speed_limit_, speed_ratio_);
-      psi_ddot_des = bound_self_motion_speed(psi_ddot_des, psi_dot, psi_dot_max, speed_tau_s_);
-    }
+    //     The acceleration bound shapes the self-motion asked for; the observer then adds what the
+    //     plant takes away (friction holding joint 1 still), which the bound must not cut off.
+    double psi_ddot_des = n.psi_ddot;
     if (accel_ratio_ > 0) {
       psi_ddot_des = bound_self_motion_acceleration(psi_ddot_des, psi_dot,
                                                     self_motion_acceleration_limit(aa.n_q, accel_limit_, accel_ratio_));
+    }
+    psi_ddot_des = observer_.correct(psi_ddot_des, psi_dot, in.dt);
+    if (speed_ratio_ > 0) {
+      const double psi_dot_max = self_motion_speed_limit(aa.n_q, joint_speed_limit_, speed_ratio_);
+      psi_ddot_des = bound_self_motion_speed(psi_ddot_des, psi_dot, psi_dot_max, speed_tau_s_);
     }
     psi_ddot_des = hold_psi_limit(psi_ddot_des, psi, psi_dot, psi_limit_);
     // (f) Emergency (the task-gain ramp) and the fallback trigger.

@@ -178,5 +178,49 @@ TEST_F(LawTest, EmergencyRampsTheTaskDownAndResumesWithHysteresis) {
   EXPECT_LT(largest_step, 0.1 * (reference.tau.cwiseAbs().maxCoeff() + 1.0));
 }
 
+TEST_F(LawTest, TheAccelerationBoundLeavesTheObserverItsCompensation) {
+  // A plant that takes D of every commanded arm-angle acceleration away (Coulomb friction holding
+  // joint 1, which carries most of the self-motion), under a push that keeps the command at the
+  // acceleration bound. The arm is integrated here: q_ddot = the command - n_q D. The arm-angle
+  // acceleration it gets (J_N q_ddot + h_N, the arm library's) must come to the bound itself, not
+  // to the bound less D (the observer's correction cut off by the bound, the arm held still).
+  auto law = make({{"max_joint_speed_ratio", 0.0}, {"approach_lead_ms", 0.0}, {"observer_ms", 10.0},
+                   {"max_joint_acceleration_ratio", 1.5}, {"joint_acceleration_limit", 10.0}});
+  control::ControlInput in = input(0.02);
+  in.q_dot.setZero();
+  in.has_reference = false;
+  law->start(in, arm::Vector7::Zero());
+  arm::ArmData d(*model_);
+  auto reference = arm::make_arm_angle_reference(*model_);
+  control::ControlOutput out;
+  const double dt = 1e-3;
+  // 60 cycles: six of the observer's time constants, while the pose changes little.
+  double realised = 0.0, bound = 0.0, push = 0.0, D = 0.0;
+  for (int k = 0; k < 60; ++k) {
+    in.dt = dt;
+    law->update(in, out);
+    arm::forward_kinematics(*model_, d, in.q);
+    arm::tip_jacobian(*model_, d);
+    arm::update_arm_angle(*model_, d, reference);
+    arm::arm_angle_bias(*model_, d, reference, in.q_dot);
+    bound = 1.5 * 10.0 / d.arm_angle.n_q.cwiseAbs().maxCoeff();
+    // The way the push turns the arm (the first command's sign); the plant takes D against it,
+    // more than the bound: held back by the bound, the arm would turn the other way.
+    if (k == 0) {
+      push = std::copysign(1.0, d.arm_angle.J_N.dot(out.q_ddot) + d.arm_angle.h_N);
+      D = 1.5 * bound;
+    }
+    const arm::Vector7 q_ddot = out.q_ddot - d.arm_angle.n_q * (push * D);
+    realised = d.arm_angle.J_N.dot(q_ddot) + d.arm_angle.h_N;
+    in.q += dt * in.q_dot + 0.5 * dt * dt * q_ddot;
+    in.q_dot += dt * q_ddot;
+  }
+  // Seen: -17.1 rad/s^2 against a bound of 14.6 (the bound shrinks as the pose moves, the
+  // observer lags it); with the bound cutting the correction off, +9.4: the arm turned back.
+  ASSERT_GT(bound, 1.0);
+  EXPECT_GT(push * realised, 0.0) << "D = " << D;
+  EXPECT_NEAR(realised, push * bound, 0.25 * bound) << "D = " << D;
+}
+
 }  // namespace
 }  // namespace selfmotion::plugins
