@@ -158,9 +158,10 @@ class NullspaceAvoidance final : public control::ControlLaw {
     // (b) The null space as a mass-damper(-spring) in x_N = rho0 o(psi), eq. 21.
     const ODerivatives o = o_function(o_, std::clamp(psi, -psi_limit_, psi_limit_));
     const NullSpaceCommand n = null_space_command(null_space_, r.Q, rho0, o, psi_dot);
-    // (c) - (e) The deviations from the paper that shape the command, then the o-function's range.
-    //     The acceleration bound shapes the self-motion asked for; the observer then adds what the
-    //     plant takes away (friction holding joint 1 still), which the bound must not cut off.
+    // (d'), (c), (d), (e): the deviations from the paper that shape the command, then the
+    //     o-function's range. The acceleration bound shapes the self-motion asked for; the observer
+    //     then adds what the plant takes away (friction holding joint 1 still), which the bound
+    //     must not cut off; the speed bound clamps the result.
     double psi_ddot_des = n.psi_ddot;
     if (accel_ratio_ > 0) {
       psi_ddot_des = bound_self_motion_acceleration(psi_ddot_des, psi_dot,
