@@ -1,5 +1,6 @@
 #include "depth_camera.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -32,8 +33,10 @@ DepthCamera::DepthCamera(std::shared_ptr<const SimModel> model, const CameraConf
   X_WS_ = sim_->scene().robot.X_WB * X_BS_;
   data_ = mj_makeData(sim_->model());
   if (!data_) throw std::runtime_error("MuJoCo could not allocate the depth camera's data");
+  focal_px_ = 0.5 * config.width / std::tan(0.5 * config.fov_deg * M_PI / 180.0);
   rays_S_.resize(static_cast<std::size_t>(pixels()));
   rays_W_.resize(static_cast<std::size_t>(pixels()));
+  ranges_.resize(static_cast<std::size_t>(pixels()));
   for (int v = 0; v < config.height; ++v) {
     for (int u = 0; u < config.width; ++u) {
       rays_S_[v * config.width + u] = ray_S(u, v);
@@ -53,39 +56,130 @@ Eigen::Vector3d DepthCamera::ray_S(int u, int v) const {
   return Eigen::Vector3d((u + 0.5 - 0.5 * config_.width) / f, (v + 0.5 - 0.5 * config_.height) / f, 1.0).normalized();
 }
 
-int DepthCamera::render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t, float* clear_xyz) noexcept {
-  const mjModel* m = sim_->model();
+void DepthCamera::pose(const Eigen::Matrix<double, kArmJoints, 1>& q, double t) noexcept {
   for (int j = 0; j < kArmJoints; ++j) data_->qpos[sim_->qpos_address()[j]] = q[j];
   pose_obstacles(*sim_, data_, t);
-  mj_kinematics(m, data_);
+  mj_kinematics(sim_->model(), data_);
+}
+
+namespace {
+
+// The tangents of the angles, from the optical axis within one image axis, of the rays that can
+// meet a disk (the sphere seen along the other image axis): centre (c, z) in that plane,
+// radius r. False when none of the image's rays (z > 0) can; lo/hi infinite where unbounded.
+bool tangent_range(double c, double z, double r, double& lo, double& hi) {
+  const double rho = std::hypot(c, z);
+  if (rho <= r) {  // the sensor inside the disk: every direction
+    lo = -INFINITY;
+    hi = INFINITY;
+    return true;
+  }
+  const double centre = std::atan2(c, z);
+  const double half = std::asin(r / rho);
+  const double a = centre - half, b = centre + half;
+  if (b <= -M_PI_2 || a >= M_PI_2) return false;  // behind the sensor
+  lo = a <= -M_PI_2 ? -INFINITY : std::tan(a);
+  hi = b >= M_PI_2 ? INFINITY : std::tan(b);
+  return true;
+}
+
+// Pixels p (0..n-1) whose ray tangent (p + 0.5 - n/2) / f lies in [lo, hi], widened by one.
+bool pixel_range(double lo, double hi, double f, int n, int& p0, int& p1) {
+  const double a = std::isinf(lo) ? -1.0 : std::floor(f * lo + 0.5 * n - 0.5) - 1.0;
+  const double b = std::isinf(hi) ? n : std::ceil(f * hi + 0.5 * n - 0.5) + 1.0;
+  p0 = static_cast<int>(std::max(0.0, a));
+  p1 = static_cast<int>(std::min(static_cast<double>(n - 1), b));
+  return p0 <= p1;
+}
+
+}  // namespace
+
+bool DepthCamera::covered_pixels(const Eigen::Vector3d& c_S, double r, int& u0, int& u1, int& v0,
+                                 int& v1) const noexcept {
+  double xlo, xhi, ylo, yhi;
+  if (!tangent_range(c_S.x(), c_S.z(), r, xlo, xhi) || !tangent_range(c_S.y(), c_S.z(), r, ylo, yhi)) return false;
+  return pixel_range(xlo, xhi, focal_px_, config_.width, u0, u1) &&
+         pixel_range(ylo, yhi, focal_px_, config_.height, v0, v1);
+}
+
+void DepthCamera::cast_culled() noexcept {
+  const mjModel* m = sim_->model();
   const Eigen::Vector3d origin = X_WS_.translation();
+  const Eigen::Matrix3d R_SW = X_WS_.linear().transpose();
+  std::fill(ranges_.begin(), ranges_.end(), -1.0);
+  const int w = config_.width;
+  for (int g = 0; g < m->ngeom; ++g) {
+    // The geoms mj_ray tests (groups_ as its geomgroup, static geoms included, none excluded):
+    // visible ones (rgba or material alpha above zero) of an enabled group.
+    const int mat = m->geom_matid[g];
+    if ((mat < 0 ? m->geom_rgba[4 * g + 3] : m->mat_rgba[4 * mat + 3]) == 0) continue;
+    if (!groups_[std::clamp(m->geom_group[g], 0, mjNGROUP - 1)]) continue;
+    int u0 = 0, u1 = w - 1, v0 = 0, v1 = config_.height - 1;
+    const double rbound = m->geom_rbound[g];
+    const Eigen::Map<const Eigen::Vector3d> centre(data_->geom_xpos + 3 * g);
+    // A plane (rbound 0) may cover any pixel; any other geom only those of its bounding sphere.
+    if (rbound > 0 && !covered_pixels(R_SW * (centre - origin), rbound, u0, u1, v0, v1)) continue;
+    const int type = m->geom_type[g];
+    for (int v = v0; v <= v1; ++v) {
+      for (int u = u0; u <= u1; ++u) {
+        const int pixel = v * w + u;
+        const double* ray = rays_W_[pixel].data();
+        double range;
+        if (type == mjGEOM_MESH) {
+          range = mj_rayMesh(m, data_, g, origin.data(), ray);
+        } else if (type == mjGEOM_HFIELD) {
+          range = mj_rayHfield(m, data_, g, origin.data(), ray);
+        } else {
+          range = mju_rayGeom(data_->geom_xpos + 3 * g, data_->geom_xmat + 9 * g, m->geom_size + 3 * g, origin.data(),
+                              ray, type);
+        }
+        double& best = ranges_[pixel];
+        if (range >= 0 && (best < 0 || range < best)) best = range;
+      }
+    }
+  }
+}
+
+int DepthCamera::emit(float* xyz, float* clear_xyz) noexcept {
   int hits = 0;
   clears_ = 0;
   const bool clear = clear_xyz && config_.clear_range > 0.0;
-  for (int v = 0; v < config_.height; ++v) {
-    for (int u = 0; u < config_.width; ++u) {
-      const int pixel = v * config_.width + u;
-      const Eigen::Vector3d& ray = rays_W_[pixel];
-      int geom = -1;
-      const double range = mj_ray(m, data_, origin.data(), ray.data(), groups_, 1, -1, &geom);
-      if (range < 0 || range > config_.max_range) {
-        if (clear) {
-          const Eigen::Vector3d p = rays_S_[pixel] * config_.clear_range;
-          for (int i = 0; i < 3; ++i) clear_xyz[3 * clears_ + i] = static_cast<float>(p[i]);
-          ++clears_;
-        }
-        continue;
+  for (int pixel = 0; pixel < pixels(); ++pixel) {
+    const double range = ranges_[pixel];
+    if (range < 0 || range > config_.max_range) {
+      if (clear) {
+        const Eigen::Vector3d p = rays_S_[pixel] * config_.clear_range;
+        for (int i = 0; i < 3; ++i) clear_xyz[3 * clears_ + i] = static_cast<float>(p[i]);
+        ++clears_;
       }
-      const double measured = range + (config_.noise_sigma > 0 ? config_.noise_sigma * noise_(rng_) : 0.0);
-      if (measured < config_.min_range || measured > config_.max_range) continue;
-      const Eigen::Vector3d p = rays_S_[pixel] * measured;
-      xyz[3 * hits] = static_cast<float>(p.x());
-      xyz[3 * hits + 1] = static_cast<float>(p.y());
-      xyz[3 * hits + 2] = static_cast<float>(p.z());
-      ++hits;
+      continue;
     }
+    const double measured = range + (config_.noise_sigma > 0 ? config_.noise_sigma * noise_(rng_) : 0.0);
+    if (measured < config_.min_range || measured > config_.max_range) continue;
+    const Eigen::Vector3d p = rays_S_[pixel] * measured;
+    xyz[3 * hits] = static_cast<float>(p.x());
+    xyz[3 * hits + 1] = static_cast<float>(p.y());
+    xyz[3 * hits + 2] = static_cast<float>(p.z());
+    ++hits;
   }
   return hits;
+}
+
+int DepthCamera::render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t, float* clear_xyz) noexcept {
+  pose(q, t);
+  cast_culled();
+  return emit(xyz, clear_xyz);
+}
+
+int DepthCamera::render_mj_ray(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t,
+                               float* clear_xyz) noexcept {
+  pose(q, t);
+  const Eigen::Vector3d origin = X_WS_.translation();
+  for (int pixel = 0; pixel < pixels(); ++pixel) {
+    int geom = -1;
+    ranges_[pixel] = mj_ray(sim_->model(), data_, origin.data(), rays_W_[pixel].data(), groups_, 1, -1, &geom);
+  }
+  return emit(xyz, clear_xyz);
 }
 
 }  // namespace selfmotion::sim

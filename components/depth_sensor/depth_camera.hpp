@@ -1,6 +1,6 @@
 // DepthCamera: a pinhole depth camera ray-casting the simulated world (sim::SimModel: the robot's
-// link capsules and the scene's obstacles) with MuJoCo's mj_ray, the arm posed at the joint
-// state it is given (mj_kinematics on its own mjData).
+// link capsules and the scene's obstacles) with MuJoCo's ray-geom tests, the arm posed at the
+// joint state it is given (mj_kinematics on its own mjData).
 //
 // Sensor frame S (optical convention): z along the viewing direction, x to the right of the
 // image, y down it. Pixel (u, v), u = 0..width-1 left to right, v = 0..height-1 top to bottom,
@@ -9,9 +9,11 @@
 // the distance along its ray to the first surface, plus Gaussian noise; pixels without a
 // surface within [min_range, max_range] give no point.
 //
-// render() allocates nothing (the output buffer is the caller's); not thread-safe. Each ray
-// tests every geom, so the cost is width x height x geoms: 160 x 120 over the solar-panel scene
-// takes about 2 ms (bench_sim), not the 1 kHz loop's business.
+// render() allocates nothing (the output buffer is the caller's); not thread-safe. It gives the
+// picture mj_ray would give pixel by pixel (the same geoms, the same ray-geom function, the
+// nearest hit), but tests a geom only on the pixels its bounding sphere covers: the cost goes
+// with the geoms' area in the image, not with width x height x geoms (bench_sim times both).
+// render_mj_ray() is that pixel-by-pixel reference.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -60,6 +62,10 @@ class DepthCamera {
   // nothing go there as points at clear_range; clears() says how many.
   int render(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t = 0.0,
              float* clear_xyz = nullptr) noexcept;
+  // The same picture by one mj_ray per pixel over every geom: the reference render() is checked
+  // and timed against (tests, bench_sim).
+  int render_mj_ray(const Eigen::Matrix<double, kArmJoints, 1>& q, float* xyz, double t = 0.0,
+                    float* clear_xyz = nullptr) noexcept;
   int clears() const { return clears_; }
 
   const Eigen::Isometry3d& X_BS() const { return X_BS_; }
@@ -69,7 +75,18 @@ class DepthCamera {
   Eigen::Vector3d ray_S(int u, int v) const;
 
  private:
+  void pose(const Eigen::Matrix<double, kArmJoints, 1>& q, double t) noexcept;
+  // Each pixel's range to its nearest surface (-1: none) by the bounding-sphere culled cast.
+  void cast_culled() noexcept;
+  // The points and clears from ranges_ (noise drawn pixel by pixel, in pixel order).
+  int emit(float* xyz, float* clear_xyz) noexcept;
+  // The pixel rectangle [u0, u1] x [v0, v1] that a sphere (centre c_S in the sensor frame,
+  // radius r) covers, widened by a pixel; false when it covers none.
+  bool covered_pixels(const Eigen::Vector3d& c_S, double r, int& u0, int& u1, int& v0, int& v1) const noexcept;
+
   int clears_ = 0;
+  double focal_px_ = 1.0;
+  std::vector<double> ranges_;  // per pixel, the last cast
   std::shared_ptr<const SimModel> sim_;
   mjData* data_ = nullptr;
   CameraConfig config_;

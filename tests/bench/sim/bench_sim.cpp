@@ -133,11 +133,18 @@ int main(int argc, char** argv) {
   cc.look_at_B = Eigen::Vector3d(-0.14, 0.25, -0.3);
   sim::DepthCamera camera(model, cc);
   std::vector<float> xyz(static_cast<std::size_t>(camera.pixels()) * 3);
-  Samples s_scan{"depth scan", {}};
-  int hits = 0;
-  for (int k = 0; k < 200; ++k) time_one(s_scan, [&] { hits = camera.render(q0, xyz.data()); });
+  // The culled cast against one mj_ray per pixel (the reference it is tested against), in turns.
+  Samples s_scan{"depth scan", {}}, s_scan_ref{"  by mj_ray", {}};
+  int hits = 0, hits_ref = 0;
+  for (int k = 0; k < 200; ++k) {
+    time_one(s_scan, [&] { hits = camera.render(q0, xyz.data()); });
+    time_one(s_scan_ref, [&] { hits_ref = camera.render_mj_ray(q0, xyz.data()); });
+  }
   std::printf("%-14s %10.0f %10.0f %10.0f   (%d x %d rays, %d hits)\n", s_scan.name, s_scan.quantile(0.5),
               s_scan.quantile(0.99), s_scan.quantile(1.0), cc.width, cc.height, hits);
+  std::printf("%-14s %10.0f %10.0f %10.0f   (%d hits; the culled cast %.1fx faster)\n", s_scan_ref.name,
+              s_scan_ref.quantile(0.5), s_scan_ref.quantile(0.99), s_scan_ref.quantile(1.0), hits_ref,
+              s_scan_ref.quantile(0.5) / s_scan.quantile(0.5));
   mj_deleteData(bare_data);
   mj_deleteModel(bare);
   mj_deleteData(euler_data);

@@ -1,11 +1,13 @@
 // The simulated depth camera against analytic scenes: a wall at a known distance seen at the
 // right range in every pixel, points that land on the surfaces they hit once moved to the base
 // frame, the arm seen where its capsule is and gone when it moves, range limits, and the noise's
-// statistics.
+// statistics; and the culled cast against MuJoCo's mj_ray pixel by pixel.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <random>
 
 #include "depth_camera.hpp"
 #include "selfmotion/sim/robot_description.hpp"
@@ -218,4 +220,61 @@ TEST(DepthCamera, RaysWithoutAReturnAreFreeUpToTheClearRange) {
     ASSERT_NEAR(Vector3d(clear[3 * i], clear[3 * i + 1], clear[3 * i + 2]).norm(), 1.2, 1e-6);
 }
 
+// render() tests a geom only on the pixels its bounding sphere covers; mj_ray, one call per
+// pixel over every geom, is the oracle. Every shape the scenes have (and a plane, unbounded),
+// geoms partly out of view, behind the sensor, and one whose bounding sphere holds the sensor,
+// the arm in random poses, a moving ball: the two give the same points, bit for bit, and the
+// same clears.
+TEST(DepthCamera, TheCulledCastGivesMjRaysPicturePixelByPixel) {
+  const auto w = world(R"(
+obstacles:
+  - {name: floor, type: plane, position: [0, 0, -1.2]}
+  - {name: panel, type: box, size: [0.4, 0.01, 0.3], position: [-0.14, 0.25, -0.2], rpy_deg: [10, 0, 30]}
+  - {name: ball, type: sphere, radius: 0.05, position: [0.3, -0.2, -0.4]}
+  - {name: post, type: capsule, radius: 0.03, length: 0.5, position: [0.2, 0.3, -0.6], rpy_deg: [60, 20, 0]}
+  - {name: drum, type: cylinder, radius: 0.06, length: 0.2, position: [-0.3, -0.3, -0.5], rpy_deg: [0, 90, 0]}
+  - {name: behind, type: sphere, radius: 0.2, position: [1.2, -1.2, 0.3]}
+  - {name: around, type: box, size: [0.1, 0.1, 1.6], position: [0.55, -0.55, 0.05]}
+  - name: mover
+    type: sphere
+    radius: 0.04
+    position: [0.4, 0.4, -0.5]
+    motion:
+      waypoints:
+        - {t: 0.0, position: [0.4, 0.4, -0.5]}
+        - {t: 1.0, position: [-0.4, 0.1, -0.3]}
+)");
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  for (const bool see_arm : {true, false}) {
+    sim::CameraConfig c;
+    c.position_B = Vector3d(0.45, -0.55, 0.05);  // inside `around`'s bounding sphere
+    c.look_at_B = Vector3d(-0.12, 0.22, -0.30);
+    c.width = 97;  // odd sizes: no symmetry to hide an off-by-one
+    c.height = 61;
+    c.clear_range = 1.5;
+    c.see_arm = see_arm;
+    sim::DepthCamera culled(w, c), reference(w, c);
+    const int n = culled.pixels() * 3;
+    std::vector<float> a(n), b(n), ca(n), cb(n);
+    int arm_points = 0;
+    for (int k = 0; k < 25; ++k) {
+      Q q;
+      for (int j = 0; j < 7; ++j) q[j] = angle(rng);
+      const double t = 0.05 * k;
+      const int ha = culled.render(q, a.data(), t, ca.data());
+      const int hb = reference.render_mj_ray(q, b.data(), t, cb.data());
+      ASSERT_EQ(ha, hb) << "pose " << k;
+      ASSERT_EQ(culled.clears(), reference.clears()) << "pose " << k;
+      ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * 3 * ha), 0) << "pose " << k;
+      ASSERT_EQ(std::memcmp(ca.data(), cb.data(), sizeof(float) * 3 * culled.clears()), 0) << "pose " << k;
+      ASSERT_GT(ha, 100) << "pose " << k;  // the floor at least
+      ASSERT_GT(culled.clears(), 100) << "pose " << k;  // and sky beside it
+      arm_points += ha;
+    }
+    EXPECT_GT(arm_points, 0);
+  }
+}
+
 }  // namespace
+
