@@ -27,15 +27,23 @@ nodes:
   monitor:
     params:
       map_latency_ms: 34
+  # One host in lockstep: the controller, the task monitor and the recorder step on the thread
+  # that delivers their inputs (the driver's, mostly) instead of waking threads of their own: four
+  # thread hand-offs a cycle fewer, the same numbers (docs/BENCHMARK.md, "Speed"). An input that
+  # never comes still ends the run: the driver's timeout_ms.
+  task:
+    dispatch: inline
   # The law's two options for moving obstacles (docs/CONTROL_LAWS.md, deviations): repel on the
   # distance the nearest obstacle will have closed in 200 ms, and speed the self-motion up by no
   # more than 15 rad/s^2 at any joint. Off by default: see there why.
   controller:
+    dispatch: inline
     laws:
       nullspace_avoidance:
         approach_lead_ms: 200
         max_joint_acceleration_ratio: 1.5
   recorder:
+    dispatch: inline
     params:
       output_dir: recordings/benchmark_arm_angle
       decimation: 10

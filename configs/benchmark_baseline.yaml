@@ -39,9 +39,14 @@ nodes:
       durations: [6.0]
       orientation_wxyz: [0.0, 1.0, 0.0, 0.0]
       start_hold_s: 2.0
+  # One host in lockstep: the controller, the task monitor and the recorder step on the thread
+  # that delivers their inputs (the driver's, mostly) instead of waking threads of their own: four
+  # thread hand-offs a cycle fewer, the same numbers (docs/BENCHMARK.md, "Speed"). An input that
+  # never comes still ends the run: the driver's timeout_ms.
   controller:
     plugin: controller
     trigger: [joint_state, reference]
+    dispatch: inline
     params:
       law: inverse_dynamics
     laws:
@@ -55,12 +60,14 @@ nodes:
   task:
     plugin: task_monitor
     trigger: [status]
+    dispatch: inline
     params:
       settle_s: 4.0
       max_duration_s: 20.0
   recorder:
     plugin: recorder
     trigger: [joint_state]
+    dispatch: inline
     params:
       output_dir: recordings/benchmark_baseline
       decimation: 10
