@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 namespace selfmotion::perception {
 namespace {
@@ -154,40 +156,110 @@ void ScanInserter::index_occupied(octomap::OcTree& tree) {
   occupied_indexed_ = true;
 }
 
+namespace {
+
+// Floats in their numeric order as integers (and back), for bisection over every float.
+std::int32_t float_order(float f) noexcept {
+  std::int32_t i;
+  std::memcpy(&i, &f, sizeof i);
+  return i >= 0 ? i : std::numeric_limits<std::int32_t>::min() - i;
+}
+float order_float(std::int32_t i) noexcept {
+  if (i < 0) i = std::numeric_limits<std::int32_t>::min() - i;
+  float f;
+  std::memcpy(&f, &i, sizeof f);
+  return f;
+}
+
+}  // namespace
+
+DirectionBins::DirectionBins(double bin_rad)
+    : bin_rad_(bin_rad),
+      bin_(static_cast<float>(bin_rad)),
+      n_(static_cast<int>(std::ceil(2.0 * std::atan(kMaxTan) / bin_rad))) {
+  // reference_bin never decreases with t, so each step is found by bisection over the floats.
+  first_t_.assign(static_cast<std::size_t>(n_) + 1, std::numeric_limits<float>::infinity());
+  first_t_[0] = -std::numeric_limits<float>::infinity();
+  for (int k = 1; k < n_; ++k) {
+    std::int64_t lo = float_order(-kMaxTan), hi = float_order(kMaxTan);  // bin(lo) < k <= bin(hi) unless none
+    if (reference_bin(kMaxTan) < k) break;
+    if (reference_bin(-kMaxTan) >= k) {
+      first_t_[static_cast<std::size_t>(k)] = -kMaxTan;
+      continue;
+    }
+    while (hi - lo > 1) {
+      const std::int64_t mid = lo + (hi - lo) / 2;
+      (reference_bin(order_float(static_cast<std::int32_t>(mid))) >= k ? hi : lo) = mid;
+    }
+    first_t_[static_cast<std::size_t>(k)] = order_float(static_cast<std::int32_t>(hi));
+  }
+  cell_bin_.resize(2 * kCellsPerUnit);
+  for (int c = 0; c < 2 * kCellsPerUnit; ++c) {
+    cell_bin_[static_cast<std::size_t>(c)] = reference_bin(-1.0f + static_cast<float>(c) / kCellsPerUnit);
+  }
+}
+
+int DirectionBins::reference_bin(float t) const noexcept {
+  return std::clamp(static_cast<int>((std::atan(t) + 0.5f * n_ * bin_) / bin_), 0, n_ - 1);
+}
+
+int DirectionBins::bin(float t) const noexcept {
+  if (!(std::abs(t) < 1.0f)) return reference_bin(t);
+  // The cell below t's (rounding in t + 1 may put t one cell high), then up to t's bin: a bin is
+  // wider than two cells, so this takes a step or two.
+  const int c = std::max(0, static_cast<int>((t + 1.0f) * kCellsPerUnit) - 1);
+  int k = cell_bin_[static_cast<std::size_t>(c)];
+  while (first_t_[static_cast<std::size_t>(k) + 1] <= t) ++k;
+  return k;
+}
+
 std::size_t ScanInserter::seen_through_cells(octomap::OcTree& tree, const Eigen::Vector3d& origin_B,
                                              std::span<const Eigen::Vector3f> points_B, const SeenThrough& st) {
-  // Bins over the tangents of the direction's angles, +-89 deg about the optical axis.
-  const float bin = static_cast<float>(st.bin_rad);
-  constexpr float kMaxTan = 57.3f;
-  const int n = static_cast<int>(std::ceil(2.0 * std::atan(kMaxTan) / st.bin_rad));
-  bins_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), -1.0f);  // -1: no ray
+  // Bins over the tangents of the direction's angles, +-89 deg about the optical axis
+  // (DirectionBins), kept only over the window of bins this scan's rays fall in.
+  if (!directions_ || directions_->bin_rad() != st.bin_rad) directions_ = std::make_unique<DirectionBins>(st.bin_rad);
+  const DirectionBins& bins = *directions_;
+  constexpr float kMaxTan = DirectionBins::kMaxTan;
   const Eigen::Vector3f o = origin_B.cast<float>();
-  auto index = [&](const Eigen::Vector3f& d_S) -> long {
+  auto index = [&](const Eigen::Vector3f& d_S) -> std::int32_t {
     if (!(d_S.z() > 0.0f)) return -1;
     const float tu = d_S.x() / d_S.z(), tv = d_S.y() / d_S.z();
     if (std::abs(tu) > kMaxTan || std::abs(tv) > kMaxTan) return -1;
-    const int iu = std::clamp(static_cast<int>((std::atan(tu) + 0.5f * n * bin) / bin), 0, n - 1);
-    const int iv = std::clamp(static_cast<int>((std::atan(tv) + 0.5f * n * bin) / bin), 0, n - 1);
-    return static_cast<long>(iv) * n + iu;
+    return bins.bin(tu) | bins.bin(tv) << 16;
   };
+  ray_bins_.clear();
+  ray_ranges_.clear();
+  int u0 = bins.count(), u1 = -1, v0 = bins.count(), v1 = -1;
   auto add = [&](const Eigen::Vector3f& p_B) {
     if (!p_B.allFinite()) return;
     const Eigen::Vector3f d = st.R_SB * (p_B - o);
-    const long i = index(d);
+    const std::int32_t i = index(d);
     if (i < 0) return;
-    float& nearest = bins_[static_cast<std::size_t>(i)];
-    const float r = d.norm();
-    if (nearest < 0.0f || r < nearest) nearest = r;
+    const int u = i & 0xffff, v = i >> 16;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    ray_bins_.push_back(i);
+    ray_ranges_.push_back(d.norm());
   };
   for (const Eigen::Vector3f& p : points_B) add(p);
   for (const Eigen::Vector3f& p : st.clear_points) add(p);
+  if (ray_bins_.empty()) return 0;
+  const int w = u1 - u0 + 1;
+  bins_.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(v1 - v0 + 1), -1.0f);  // -1: no ray
+  auto slot = [&](std::int32_t i) { return static_cast<std::size_t>(((i >> 16) - v0) * w + ((i & 0xffff) - u0)); };
+  for (std::size_t k = 0; k < ray_bins_.size(); ++k) {
+    float& nearest = bins_[slot(ray_bins_[k])];
+    const float r = ray_ranges_[k];
+    if (nearest < 0.0f || r < nearest) nearest = r;
+  }
   std::size_t cleared = 0;
   for (const std::uint64_t code : occupied_) {
     const octomap::point3d c = tree.keyToCoord(morton_key(code));
     const Eigen::Vector3f d = st.R_SB * (Eigen::Vector3f(c.x(), c.y(), c.z()) - o);
-    const long i = index(d);
+    const std::int32_t i = index(d);
     if (i < 0) continue;
-    const float nearest = bins_[static_cast<std::size_t>(i)];
+    const int u = i & 0xffff, v = i >> 16;
+    if (u < u0 || u > u1 || v < v0 || v > v1) continue;  // no ray there
+    const float nearest = bins_[slot(i)];
     if (nearest < 0.0f || nearest <= d.norm() + static_cast<float>(st.margin)) continue;
     cells_.push_back(code);
     ++cleared;

@@ -41,6 +41,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <unordered_set>
 #include <vector>
@@ -65,6 +66,30 @@ struct SeenThrough {
   double margin = 0.0087;                               // m: farther than this past the voxel
   std::span<const Eigen::Vector3f> clear_points;        // rays without a return, ends in the tree's frame
   bool cast_rays = true;                                // false: no ray is cast, the test alone clears
+};
+
+// The seen-through test's direction bins along one image axis: bin(t) for a direction whose
+// angle from the optical axis has tangent t (|t| <= kMaxTan, some +-89 deg) is
+// floor((atan(t) + n * bin_rad / 2) / bin_rad), clamped to [0, n), in float arithmetic:
+// reference_bin(). bin() gives the same index without the arc tangent where rays of a camera
+// mostly lie (|t| < 1): from a table over t and the exact tangents at which reference_bin()
+// steps to the next bin, found once by bisection over the floats.
+class DirectionBins {
+ public:
+  static constexpr float kMaxTan = 57.3f;
+  explicit DirectionBins(double bin_rad);
+  int count() const noexcept { return n_; }
+  double bin_rad() const noexcept { return bin_rad_; }
+  int reference_bin(float t) const noexcept;
+  int bin(float t) const noexcept;
+
+ private:
+  static constexpr int kCellsPerUnit = 512;  // table cells per unit of t: finer than a bin
+  double bin_rad_;
+  float bin_;
+  int n_;
+  std::vector<float> first_t_;     // [k]: the least t with reference_bin(t) >= k
+  std::vector<std::int32_t> cell_bin_;  // per table cell over [-1, 1): reference_bin at its lower edge
 };
 
 class ScanInserter {
@@ -101,7 +126,10 @@ class ScanInserter {
   // Seen-through clearing: the occupied voxels (Morton codes), and the bins' nearest ranges.
   bool occupied_indexed_ = false;
   std::unordered_set<std::uint64_t> occupied_;
-  std::vector<float> bins_;
+  std::unique_ptr<DirectionBins> directions_;
+  std::vector<float> bins_;          // nearest range per bin of the window below (-1: no ray)
+  std::vector<std::int32_t> ray_bins_;  // per ray of the scan: its bin (u | v << 16), or -1
+  std::vector<float> ray_ranges_;
 };
 
 // Morton code of an octree key (x in the lowest bit of each triple: OctoMap's child order), and back.

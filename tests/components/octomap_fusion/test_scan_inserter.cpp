@@ -3,6 +3,7 @@
 // and the rays of "no hit" points.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 
 #include "map_codec.hpp"
@@ -185,4 +186,49 @@ TEST(MapCodec, FullMapsAreOctomapsOwnBytesAndReadBack) {
   m.octree._buffer = junk;
   m.octree._length = 3;
   EXPECT_FALSE(state.apply(m).ok());
+}
+
+// DirectionBins::bin() against its definition, reference_bin() (the arc tangent, in float): at
+// one float in 127 of [-1.05, 1.05], and at every float within 300 of each step of the bins (found
+// by bisection between samples), for a camera's bin (1.5 pixels) and a coarse one.
+TEST(DirectionBins, BinIsTheArcTangentsBinAtEveryFloatSampled) {
+  for (const double bin_rad : {0.01, 0.0371}) {
+    const sp::DirectionBins bins(bin_rad);
+    long steps = 0;
+    long mismatches = 0;
+    auto check = [&](float t) {
+      if (bins.bin(t) == bins.reference_bin(t)) return;
+      if (++mismatches <= 5) ADD_FAILURE() << "bin_rad " << bin_rad << ", t = " << t << ": " << bins.bin(t) << " against " << bins.reference_bin(t);
+    };
+    auto around = [&](float s) {  // the 600 floats about s and about -s
+      float a = s, b = -s;
+      for (int k = 0; k < 300; ++k) a = std::nextafter(a, -2.0f), b = std::nextafter(b, 2.0f);
+      for (int k = 0; k < 600; ++k, a = std::nextafter(a, 2.0f), b = std::nextafter(b, -2.0f)) check(a), check(b);
+    };
+    float previous = 0.0f;
+    std::uint32_t last;
+    const float end = 1.05f;
+    std::memcpy(&last, &end, sizeof last);
+    for (std::uint32_t bits = 0; bits <= last && mismatches == 0; bits += 127) {  // positive floats in order
+      float t;
+      std::memcpy(&t, &bits, sizeof t);
+      check(t);
+      check(-t);
+      if (bins.reference_bin(t) != bins.reference_bin(previous)) {  // a step in (previous, t]
+        float lo = previous, hi = t;
+        while (std::nextafter(lo, 2.0f) < hi) {
+          const float mid = lo + 0.5f * (hi - lo);
+          if (mid <= lo || mid >= hi) break;
+          (bins.reference_bin(mid) != bins.reference_bin(previous) ? hi : lo) = mid;
+        }
+        around(hi);
+        ++steps;
+      }
+      previous = t;
+    }
+    EXPECT_EQ(mismatches, 0);
+    EXPECT_GE(steps, static_cast<long>(std::atan(1.05) / bin_rad) - 1);  // every step in [0, 1.05] was met
+    // Past |t| = 1 bin() is reference_bin() by definition; the count covers +-89 deg.
+    EXPECT_EQ(bins.count(), static_cast<int>(std::ceil(2.0 * std::atan(sp::DirectionBins::kMaxTan) / bin_rad)));
+  }
 }
