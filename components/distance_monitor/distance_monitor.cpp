@@ -327,9 +327,17 @@ class DistanceMonitor final : public Component {
   void publish_snapshot(std::vector<geometry::VoxelKey>& keys, std::int64_t stamp_ns, std::int64_t watermark_ns) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
-      map_.keys(keys);
-      geometry::drop_voxels_of_known(keys, map_.resolution(), known_);
-      auto voxels = std::make_shared<const geometry::VoxelObstacles>(map_.resolution(), keys, voxel_options_);
+      // The same voxels as the last snapshot's (most scans of a still world): its obstacles again.
+      std::shared_ptr<const geometry::VoxelObstacles> voxels;
+      if (last_voxels_ && map_.version() == last_version_) {
+        voxels = last_voxels_;
+      } else {
+        map_.keys(keys);
+        geometry::drop_voxels_of_known(keys, map_.resolution(), known_);
+        voxels = std::make_shared<const geometry::VoxelObstacles>(map_.resolution(), keys, voxel_options_);
+        last_voxels_ = voxels;
+        last_version_ = map_.version();
+      }
       auto* s = new Snapshot{voxels, geometry::DistanceQuery(voxels, known_), stamp_ns, watermark_ns};
       while (!ready_.push(s)) {  // realtime: the step takes them all at its next cycle
         if (stop_.load()) {
@@ -359,6 +367,8 @@ class DistanceMonitor final : public Component {
   geometry::DistanceOptions options_;
   geometry::DistanceResult result_;
   geometry::VoxelObstaclesOptions voxel_options_;
+  std::shared_ptr<const geometry::VoxelObstacles> last_voxels_;  // map thread: the last snapshot's
+  std::uint64_t last_version_ = 0;                                // and the map's version then
   std::vector<geometry::KnownObstacle> known_;
   bool wait_for_map_ = false;
   std::uint64_t rejected_ = 0;

@@ -1,5 +1,6 @@
 #include "selfmotion/geometry/occupied_map.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <string_view>
@@ -132,16 +133,20 @@ std::string OccupiedMap::apply(std::span<const std::uint8_t> stream, double reso
            std::to_string(resolution);
   if (!replace && std::abs(resolution - resolution_) > 1e-9)
     return "expected resolution " + std::to_string(resolution_) + ", got " + std::to_string(resolution);
-  if (replace) occupied_.clear();
+  bool changed = false;
+  if (replace) {
+    previous_.swap(occupied_);
+    occupied_.clear();
+  }
   for (const LeafCube& c : cubes_) {
     const std::int64_t n = static_cast<std::int64_t>(c.edge) * c.edge * c.edge;
     if (!c.occupied && n > static_cast<std::int64_t>(occupied_.size())) {
       // A large free cube: look through the (fewer) occupied voxels instead of the cube's.
-      std::erase_if(occupied_, [&](std::uint64_t p) {
-        const VoxelKey k = voxel_of(p);
-        return k.x >= c.min.x && k.x < c.min.x + c.edge && k.y >= c.min.y && k.y < c.min.y + c.edge && k.z >= c.min.z &&
-               k.z < c.min.z + c.edge;
-      });
+      changed |= std::erase_if(occupied_, [&](std::uint64_t p) {
+                   const VoxelKey k = voxel_of(p);
+                   return k.x >= c.min.x && k.x < c.min.x + c.edge && k.y >= c.min.y && k.y < c.min.y + c.edge &&
+                          k.z >= c.min.z && k.z < c.min.z + c.edge;
+                 }) > 0;
       continue;
     }
     if (c.occupied && n > static_cast<std::int64_t>(limit_)) {
@@ -152,11 +157,18 @@ std::string OccupiedMap::apply(std::span<const std::uint8_t> stream, double reso
       for (std::int32_t dy = 0; dy < c.edge; ++dy)
         for (std::int32_t dx = 0; dx < c.edge; ++dx) {
           const std::uint64_t p = pack_key(c.min.x + dx, c.min.y + dy, c.min.z + dz);
-          if (!c.occupied) occupied_.erase(p);
-          else if (occupied_.size() < limit_) occupied_.insert(p);
+          if (!c.occupied) changed |= occupied_.erase(p) > 0;
+          else if (occupied_.size() < limit_) changed |= occupied_.insert(p).second;
           else truncated_ = true;
         }
   }
+  if (replace) {
+    // A full map: changed unless it holds exactly the voxels it replaces.
+    changed = !have_map_ || occupied_.size() != previous_.size() ||
+              std::any_of(occupied_.begin(), occupied_.end(), [&](std::uint64_t p) { return !previous_.contains(p); });
+    previous_.clear();
+  }
+  if (changed || std::abs(resolution - resolution_) > 1e-9) ++version_;
   resolution_ = resolution;
   have_map_ = true;
   ++updates_;

@@ -161,6 +161,57 @@ TEST(OccupiedMap, FullAndIncrementalUpdatesGiveTheSendersVoxels) {
   EXPECT_EQ(map_voxels(map), tree_voxels(sender));
 }
 
+// version() moves exactly when the voxels do: after each update of a random run (full maps of
+// the same voxels or not, incremental ones that change nothing, a voxel or many) it is compared
+// with the oracle, the voxel sets before and after.
+TEST(OccupiedMap, TheVersionMovesExactlyWhenTheVoxelsDo) {
+  const double res = 0.02;
+  octomap::OcTree sender = random_tree(21, res);
+  OccupiedMap map;
+  ASSERT_EQ(map.apply(bytes_of(sender), res, true), "");
+  std::mt19937_64 gen(22);
+  std::uniform_int_distribution<int> at(-60, 60), coin(0, 1), kind(0, 3);
+  int moved = 0, kept = 0;
+  for (int step = 0; step < 60; ++step) {
+    const std::vector<Voxel> before = map_voxels(map);
+    const std::uint64_t version = map.version();
+    octomap::OcTree delta(res);
+    const int k = kind(gen);
+    // 0: nothing changes; 1: one voxel set to what it is (a no-op) or flipped; 2-3: a few blocks.
+    const int blocks = k == 0 ? 0 : k == 1 ? 1 : 1 + at(gen) % 3 + 3;
+    for (int b = 0; b < blocks; ++b) {
+      const int n = k == 1 ? 1 : 2;
+      const int x0 = at(gen) / n * n, y0 = at(gen) / n * n, z0 = at(gen) / n * n;
+      bool occupied = coin(gen);
+      if (k == 1 && coin(gen)) {  // the voxel's own state: no change
+        octomap::OcTreeNode* node = sender.search(key_at(x0, y0, z0));
+        occupied = node && sender.isNodeOccupied(node);
+      }
+      for (int dz = 0; dz < n; ++dz)
+        for (int dy = 0; dy < n; ++dy)
+          for (int dx = 0; dx < n; ++dx) {
+            set(sender, key_at(x0 + dx, y0 + dy, z0 + dz), occupied);
+            set(delta, key_at(x0 + dx, y0 + dy, z0 + dz), occupied);
+          }
+    }
+    sender.updateInnerOccupancy();
+    delta.updateInnerOccupancy();
+    const bool full = coin(gen);
+    ASSERT_EQ(map.apply(bytes_of(full ? sender : delta), res, full), "");
+    const std::vector<Voxel> after = map_voxels(map);
+    ASSERT_EQ(after, tree_voxels(sender)) << "step " << step;
+    if (after == before) {
+      EXPECT_EQ(map.version(), version) << "step " << step << ": the same voxels" << (full ? " (full map)" : "");
+      ++kept;
+    } else {
+      EXPECT_EQ(map.version(), version + 1) << "step " << step << ": voxels changed" << (full ? " (full map)" : "");
+      ++moved;
+    }
+  }
+  EXPECT_GT(moved, 10);
+  EXPECT_GT(kept, 10);
+}
+
 TEST(OccupiedMap, ABrokenStreamIsRefusedWithItsPlaceAndTheMapKept) {
   const double res = 0.05;
   const std::vector<std::uint8_t> good = bytes_of(random_tree(3, res));

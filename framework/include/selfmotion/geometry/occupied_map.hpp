@@ -53,16 +53,20 @@ class OccupiedMap {
   double resolution() const { return resolution_; }
   std::size_t size() const { return occupied_.size(); }
   std::uint64_t updates() const { return updates_; }
+  // Counts the updates that changed the set (a voxel in or out; a full map of the same voxels
+  // does not): equal versions, the same voxels.
+  std::uint64_t version() const { return version_; }
   bool truncated() const { return truncated_; }
   // Every occupied voxel, in no particular order.
   void keys(std::vector<VoxelKey>& out) const;
 
  private:
   std::unordered_set<std::uint64_t> occupied_;  // pack_key of each voxel
+  std::unordered_set<std::uint64_t> previous_;  // scratch: the set a full map replaces
   std::vector<LeafCube> cubes_;                 // scratch
   std::size_t limit_;
   double resolution_ = 0.0;
-  std::uint64_t updates_ = 0;
+  std::uint64_t updates_ = 0, version_ = 0;
   bool have_map_ = false, truncated_ = false;
 };
 
