@@ -334,6 +334,11 @@ class DistanceMonitor final : public Component {
       } else {
         map_.keys(keys);
         geometry::drop_voxels_of_known(keys, map_.resolution(), known_);
+        // In one order whatever the map's history (full maps or changes): the same voxels give
+        // the same obstacles, numbered alike, and the same sums.
+        std::sort(keys.begin(), keys.end(), [](const geometry::VoxelKey& a, const geometry::VoxelKey& b) {
+          return std::tie(a.z, a.y, a.x) < std::tie(b.z, b.y, b.x);
+        });
         voxels = std::make_shared<const geometry::VoxelObstacles>(map_.resolution(), keys, voxel_options_);
         last_voxels_ = voxels;
         last_version_ = map_.version();
