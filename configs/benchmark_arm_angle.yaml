@@ -20,10 +20,14 @@ nodes:
     params:
       rate_hz: 30
       clear_range: 1.5
+  # Fusion sends the voxels that changed (a full map every tenth): most scans of a still world
+  # change nothing, and the monitor's map is the same voxel for voxel. Changes must not be lost:
+  # the map connection below keeps every one.
   fusion:
     params:
       cast_rays: false
       seen_through_bin_mrad: 10.0
+      incremental: true
   monitor:
     params:
       map_latency_ms: 34
@@ -47,3 +51,5 @@ nodes:
     params:
       output_dir: recordings/benchmark_arm_angle
       decimation: 10
+connections:
+  - {from: fusion.map, to: monitor.map, qos: {depth: 16}}
