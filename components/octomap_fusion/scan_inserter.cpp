@@ -193,9 +193,17 @@ DirectionBins::DirectionBins(double bin_rad)
     }
     first_t_[static_cast<std::size_t>(k)] = order_float(static_cast<std::int32_t>(hi));
   }
-  cell_bin_.resize(2 * kCellsPerUnit);
+  cells_.resize(2 * kCellsPerUnit);
+  const auto step = [&](int k) { return first_t_[static_cast<std::size_t>(std::min(k, n_))]; };
   for (int c = 0; c < 2 * kCellsPerUnit; ++c) {
-    cell_bin_[static_cast<std::size_t>(c)] = reference_bin(-1.0f + static_cast<float>(c) / kCellsPerUnit);
+    Cell& cell = cells_[static_cast<std::size_t>(c)];
+    cell.bin = reference_bin(-1.0f + static_cast<float>(c) / kCellsPerUnit);
+    cell.step1 = step(cell.bin + 1);
+    cell.step2 = step(cell.bin + 2);
+    // bin() starts a cell low (two when t + 1 rounds down onto a cell's edge): t lies between
+    // this cell's lower edge and the upper edge of the cell two on.
+    const float upper = -1.0f + static_cast<float>(c + 3) / kCellsPerUnit;
+    if (step(cell.bin + 3) <= upper) two_steps_ = false;
   }
 }
 
@@ -203,12 +211,7 @@ int DirectionBins::reference_bin(float t) const noexcept {
   return std::clamp(static_cast<int>((std::atan(t) + 0.5f * n_ * bin_) / bin_), 0, n_ - 1);
 }
 
-int DirectionBins::bin(float t) const noexcept {
-  if (!(std::abs(t) < 1.0f)) return reference_bin(t);
-  // The cell below t's (rounding in t + 1 may put t one cell high), then up to t's bin: a bin is
-  // wider than two cells, so this takes a step or two.
-  const int c = std::max(0, static_cast<int>((t + 1.0f) * kCellsPerUnit) - 1);
-  int k = cell_bin_[static_cast<std::size_t>(c)];
+int DirectionBins::walk(int k, float t) const noexcept {
   while (first_t_[static_cast<std::size_t>(k) + 1] <= t) ++k;
   return k;
 }

@@ -39,6 +39,8 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -81,15 +83,28 @@ class DirectionBins {
   int count() const noexcept { return n_; }
   double bin_rad() const noexcept { return bin_rad_; }
   int reference_bin(float t) const noexcept;
-  int bin(float t) const noexcept;
+  int bin(float t) const noexcept {
+    if (!(std::abs(t) < 1.0f)) return reference_bin(t);
+    // The cell below t's (rounding in t + 1 may put t one cell high): its bin, and the (at most
+    // two, checked at construction) steps up to t's.
+    const Cell& c = cells_[static_cast<std::size_t>(std::max(0, static_cast<int>((t + 1.0f) * kCellsPerUnit) - 1))];
+    if (!two_steps_) return walk(c.bin, t);
+    return c.bin + static_cast<int>(t >= c.step1) + static_cast<int>(t >= c.step2);
+  }
 
  private:
-  static constexpr int kCellsPerUnit = 512;  // table cells per unit of t: finer than a bin
+  static constexpr int kCellsPerUnit = 2048;  // table cells per unit of t: finer than a bin
+  struct Cell {
+    std::int32_t bin;  // reference_bin at the cell's lower edge
+    float step1, step2;  // the least t of the next bin and of the one after
+  };
+  int walk(int k, float t) const noexcept;
   double bin_rad_;
   float bin_;
   int n_;
-  std::vector<float> first_t_;     // [k]: the least t with reference_bin(t) >= k
-  std::vector<std::int32_t> cell_bin_;  // per table cell over [-1, 1): reference_bin at its lower edge
+  bool two_steps_ = true;   // no two cells hold more than two steps
+  std::vector<float> first_t_;  // [k]: the least t with reference_bin(t) >= k
+  std::vector<Cell> cells_;     // over [-1, 1)
 };
 
 class ScanInserter {

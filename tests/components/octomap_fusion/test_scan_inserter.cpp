@@ -190,9 +190,9 @@ TEST(MapCodec, FullMapsAreOctomapsOwnBytesAndReadBack) {
 
 // DirectionBins::bin() against its definition, reference_bin() (the arc tangent, in float): at
 // one float in 127 of [-1.05, 1.05], and at every float within 300 of each step of the bins (found
-// by bisection between samples), for a camera's bin (1.5 pixels) and a coarse one.
+// by bisection between samples), for a camera's bin (1.5 pixels), a coarse one and a fine one.
 TEST(DirectionBins, BinIsTheArcTangentsBinAtEveryFloatSampled) {
-  for (const double bin_rad : {0.01, 0.0371}) {
+  for (const double bin_rad : {0.01, 0.0371, 0.0008}) {  // 0.0008: bins too fine for the two-step table
     const sp::DirectionBins bins(bin_rad);
     long steps = 0;
     long mismatches = 0;
