@@ -28,12 +28,19 @@ struct DistanceQuery::Core {
   ArmPart part = ArmPart::kOther;
   int priority = 0;  // lower wins a tie: the links before the arm plane
   bool regular = false;  // a triangle with area
+  Vec3 normal = Vec3::Zero();  // regular triangle: its unit normal
 
   ClosestPair to_point(const Vec3& x) const {
     if (!triangle) return segment_point(seg, x);
     return regular ? triangle_point_regular(tri, x) : triangle_point(tri, x);
   }
-  ClosestPair to_box(const Aabb& b) const { return triangle ? triangle_aabb(tri, b) : segment_aabb(seg, b); }
+  ClosestPair to_box(const Aabb& b) const {
+    if (!triangle) return segment_aabb(seg, b);
+    return regular ? triangle_aabb_regular(tri, b) : triangle_aabb(tri, b);
+  }
+  // A lower bound of to_point(x).distance, cheaper than it: for a triangle with area, the
+  // distance to its plane (less kTie, so that rounding never lifts it over the true distance).
+  double plane_bound(const Vec3& x) const { return std::abs(normal.dot(x - tri.a)) - kTie; }
   Aabb bounds() const { return triangle ? bounds_of(tri) : bounds_of(seg); }
   Core moved(const Eigen::Isometry3d& X) const {
     Core c = *this;
@@ -142,14 +149,20 @@ void DistanceQuery::visit_block(const Core& core, const Candidate& c, double d_m
     // Already touching: no voxel can do better, however deep it lies.
     return b.distance <= 0.0 ? -kInf : std::min(d_max, b.distance - kTie);
   };
-  bool useful = false;
-  for (std::uint32_t i = blk.cluster_begin; i < blk.cluster_end && !useful; ++i)
-    useful = c.bound < limit(v.block_clusters()[i]);
-  if (!useful) return;
+  auto useful_at = [&](double bound) {
+    for (std::uint32_t i = blk.cluster_begin; i < blk.cluster_end; ++i)
+      if (bound < limit(v.block_clusters()[i])) return true;
+    return false;
+  };
+  if (!useful_at(c.bound)) return;
+  // A triangle's block bound (centre distance less the block's half diagonal) is loose: the
+  // block's own distance, which no voxel in it can beat, may already say that none will do.
+  if (core.triangle && core.regular && !useful_at(core.to_box(blk.box).distance - core.radius - kTie)) return;
   const double half_diagonal = 0.5 * std::sqrt(3.0) * v.resolution();
   for (std::uint32_t i = blk.voxel_begin; i < blk.voxel_end; ++i) {
     const std::uint32_t slot = v.cluster_of(i);
     const Vec3& centre = v.center(i);
+    if (core.triangle && core.regular && core.plane_bound(centre) - core.radius - half_diagonal >= limit(slot)) continue;
     const double bound = core.to_point(centre).distance - core.radius - half_diagonal;
     if (bound >= limit(slot)) continue;
     ++narrow_count_;
@@ -230,6 +243,7 @@ void DistanceQuery::run(const ArmPose& pose, const DistanceOptions& options, Dis
     c.part = ArmPart::kArmPlane;
     c.priority = 1;
     c.regular = !is_degenerate(c.tri);
+    if (c.regular) c.normal = (c.tri.b - c.tri.a).cross(c.tri.c - c.tri.a).normalized();
   }
 
   std::size_t candidates = 0;

@@ -95,7 +95,7 @@ TEST(SegmentAabb, AxisParallelAndDegenerateSegments) {
 
 TEST(TriangleAabb, MatchesFclAndSampling) {
   Rng rng;
-  int overlapping = 0;
+  int overlapping = 0, regular = 0;
   double max_fcl_error = 0;
   for (int k = 0; k < 2000; ++k) {
     const sg::Aabb b = rng.box();
@@ -103,6 +103,10 @@ TEST(TriangleAabb, MatchesFclAndSampling) {
     const sg::ClosestPair r = sg::triangle_aabb(t, b);
     const double truth = oracle::triangle_box_minkowski(b.lo, b.hi, t.a, t.b, t.c);
     ASSERT_NEAR(r.distance, truth, 1e-9) << "case " << k;
+    if (!sg::is_degenerate(t)) {
+      ASSERT_NEAR(sg::triangle_aabb_regular(t, b).distance, truth, 1e-9) << "case " << k;
+      ++regular;
+    }
     max_fcl_error = std::max(max_fcl_error, std::abs(oracle::box_triangle_fcl(b.lo, b.hi, t.a, t.b, t.c, 0.0) - truth));
     const double sampled = sampled_triangle_box(t, b, 60);
     ASSERT_LE(r.distance, sampled + 1e-12) << "case " << k;
@@ -114,6 +118,7 @@ TEST(TriangleAabb, MatchesFclAndSampling) {
     overlapping += r.distance == 0.0;
   }
   EXPECT_GT(overlapping, 50);
+  EXPECT_GT(regular, 1900);
   RecordProperty("fcl_triangle_box_max_error_m", std::to_string(max_fcl_error));
   std::printf("FCL GJK triangle-box: largest error %.3g m over 2000 random pairs\n", max_fcl_error);
 }

@@ -73,6 +73,8 @@ bool triangle_aabb_overlap(const Triangle& t, const Aabb& box) noexcept;
 // box corners against the triangle. Overlapping: distance 0, p = the triangle point nearest the
 // box centre, q = the box centre (so p - q still says which side the triangle is on).
 ClosestPair triangle_aabb(const Triangle& t, const Aabb& box) noexcept;
+// The same for a triangle known to have area (is_degenerate false).
+ClosestPair triangle_aabb_regular(const Triangle& t, const Aabb& box) noexcept;
 
 // Squared distance from a point to a box (no closest point), the cheapest bound there is.
 inline double point_aabb_squared(const Vec3& p, const Aabb& box) noexcept {
