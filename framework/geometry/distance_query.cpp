@@ -296,6 +296,9 @@ void DistanceQuery::smooth_witnesses(const Core* cores, std::size_t candidates, 
     if (cand.bound >= reach) break;  // sorted by bound
     const Core& core = cores[cand.part];
     const VoxelObstacles::Block& blk = v.blocks()[cand.block];
+    // The arm plane's loose block bound, as in visit_block: the block's own distance first.
+    const bool plane = core.triangle && core.regular;
+    if (plane && core.to_box(blk.box).distance - core.radius - kTie >= reach) continue;
     for (std::uint32_t i = blk.voxel_begin; i < blk.voxel_end; ++i) {
       const std::uint32_t slot = v.cluster_of(i);
       Sum* sum = nullptr;
@@ -304,6 +307,7 @@ void DistanceQuery::smooth_witnesses(const Core* cores, std::size_t candidates, 
       if (!sum) continue;
       const Witness& w = result.witnesses[sum->witness];
       const double limit = w.distance + band;
+      if (plane && core.plane_bound(v.center(i)) - core.radius - half_diagonal >= limit) continue;
       if (core.to_point(v.center(i)).distance - core.radius - half_diagonal >= limit) continue;
       const ClosestPair pair = core.to_box(v.voxel_box(i));
       if (!(pair.distance > core.radius + kTouching)) continue;
