@@ -297,6 +297,18 @@ class DistanceMonitor final : public Component {
   void map_loop() {
     msg::MapUpdate update{};
     std::vector<geometry::VoxelKey> keys;
+    // Lockstep: between maps the thread sleeps until one arrives (a read condition on the map
+    // reader) instead of looking every 100 us; it still looks every 10 ms for stop_.
+    dds_entity_t waitset = 0, cond = 0;
+    if (in_lockstep_ && map_in_->reader() > 0) {
+      cond = dds_create_readcondition(map_in_->reader(), DDS_ANY_STATE);
+      waitset = cond > 0 ? dds_create_waitset(dds_get_participant(map_in_->reader())) : 0;
+      if (waitset <= 0 || dds_waitset_attach(waitset, cond, cond) != DDS_RETCODE_OK) {
+        if (waitset > 0) dds_delete(waitset);
+        if (cond > 0) dds_delete(cond);
+        waitset = cond = 0;
+      }
+    }
     while (!stop_.load()) {
       while (Snapshot* s = retired_.pop()) delete s;
       bool changed = false;
@@ -319,7 +331,12 @@ class DistanceMonitor final : public Component {
         map_in_->take_each(update, apply);
       }
       if (changed) publish_snapshot(keys, stamp_ns, watermark_ns);
+      else if (waitset > 0 && !ready_.full()) dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(10));
       else std::this_thread::sleep_for(in_lockstep_ ? std::chrono::microseconds(100) : poll_);
+    }
+    if (waitset > 0) {
+      dds_delete(waitset);
+      dds_delete(cond);
     }
     dds_sample_free(&update, &selfmotion_msgs_MapUpdate_desc, DDS_FREE_CONTENTS);
   }
