@@ -225,7 +225,30 @@ ClosestPair triangle_aabb(const Triangle& t, const Aabb& box) noexcept {
 }
 
 ClosestPair triangle_aabb_regular(const Triangle& t, const Aabb& box) noexcept {
-  return triangle_aabb_with(t, box, [](const Triangle& tri, const Vec3& x) { return triangle_point_regular(tri, x); });
+  // triangle_aabb's candidates in its order, but a candidate whose lower bound is already past
+  // the best so far (by more than rounding could make up) is not computed: it could not be
+  // nearer. An edge is no nearer than its bounding box is; a corner no nearer than the plane.
+  constexpr double kSlack = 1e-12;  // [m] far more than the bounds' rounding
+  if (triangle_aabb_overlap(t, box)) {
+    ClosestPair r = triangle_point_regular(t, box.center());
+    r.distance = 0.0;
+    return r;
+  }
+  auto past = [](double bound, double best) { return bound - kSlack > best; };
+  ClosestPair best = segment_aabb({t.a, t.b}, box);
+  for (const Segment& e : {Segment{t.b, t.c}, Segment{t.c, t.a}}) {
+    const Vec3 gap = (box.lo - e.a.cwiseMax(e.b)).cwiseMax(e.a.cwiseMin(e.b) - box.hi).cwiseMax(0.0);
+    if (past(gap.norm(), best.distance)) continue;
+    best = nearer(best, segment_aabb(e, box));
+  }
+  const Vec3 n = (t.b - t.a).cross(t.c - t.a).normalized();
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 x((corner & 1) ? box.hi.x() : box.lo.x(), (corner & 2) ? box.hi.y() : box.lo.y(),
+                 (corner & 4) ? box.hi.z() : box.lo.z());
+    if (past(std::abs(n.dot(x - t.a)), best.distance)) continue;
+    best = nearer(best, triangle_point_regular(t, x));
+  }
+  return best;
 }
 
 }  // namespace selfmotion::geometry

@@ -123,6 +123,35 @@ TEST(TriangleAabb, MatchesFclAndSampling) {
   std::printf("FCL GJK triangle-box: largest error %.3g m over 2000 random pairs\n", max_fcl_error);
 }
 
+// triangle_aabb_regular skips candidates that cannot be nearer: its answer is triangle_aabb's,
+// bit for bit (distance and both points), on random pairs and on the monitor's case, 5 mm
+// voxels near an arm-sized triangle, some of them level with an edge or a corner.
+TEST(TriangleAabb, TheRegularVariantIsTheGeneralOneBitForBit) {
+  Rng rng;
+  int pruned_cases = 0;
+  auto same = [](const sg::ClosestPair& a, const sg::ClosestPair& b) {
+    return a.distance == b.distance && a.p == b.p && a.q == b.q;
+  };
+  for (int k = 0; k < 20000; ++k) {
+    sg::Triangle t;
+    sg::Aabb b;
+    if (k % 2) {
+      t = {rng.point(0.5), rng.point(0.5), rng.point(0.5)};
+      b = rng.box();
+    } else {
+      t = {rng.point(0.4), rng.point(0.4), rng.point(0.4)};
+      const Vec3 near = k % 4 == 0 ? Vec3(t.a + rng.point(0.03)) : Vec3((t.a + t.b + t.c) / 3.0 + rng.point(0.06));
+      const Vec3 c = (near / 0.005).array().round().matrix() * 0.005;  // on the voxel grid
+      b = {c - Vec3::Constant(0.0025), c + Vec3::Constant(0.0025)};
+    }
+    if (sg::is_degenerate(t)) continue;
+    const sg::ClosestPair general = sg::triangle_aabb(t, b), regular = sg::triangle_aabb_regular(t, b);
+    ASSERT_TRUE(same(general, regular)) << "case " << k << ": " << general.distance << " against " << regular.distance;
+    pruned_cases += general.distance > 0;
+  }
+  EXPECT_GT(pruned_cases, 15000);
+}
+
 TEST(TriangleAabb, AnalyticCases) {
   const sg::Aabb b{Vec3(0, 0, 0), Vec3(1, 1, 1)};
   // A large triangle 0.25 above the top face: face-to-face.
