@@ -92,6 +92,19 @@ bool pixel_range(double lo, double hi, double f, int n, int& p0, int& p1) {
   return p0 <= p1;
 }
 
+// The half extents of a box around a geom of this type in its own frame (size as MuJoCo's
+// geom_size); false for the types without one used here (sphere: its sphere is tight; plane,
+// mesh, height field).
+bool box_half_extents(int type, const double* size, Eigen::Vector3d& half) {
+  switch (type) {
+    case mjGEOM_BOX:
+    case mjGEOM_ELLIPSOID: half = Eigen::Vector3d(size[0], size[1], size[2]); return true;
+    case mjGEOM_CAPSULE: half = Eigen::Vector3d(size[0], size[0], size[1] + size[0]); return true;
+    case mjGEOM_CYLINDER: half = Eigen::Vector3d(size[0], size[0], size[1]); return true;
+    default: return false;
+  }
+}
+
 }  // namespace
 
 bool DepthCamera::covered_pixels(const Eigen::Vector3d& c_S, double r, int& u0, int& u1, int& v0,
@@ -100,6 +113,22 @@ bool DepthCamera::covered_pixels(const Eigen::Vector3d& c_S, double r, int& u0, 
   if (!tangent_range(c_S.x(), c_S.z(), r, xlo, xhi) || !tangent_range(c_S.y(), c_S.z(), r, ylo, yhi)) return false;
   return pixel_range(xlo, xhi, focal_px_, config_.width, u0, u1) &&
          pixel_range(ylo, yhi, focal_px_, config_.height, v0, v1);
+}
+
+int DepthCamera::box_covered_pixels(const Eigen::Vector3d& c_S, const Eigen::Matrix3d& R_SG, const Eigen::Vector3d& half,
+                                    int& u0, int& u1, int& v0, int& v1) const noexcept {
+  // Over a box wholly in front of the sensor, x/z and y/z are least and greatest at corners.
+  double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d corner(k & 1 ? half.x() : -half.x(), k & 2 ? half.y() : -half.y(), k & 4 ? half.z() : -half.z());
+    const Eigen::Vector3d p = c_S + R_SG * corner;
+    if (!(p.z() > 1e-9)) return -1;  // a corner beside or behind the sensor: no bound from the box
+    xlo = std::min(xlo, p.x() / p.z()), xhi = std::max(xhi, p.x() / p.z());
+    ylo = std::min(ylo, p.y() / p.z()), yhi = std::max(yhi, p.y() / p.z());
+  }
+  return pixel_range(xlo, xhi, focal_px_, config_.width, u0, u1) && pixel_range(ylo, yhi, focal_px_, config_.height, v0, v1)
+             ? 1
+             : 0;
 }
 
 void DepthCamera::cast_culled() noexcept {
@@ -117,9 +146,20 @@ void DepthCamera::cast_culled() noexcept {
     int u0 = 0, u1 = w - 1, v0 = 0, v1 = config_.height - 1;
     const double rbound = m->geom_rbound[g];
     const Eigen::Map<const Eigen::Vector3d> centre(data_->geom_xpos + 3 * g);
-    // A plane (rbound 0) may cover any pixel; any other geom only those of its bounding sphere.
+    // A plane (rbound 0) may cover any pixel; any other geom only those of its bounding sphere,
+    // and of its bounding box where it has one.
     if (rbound > 0 && !covered_pixels(R_SW * (centre - origin), rbound, u0, u1, v0, v1)) continue;
     const int type = m->geom_type[g];
+    if (Eigen::Vector3d half; box_half_extents(type, m->geom_size + 3 * g, half)) {
+      int bu0, bu1, bv0, bv1;
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WG(data_->geom_xmat + 9 * g);
+      const int covered = box_covered_pixels(R_SW * (centre - origin), R_SW * R_WG, half, bu0, bu1, bv0, bv1);
+      if (covered == 0) continue;
+      if (covered > 0) {
+        u0 = std::max(u0, bu0), u1 = std::min(u1, bu1), v0 = std::max(v0, bv0), v1 = std::min(v1, bv1);
+        if (u0 > u1 || v0 > v1) continue;
+      }
+    }
     for (int v = v0; v <= v1; ++v) {
       for (int u = u0; u <= u1; ++u) {
         const int pixel = v * w + u;

@@ -11,7 +11,7 @@
 //
 // render() allocates nothing (the output buffer is the caller's); not thread-safe. It gives the
 // picture mj_ray would give pixel by pixel (the same geoms, the same ray-geom function, the
-// nearest hit), but tests a geom only on the pixels its bounding sphere covers: the cost goes
+// nearest hit), but tests a geom only on the pixels its bounding sphere and box cover: the cost goes
 // with the geoms' area in the image, not with width x height x geoms (bench_sim times both).
 // render_mj_ray() is that pixel-by-pixel reference.
 #pragma once
@@ -83,6 +83,10 @@ class DepthCamera {
   // The pixel rectangle [u0, u1] x [v0, v1] that a sphere (centre c_S in the sensor frame,
   // radius r) covers, widened by a pixel; false when it covers none.
   bool covered_pixels(const Eigen::Vector3d& c_S, double r, int& u0, int& u1, int& v0, int& v1) const noexcept;
+  // The same for a box (centre c_S, orientation R_SG, half extents): 1 with the rectangle, 0
+  // when it covers no pixel, -1 when a corner is not in front of the sensor (no bound).
+  int box_covered_pixels(const Eigen::Vector3d& c_S, const Eigen::Matrix3d& R_SG, const Eigen::Vector3d& half, int& u0,
+                         int& u1, int& v0, int& v1) const noexcept;
 
   int clears_ = 0;
   double focal_px_ = 1.0;
