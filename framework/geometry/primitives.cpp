@@ -1,7 +1,9 @@
 #include "selfmotion/geometry/primitives.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Geometry>
 
@@ -225,28 +227,50 @@ ClosestPair triangle_aabb(const Triangle& t, const Aabb& box) noexcept {
 }
 
 ClosestPair triangle_aabb_regular(const Triangle& t, const Aabb& box) noexcept {
-  // triangle_aabb's candidates in its order, but a candidate whose lower bound is already past
-  // the best so far (by more than rounding could make up) is not computed: it could not be
-  // nearer. An edge is no nearer than its bounding box is; a corner no nearer than the plane.
+  // triangle_aabb's answer (the first of its candidates, in its order, at the least distance)
+  // with less work. The corner nearest the plane gives an upper bound U of that distance; a
+  // candidate whose lower bound is past U (by more than rounding could make up) cannot be the
+  // answer and is not computed: an edge is no nearer than its bounding box, a corner no nearer
+  // than the plane. A box wholly on one side of the plane cannot overlap the triangle, so the
+  // overlap test runs only for a box the plane cuts.
   constexpr double kSlack = 1e-12;  // [m] far more than the bounds' rounding
-  if (triangle_aabb_overlap(t, box)) {
+  const Vec3 n = (t.b - t.a).cross(t.c - t.a).normalized();
+  std::array<Vec3, 8> corners;
+  std::array<double, 8> plane;
+  int nearest = 0;
+  bool above = false, below = false;
+  for (int k = 0; k < 8; ++k) {
+    corners[k] = Vec3((k & 1) ? box.hi.x() : box.lo.x(), (k & 2) ? box.hi.y() : box.lo.y(), (k & 4) ? box.hi.z() : box.lo.z());
+    const double signed_distance = n.dot(corners[k] - t.a);
+    above |= signed_distance > -kSlack;
+    below |= signed_distance < kSlack;
+    plane[k] = std::abs(signed_distance);
+    if (plane[k] < plane[nearest]) nearest = k;
+  }
+  if (above && below && triangle_aabb_overlap(t, box)) {
     ClosestPair r = triangle_point_regular(t, box.center());
     r.distance = 0.0;
     return r;
   }
-  auto past = [](double bound, double best) { return bound - kSlack > best; };
-  ClosestPair best = segment_aabb({t.a, t.b}, box);
-  for (const Segment& e : {Segment{t.b, t.c}, Segment{t.c, t.a}}) {
-    const Vec3 gap = (box.lo - e.a.cwiseMax(e.b)).cwiseMax(e.a.cwiseMin(e.b) - box.hi).cwiseMax(0.0);
-    if (past(gap.norm(), best.distance)) continue;
+  const ClosestPair at_nearest = triangle_point_regular(t, corners[nearest]);
+  const double upper = at_nearest.distance;
+  auto past = [&](double bound) { return bound - kSlack > upper; };
+  auto edge_gap = [&](const Segment& e) {
+    return (box.lo - e.a.cwiseMax(e.b)).cwiseMax(e.a.cwiseMin(e.b) - box.hi).cwiseMax(0.0).norm();
+  };
+  ClosestPair best;
+  best.distance = std::numeric_limits<double>::infinity();
+  for (const Segment& e : {Segment{t.a, t.b}, Segment{t.b, t.c}, Segment{t.c, t.a}}) {
+    if (past(edge_gap(e))) continue;
     best = nearer(best, segment_aabb(e, box));
   }
-  const Vec3 n = (t.b - t.a).cross(t.c - t.a).normalized();
-  for (int corner = 0; corner < 8; ++corner) {
-    const Vec3 x((corner & 1) ? box.hi.x() : box.lo.x(), (corner & 2) ? box.hi.y() : box.lo.y(),
-                 (corner & 4) ? box.hi.z() : box.lo.z());
-    if (past(std::abs(n.dot(x - t.a)), best.distance)) continue;
-    best = nearer(best, triangle_point_regular(t, x));
+  for (int k = 0; k < 8; ++k) {
+    if (k == nearest) {
+      best = nearer(best, at_nearest);
+      continue;
+    }
+    if (past(plane[k])) continue;
+    best = nearer(best, triangle_point_regular(t, corners[k]));
   }
   return best;
 }
