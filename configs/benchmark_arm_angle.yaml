@@ -52,4 +52,4 @@ nodes:
       output_dir: recordings/benchmark_arm_angle
       decimation: 10
 connections:
-  - {from: fusion.map, to: monitor.map, qos: {depth: 16}}
+  - {from: fusion.map, to: monitor.map, qos: {depth: 50}}
