@@ -27,10 +27,12 @@
 #include <array>
 #include <atomic>
 #include <limits>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <thread>
+#include <tuple>
 
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/distance_query.hpp"
