@@ -32,6 +32,16 @@ void set(octomap::OcTree& tree, const octomap::OcTreeKey& k, bool occupied) {
   tree.setNodeValue(k, occupied ? tree.getClampingThresMaxLog() : tree.getClampingThresMinLog(), true);
 }
 
+// An n^3 block at (x0, y0, z0) set in the sender's tree and in the update being built.
+void set_block(octomap::OcTree& sender, octomap::OcTree& delta, int x0, int y0, int z0, int n, bool occupied) {
+  for (int dz = 0; dz < n; ++dz)
+    for (int dy = 0; dy < n; ++dy)
+      for (int dx = 0; dx < n; ++dx) {
+        set(sender, key_at(x0 + dx, y0 + dy, z0 + dz), occupied);
+        set(delta, key_at(x0 + dx, y0 + dy, z0 + dz), occupied);
+      }
+}
+
 // Blocks of voxels, free and occupied, some solid (they prune to coarse leaves), at random.
 octomap::OcTree random_tree(std::uint64_t seed, double resolution) {
   std::mt19937_64 gen(seed);
@@ -131,12 +141,7 @@ TEST(OccupiedMap, FullAndIncrementalUpdatesGiveTheSendersVoxels) {
       const int n = coin(gen) ? 1 : 4;
       const int x0 = at(gen) / n * n, y0 = at(gen) / n * n, z0 = at(gen) / n * n;
       const bool occupied = coin(gen);
-      for (int dz = 0; dz < n; ++dz)
-        for (int dy = 0; dy < n; ++dy)
-          for (int dx = 0; dx < n; ++dx) {
-            set(sender, key_at(x0 + dx, y0 + dy, z0 + dz), occupied);
-            set(delta, key_at(x0 + dx, y0 + dy, z0 + dz), occupied);
-          }
+      set_block(sender, delta, x0, y0, z0, n, occupied);
     }
     sender.updateInnerOccupancy();
     delta.updateInnerOccupancy();
@@ -187,12 +192,7 @@ TEST(OccupiedMap, TheVersionMovesExactlyWhenTheVoxelsDo) {
         octomap::OcTreeNode* node = sender.search(key_at(x0, y0, z0));
         occupied = node && sender.isNodeOccupied(node);
       }
-      for (int dz = 0; dz < n; ++dz)
-        for (int dy = 0; dy < n; ++dy)
-          for (int dx = 0; dx < n; ++dx) {
-            set(sender, key_at(x0 + dx, y0 + dy, z0 + dz), occupied);
-            set(delta, key_at(x0 + dx, y0 + dy, z0 + dz), occupied);
-          }
+      set_block(sender, delta, x0, y0, z0, n, occupied);
     }
     sender.updateInnerOccupancy();
     delta.updateInnerOccupancy();
