@@ -131,6 +131,10 @@ class OctomapFusion final : public Component {
     tree_->setOccupancyThres(p.get_double("occupancy_threshold"));
     max_range_ = p.get_double("max_range");
     seen_through_rad_ = p.get_double("seen_through_bin_mrad") * 1e-3;
+    // The direction bins number at most 2^16 a side (perception::DirectionBins): 0.05 mrad.
+    if (seen_through_rad_ > 0.0 && seen_through_rad_ < 1e-4)
+      return Status::Error("parameter 'seen_through_bin_mrad': expected 0 (off) or at least 0.1 mrad (a camera's pixel "
+                           "is some 6 mrad), got " + std::to_string(seen_through_rad_ * 1e3));
     cast_rays_ = p.get_bool("cast_rays");
     if (!cast_rays_ && seen_through_rad_ <= 0.0)
       return Status::Error("parameter 'cast_rays': false clears only what a scan saw through, so it needs "

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace selfmotion::perception {
 namespace {
@@ -176,7 +178,8 @@ float order_float(std::int32_t i) noexcept {
 DirectionBins::DirectionBins(double bin_rad)
     : bin_rad_(bin_rad),
       bin_(static_cast<float>(bin_rad)),
-      n_(static_cast<int>(std::ceil(2.0 * std::atan(kMaxTan) / bin_rad))) {
+      n_(bin_rad >= 1e-4 ? static_cast<int>(std::ceil(2.0 * std::atan(kMaxTan) / bin_rad)) : 0) {
+  if (n_ == 0) throw std::invalid_argument("DirectionBins: expected bins of at least 1e-4 rad, got " + std::to_string(bin_rad));
   // reference_bin never decreases with t, so each step is found by bisection over the floats.
   first_t_.assign(static_cast<std::size_t>(n_) + 1, std::numeric_limits<float>::infinity());
   first_t_[0] = -std::numeric_limits<float>::infinity();

@@ -79,6 +79,8 @@ struct SeenThrough {
 class DirectionBins {
  public:
   static constexpr float kMaxTan = 57.3f;
+  // bin_rad >= 1e-4 (at most 2^16 bins a side: a bin's index fits 16 bits); else
+  // std::invalid_argument.
   explicit DirectionBins(double bin_rad);
   int count() const noexcept { return n_; }
   double bin_rad() const noexcept { return bin_rad_; }

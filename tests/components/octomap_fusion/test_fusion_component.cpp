@@ -510,6 +510,14 @@ TEST(OctomapFusion, IncrementalUpdatesRebuildTheFullMapAndAPriorMapLoads) {
     EXPECT_NE(s.reason().find("cast_rays"), std::string::npos) << s.reason();
     EXPECT_NE(s.reason().find("seen_through_bin_mrad"), std::string::npos) << s.reason();
   }
+  {
+    // Seen-through bins finer than the direction bins can number: refused with the value.
+    Dut bad("octomap_fusion", {{"seen_through_bin_mrad", 0.01}}, participant(), {});
+    const Status s = bad.start();
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(s.reason().find("seen_through_bin_mrad"), std::string::npos) << s.reason();
+    EXPECT_NE(s.reason().find("at least 0.1 mrad"), std::string::npos) << s.reason();
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -232,3 +232,10 @@ TEST(DirectionBins, BinIsTheArcTangentsBinAtEveryFloatSampled) {
     EXPECT_EQ(bins.count(), static_cast<int>(std::ceil(2.0 * std::atan(sp::DirectionBins::kMaxTan) / bin_rad)));
   }
 }
+
+TEST(DirectionBins, BinsTooFineToNumberAreRefused) {
+  EXPECT_THROW(sp::DirectionBins(5e-5), std::invalid_argument);
+  EXPECT_EQ(sp::DirectionBins(1e-4).count(), static_cast<int>(std::ceil(2.0 * std::atan(sp::DirectionBins::kMaxTan) / 1e-4)));
+  EXPECT_LT(sp::DirectionBins(1e-4).count(), 1 << 16);
+}
+
