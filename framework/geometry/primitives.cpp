@@ -200,12 +200,9 @@ bool triangle_aabb_overlap(const Triangle& t, const Aabb& box) noexcept {
   return std::abs(n.dot(v0)) <= h.dot(n.cwiseAbs());
 }
 
-namespace {
-
-template <class ToPoint>
-ClosestPair triangle_aabb_with(const Triangle& t, const Aabb& box, ToPoint to_point) noexcept {
+ClosestPair triangle_aabb(const Triangle& t, const Aabb& box) noexcept {
   if (triangle_aabb_overlap(t, box)) {
-    ClosestPair r = to_point(t, box.center());
+    ClosestPair r = triangle_point(t, box.center());
     r.distance = 0.0;
     return r;
   }
@@ -215,15 +212,9 @@ ClosestPair triangle_aabb_with(const Triangle& t, const Aabb& box, ToPoint to_po
   for (int corner = 0; corner < 8; ++corner) {
     const Vec3 x((corner & 1) ? box.hi.x() : box.lo.x(), (corner & 2) ? box.hi.y() : box.lo.y(),
                  (corner & 4) ? box.hi.z() : box.lo.z());
-    best = nearer(best, to_point(t, x));
+    best = nearer(best, triangle_point(t, x));
   }
   return best;
-}
-
-}  // namespace
-
-ClosestPair triangle_aabb(const Triangle& t, const Aabb& box) noexcept {
-  return triangle_aabb_with(t, box, [](const Triangle& tri, const Vec3& x) { return triangle_point(tri, x); });
 }
 
 ClosestPair triangle_aabb_regular(const Triangle& t, const Aabb& box) noexcept {
