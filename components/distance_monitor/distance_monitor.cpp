@@ -203,6 +203,7 @@ class DistanceMonitor final : public Component {
   Status deactivate() override {
     stop_.store(true);
     if (!map_thread_.joinable()) return Status::Ok();  // not active (the destructor's call)
+    if (const dds_entity_t w = waitset_.load(); w > 0) dds_waitset_set_trigger(w, true);  // out of its wait now
     map_thread_.join();
     while (Snapshot* s = ready_.pop()) delete s;
     while (Snapshot* s = retired_.pop()) delete s;
@@ -300,17 +301,21 @@ class DistanceMonitor final : public Component {
     msg::MapUpdate update{};
     std::vector<geometry::VoxelKey> keys;
     // Lockstep: between maps the thread sleeps until one arrives (a read condition on the map
-    // reader) instead of looking every 100 us; it still looks every 10 ms for stop_.
+    // reader) instead of looking every 100 us; deactivate() triggers the waitset, and it still
+    // looks every 10 ms for stop_.
     dds_entity_t waitset = 0, cond = 0;
     if (in_lockstep_ && map_in_->reader() > 0) {
       cond = dds_create_readcondition(map_in_->reader(), DDS_ANY_STATE);
       waitset = cond > 0 ? dds_create_waitset(dds_get_participant(map_in_->reader())) : 0;
-      if (waitset <= 0 || dds_waitset_attach(waitset, cond, cond) != DDS_RETCODE_OK) {
+      // Attached to itself, the waitset wakes on dds_waitset_set_trigger (deactivate()).
+      if (waitset <= 0 || dds_waitset_attach(waitset, cond, cond) != DDS_RETCODE_OK ||
+          dds_waitset_attach(waitset, waitset, waitset) != DDS_RETCODE_OK) {
         if (waitset > 0) dds_delete(waitset);
         if (cond > 0) dds_delete(cond);
         waitset = cond = 0;
       }
     }
+    waitset_.store(waitset);
     while (!stop_.load()) {
       while (Snapshot* s = retired_.pop()) delete s;
       bool changed = false;
@@ -336,6 +341,7 @@ class DistanceMonitor final : public Component {
       else if (waitset > 0 && !ready_.full()) dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(10));
       else std::this_thread::sleep_for(in_lockstep_ ? std::chrono::microseconds(100) : poll_);
     }
+    waitset_.store(0);
     if (waitset > 0) {
       dds_delete(waitset);
       dds_delete(cond);
@@ -405,6 +411,7 @@ class DistanceMonitor final : public Component {
   bool in_lockstep_ = false, wait_faulted_ = false;
   std::int64_t latency_ns_ = 100'000'000, map_wait_ns_ = 30'000'000'000, wait_max_ns_ = 0;
   std::atomic<bool> stop_{false};
+  std::atomic<dds_entity_t> waitset_{0};  // the map thread's, while it runs (lockstep)
   std::thread map_thread_;
   std::chrono::microseconds poll_{2000};
   geometry::OccupiedMap map_;  // the map's occupied voxels, read from its stream without an OcTree

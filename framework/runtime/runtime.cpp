@@ -266,10 +266,13 @@ void NodeRunner::periodic_loop() {
   std::int64_t next = monotonic_ns();
   while (runtime->running.load(std::memory_order_acquire)) {
     next += period;
-    // Long periods sleep in slices so that stop() never waits more than 100 ms.
-    for (std::int64_t now = monotonic_ns(); next - now > 100000000; now = monotonic_ns()) {
-      const timespec slice = to_timespec(now + 100000000);
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &slice, nullptr);
+    // A period longer than a millisecond waits on `wake` up to its last millisecond: stop()
+    // releases it and need not wait for the period to end (sleeping in 100 ms slices, a 1 Hz
+    // node held every stop for up to 100 ms). The last millisecond sleeps to the exact release.
+    // (try_acquire_for: libstdc++ 12's try_acquire_until sees a release only some 15 ms late.)
+    constexpr std::int64_t kExactSleep = 1000000;
+    for (std::int64_t left = next - monotonic_ns(); left > kExactSleep; left = next - monotonic_ns()) {
+      (void)wake.try_acquire_for(std::chrono::nanoseconds(left - kExactSleep));
       if (!runtime->running.load(std::memory_order_acquire)) return;
     }
     const timespec deadline = to_timespec(next);
