@@ -28,7 +28,7 @@ struct DistanceQuery::Core {
   ArmPart part = ArmPart::kOther;
   int priority = 0;  // lower wins a tie: the links before the arm plane
   bool regular = false;  // a triangle with area
-  Vec3 normal = Vec3::Zero();  // regular triangle: its unit normal
+  TriangleFrame frame;   // regular triangle: what its tests share
 
   ClosestPair to_point(const Vec3& x) const {
     if (!triangle) return segment_point(seg, x);
@@ -36,16 +36,16 @@ struct DistanceQuery::Core {
   }
   ClosestPair to_box(const Aabb& b) const {
     if (!triangle) return segment_aabb(seg, b);
-    return regular ? triangle_aabb_regular(tri, b) : triangle_aabb(tri, b);
+    return regular ? triangle_aabb_regular(tri, frame, b) : triangle_aabb(tri, b);
   }
-  // A lower bound of to_point(x).distance, cheaper than it: for a triangle with area, the
-  // distance to its plane (less kTie, so that rounding never lifts it over the true distance).
-  double plane_bound(const Vec3& x) const { return std::abs(normal.dot(x - tri.a)) - kTie; }
+  // A lower bound of to_point(x).distance, cheaper than it, for a triangle with area.
+  double face_bound(const Vec3& x) const { return triangle_point_bound(tri, frame, x); }
   Aabb bounds() const { return triangle ? bounds_of(tri) : bounds_of(seg); }
   Core moved(const Eigen::Isometry3d& X) const {
     Core c = *this;
     c.seg = {X * seg.a, X * seg.b};
     c.tri = {X * tri.a, X * tri.b, X * tri.c};
+    if (c.regular) c.frame = triangle_frame(c.tri);
     return c;
   }
 };
@@ -162,7 +162,7 @@ void DistanceQuery::visit_block(const Core& core, const Candidate& c, double d_m
   for (std::uint32_t i = blk.voxel_begin; i < blk.voxel_end; ++i) {
     const std::uint32_t slot = v.cluster_of(i);
     const Vec3& centre = v.center(i);
-    if (core.triangle && core.regular && core.plane_bound(centre) - core.radius - half_diagonal >= limit(slot)) continue;
+    if (core.triangle && core.regular && core.face_bound(centre) - core.radius - half_diagonal >= limit(slot)) continue;
     const double bound = core.to_point(centre).distance - core.radius - half_diagonal;
     if (bound >= limit(slot)) continue;
     ++narrow_count_;
@@ -243,7 +243,7 @@ void DistanceQuery::run(const ArmPose& pose, const DistanceOptions& options, Dis
     c.part = ArmPart::kArmPlane;
     c.priority = 1;
     c.regular = !is_degenerate(c.tri);
-    if (c.regular) c.normal = (c.tri.b - c.tri.a).cross(c.tri.c - c.tri.a).normalized();
+    if (c.regular) c.frame = triangle_frame(c.tri);
   }
 
   std::size_t candidates = 0;
@@ -296,6 +296,13 @@ void DistanceQuery::smooth_witnesses(const Core* cores, std::size_t candidates, 
     if (cand.bound >= reach) break;  // sorted by bound
     const Core& core = cores[cand.part];
     const VoxelObstacles::Block& blk = v.blocks()[cand.block];
+    // Only a block holding a witnessed obstacle, seen from the part that witnessed it, adds to
+    // a sum: the others are passed over whole, not voxel by voxel.
+    bool summed = false;
+    for (std::uint32_t k = blk.cluster_begin; k < blk.cluster_end && !summed; ++k)
+      for (int j = 0; j < n && !summed; ++j)
+        summed = sums[j].slot == v.block_clusters()[k] && result.witnesses[sums[j].witness].part == core.part;
+    if (!summed) continue;
     // The arm plane's loose block bound, as in visit_block: the block's own distance first.
     const bool plane = core.triangle && core.regular;
     if (plane && core.to_box(blk.box).distance - core.radius - kTie >= reach) continue;
@@ -307,7 +314,7 @@ void DistanceQuery::smooth_witnesses(const Core* cores, std::size_t candidates, 
       if (!sum) continue;
       const Witness& w = result.witnesses[sum->witness];
       const double limit = w.distance + band;
-      if (plane && core.plane_bound(v.center(i)) - core.radius - half_diagonal >= limit) continue;
+      if (plane && core.face_bound(v.center(i)) - core.radius - half_diagonal >= limit) continue;
       if (core.to_point(v.center(i)).distance - core.radius - half_diagonal >= limit) continue;
       const ClosestPair pair = core.to_box(v.voxel_box(i));
       if (!(pair.distance > core.radius + kTouching)) continue;

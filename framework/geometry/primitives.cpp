@@ -217,51 +217,103 @@ ClosestPair triangle_aabb(const Triangle& t, const Aabb& box) noexcept {
   return best;
 }
 
+TriangleFrame triangle_frame(const Triangle& t) noexcept {
+  TriangleFrame f;
+  f.normal = (t.b - t.a).cross(t.c - t.a).normalized();
+  const Vec3* from[3] = {&t.a, &t.b, &t.c};
+  const Vec3* to[3] = {&t.b, &t.c, &t.a};
+  for (int e = 0; e < 3; ++e) {
+    f.edge_normal[e] = (*to[e] - *from[e]).cross(f.normal).normalized();
+    f.edge_offset[e] = f.edge_normal[e].dot(*from[e]);
+  }
+  return f;
+}
+
+double triangle_point_bound(const Triangle& t, const TriangleFrame& f, const Vec3& x) noexcept {
+  // A point y of the triangle lies on the inner side of every edge line, so
+  // |x - y|^2 = (normal . (x - y))^2 + |in-plane part of x - y|^2 >= plane^2 + beyond^2.
+  constexpr double kTie = 1e-9;  // [m]
+  const double plane = f.normal.dot(x - t.a);
+  double beyond = 0.0;
+  for (int e = 0; e < 3; ++e) beyond = std::max(beyond, f.edge_normal[e].dot(x) - f.edge_offset[e]);
+  return std::sqrt(plane * plane + beyond * beyond) - kTie;
+}
+
 ClosestPair triangle_aabb_regular(const Triangle& t, const Aabb& box) noexcept {
+  return triangle_aabb_regular(t, triangle_frame(t), box);
+}
+
+ClosestPair triangle_aabb_regular(const Triangle& t, const TriangleFrame& f, const Aabb& box) noexcept {
   // triangle_aabb's answer (the first of its candidates, in its order, at the least distance)
-  // with less work. The corner nearest the plane gives an upper bound U of that distance; a
-  // candidate whose lower bound is past U (by more than rounding could make up) cannot be the
-  // answer and is not computed: an edge is no nearer than its bounding box, a corner no nearer
-  // than the plane. A box wholly on one side of the plane cannot overlap the triangle, so the
-  // overlap test runs only for a box the plane cuts.
+  // with less work. The corner nearest the plane and the candidates computed so far give an
+  // upper bound U of that distance; a candidate whose lower bound is past U (by more than
+  // rounding could make up) cannot be the answer and is not computed. An edge is no nearer than
+  // its bounding box, nor than the box's least distance across the plane and across the edge's
+  // line (two orthogonal directions); a corner no nearer than its distance across the plane and
+  // beyond the farthest edge line. A box wholly on one side of the plane cannot overlap the
+  // triangle, so the overlap test runs only for a box the plane cuts. The corners' distances
+  // across the plane serve as bounds only: they come from the lowest corner's and each axis's
+  // step, and the nearest corner from the normal's signs, without a loop over the eight.
   constexpr double kSlack = 1e-12;  // [m] far more than the bounds' rounding
-  const Vec3 n = (t.b - t.a).cross(t.c - t.a).normalized();
-  std::array<Vec3, 8> corners;
-  std::array<double, 8> plane;
+  const Vec3& n = f.normal;
+  const double s_lo = n.dot(box.lo - t.a);             // the corner (lo.x, lo.y, lo.z), signed
+  const Vec3 step = n.cwiseProduct(box.hi - box.lo);   // what each axis's hi side adds to it
+  const double s_min = s_lo + step.cwiseMin(0.0).sum(), s_max = s_lo + step.cwiseMax(0.0).sum();
+  const bool above = s_max > -kSlack, below = s_min < kSlack;
+  auto corner = [&](int k) {
+    return Vec3((k & 1) ? box.hi.x() : box.lo.x(), (k & 2) ? box.hi.y() : box.lo.y(), (k & 4) ? box.hi.z() : box.lo.z());
+  };
+  auto across_plane_at = [&](int k) {
+    return std::abs(s_lo + ((k & 1) ? step.x() : 0.0) + ((k & 2) ? step.y() : 0.0) + ((k & 4) ? step.z() : 0.0));
+  };
   int nearest = 0;
-  bool above = false, below = false;
-  for (int k = 0; k < 8; ++k) {
-    corners[k] = Vec3((k & 1) ? box.hi.x() : box.lo.x(), (k & 2) ? box.hi.y() : box.lo.y(), (k & 4) ? box.hi.z() : box.lo.z());
-    const double signed_distance = n.dot(corners[k] - t.a);
-    above |= signed_distance > -kSlack;
-    below |= signed_distance < kSlack;
-    plane[k] = std::abs(signed_distance);
-    if (plane[k] < plane[nearest]) nearest = k;
+  double across_plane = 0.0;  // the box's least distance across the plane
+  if (above && below) {
+    if (triangle_aabb_overlap(t, box)) {
+      ClosestPair r = triangle_point_regular(t, box.center());
+      r.distance = 0.0;
+      return r;
+    }
+    for (int k = 1; k < 8; ++k)
+      if (across_plane_at(k) < across_plane_at(nearest)) nearest = k;
+  } else {
+    // Wholly above the plane: the corner of least signed distance; wholly below: of greatest.
+    for (int i = 0; i < 3; ++i)
+      if (above ? step[i] < 0.0 : step[i] > 0.0) nearest |= 1 << i;
+    across_plane = above ? s_min : -s_max;
   }
-  if (above && below && triangle_aabb_overlap(t, box)) {
-    ClosestPair r = triangle_point_regular(t, box.center());
-    r.distance = 0.0;
-    return r;
-  }
-  const ClosestPair at_nearest = triangle_point_regular(t, corners[nearest]);
-  const double upper = at_nearest.distance;
-  auto past = [&](double bound) { return bound - kSlack > upper; };
+  const ClosestPair at_nearest = triangle_point_regular(t, corner(nearest));
+  ClosestPair best;
+  best.distance = std::numeric_limits<double>::infinity();
+  auto past = [&](double bound) { return bound - kSlack > std::min(at_nearest.distance, best.distance); };
   auto edge_gap = [&](const Segment& e) {
     return (box.lo - e.a.cwiseMax(e.b)).cwiseMax(e.a.cwiseMin(e.b) - box.hi).cwiseMax(0.0).norm();
   };
-  ClosestPair best;
-  best.distance = std::numeric_limits<double>::infinity();
-  for (const Segment& e : {Segment{t.a, t.b}, Segment{t.b, t.c}, Segment{t.c, t.a}}) {
-    if (past(edge_gap(e))) continue;
-    best = nearer(best, segment_aabb(e, box));
+  const Vec3 centre = box.center(), half = box.half_extent();
+  auto across_edge = [&](int e) {
+    const double gap = std::max(0.0, std::abs(f.edge_normal[e].dot(centre) - f.edge_offset[e]) - half.dot(f.edge_normal[e].cwiseAbs()));
+    return std::sqrt(across_plane * across_plane + gap * gap);
+  };
+  auto beyond_edges = [&](int k, const Vec3& x) {
+    double beyond = 0.0;
+    for (int e = 0; e < 3; ++e) beyond = std::max(beyond, f.edge_normal[e].dot(x) - f.edge_offset[e]);
+    const double plane = across_plane_at(k);
+    return std::sqrt(plane * plane + beyond * beyond);
+  };
+  const Segment edges[3] = {{t.a, t.b}, {t.b, t.c}, {t.c, t.a}};
+  for (int e = 0; e < 3; ++e) {
+    if (past(across_edge(e)) || past(edge_gap(edges[e]))) continue;
+    best = nearer(best, segment_aabb(edges[e], box));
   }
   for (int k = 0; k < 8; ++k) {
     if (k == nearest) {
       best = nearer(best, at_nearest);
       continue;
     }
-    if (past(plane[k])) continue;
-    best = nearer(best, triangle_point_regular(t, corners[k]));
+    if (past(across_plane_at(k))) continue;
+    const Vec3 x = corner(k);
+    if (past(beyond_edges(k, x))) continue;
+    best = nearer(best, triangle_point_regular(t, x));
   }
   return best;
 }

@@ -4,7 +4,10 @@
 //     variant), with the occupancy of the resulting maps compared voxel by voxel;
 //  2. distance query of the whole arm (capsules and arm plane) against a map of >= 50k occupied
 //     voxels at 1 cm (floor, the paper's panel, clutter): median, p99 and max over random poses,
-//     against FCL 0.7's OcTree distance on the same map and poses.
+//     against FCL 0.7's OcTree distance on the same map and poses;
+//  3. the arm plane's exact test against one voxel (triangle_aabb_regular with the triangle's
+//     frame computed once) against the general triangle_aabb, on voxels over the face and just
+//     beyond an edge, the two answers compared bit for bit.
 // Run: build/bin/bench_perception [--quick]
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/octree/octree.h>
@@ -25,6 +28,7 @@
 #include "scan_inserter.hpp"
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/distance_query.hpp"
+#include "selfmotion/geometry/primitives.hpp"
 
 namespace sg = selfmotion::geometry;
 namespace sa = selfmotion::arm;
@@ -258,11 +262,48 @@ capsules:
                 errors.size());
 }
 
+void bench_triangle_box(int repeats) {
+  std::mt19937_64 gen(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const sg::Triangle t{sg::Vec3(0, 0, 0), sg::Vec3(0.3, 0.05, -0.1), sg::Vec3(0.25, 0.3, 0.05)};  // an arm plane's size
+  const sg::TriangleFrame frame = sg::triangle_frame(t);
+  const sg::Vec3 out = (t.b - t.a).cross((t.b - t.a).cross(t.c - t.a)).normalized();  // beyond edge ab
+  std::printf("triangle-box test, 5 mm voxels, the arm plane's exact test against the general one:\n");
+  for (const bool beyond : {false, true}) {
+    std::vector<sg::Aabb> boxes;
+    for (int i = 0; i < 1000; ++i) {
+      const sg::Vec3 jitter(0.01 * u(gen), 0.01 * u(gen), 0.01 * u(gen));
+      const sg::Vec3 near = beyond ? sg::Vec3(0.5 * (t.a + t.b) + (0.045 + 0.015 * u(gen)) * out + jitter)
+                                   : sg::Vec3((t.a + t.b + t.c) / 3.0 + (0.045 + 0.015 * u(gen)) * frame.normal + 2.0 * jitter);
+      const sg::Vec3 c = (near / 0.005).array().round().matrix() * 0.005;
+      boxes.push_back({c - sg::Vec3::Constant(0.0025), c + sg::Vec3::Constant(0.0025)});
+    }
+    double sum_general = 0, sum_regular = 0;
+    int differ = 0;
+    auto t0 = Clock::now();
+    for (int r = 0; r < repeats; ++r)
+      for (const auto& b : boxes) sum_general += sg::triangle_aabb(t, b).distance;
+    const double general_ns = 1e9 * seconds_since(t0) / (repeats * boxes.size());
+    t0 = Clock::now();
+    for (int r = 0; r < repeats; ++r)
+      for (const auto& b : boxes) sum_regular += sg::triangle_aabb_regular(t, frame, b).distance;
+    const double regular_ns = 1e9 * seconds_since(t0) / (repeats * boxes.size());
+    for (const auto& b : boxes) {
+      const sg::ClosestPair g = sg::triangle_aabb(t, b), r = sg::triangle_aabb_regular(t, frame, b);
+      differ += !(g.distance == r.distance && g.p == r.p && g.q == r.q);
+    }
+    std::printf("  voxels %s: general %.0f ns, regular with frame %.0f ns (%.1fx); answers differing: %d of %zu%s\n",
+                beyond ? "beyond an edge" : "over the face ", general_ns, regular_ns, general_ns / regular_ns, differ,
+                boxes.size(), sum_general == sum_regular ? "" : " (sums differ)");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   bench_fusion(quick ? 2 : 5);
   bench_distance(quick ? 200 : 2000, quick ? 10 : 60);
+  bench_triangle_box(quick ? 200 : 2000);
   return 0;
 }

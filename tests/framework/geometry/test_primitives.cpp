@@ -139,8 +139,13 @@ TEST(TriangleAabb, TheRegularVariantIsTheGeneralOneBitForBit) {
       t = {rng.point(0.5), rng.point(0.5), rng.point(0.5)};
       b = rng.box();
     } else {
+      // Voxels by a corner, by the face, and just beyond an edge's line (where the pruning by
+      // the edge lines works).
       t = {rng.point(0.4), rng.point(0.4), rng.point(0.4)};
-      const Vec3 near = k % 4 == 0 ? Vec3(t.a + rng.point(0.03)) : Vec3((t.a + t.b + t.c) / 3.0 + rng.point(0.06));
+      const Vec3 out = (t.b - t.a).cross((t.b - t.a).cross(t.c - t.a)).normalized();  // away from c
+      const Vec3 near = k % 6 == 0   ? Vec3(t.a + rng.point(0.03))
+                        : k % 6 == 2 ? Vec3(0.5 * (t.a + t.b) + rng.uniform(0.0, 0.04) * out + rng.point(0.02))
+                                     : Vec3((t.a + t.b + t.c) / 3.0 + rng.point(0.06));
       const Vec3 c = (near / 0.005).array().round().matrix() * 0.005;  // on the voxel grid
       b = {c - Vec3::Constant(0.0025), c + Vec3::Constant(0.0025)};
     }
@@ -150,6 +155,28 @@ TEST(TriangleAabb, TheRegularVariantIsTheGeneralOneBitForBit) {
     pruned_cases += general.distance > 0;
   }
   EXPECT_GT(pruned_cases, 15000);
+}
+
+// The cheap bound against Ericson's exact closest point: never above it, and equal to it (but
+// for its 1e-9 m margin) wherever the nearest point is on the face or an edge, not a corner.
+TEST(TrianglePointBound, IsBelowTheDistanceAndExactOffTheCorners) {
+  Rng rng;
+  int exact_cases = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const sg::Triangle t{rng.point(0.4), rng.point(0.4), rng.point(0.4)};
+    if (sg::is_degenerate(t)) continue;
+    const sg::TriangleFrame f = sg::triangle_frame(t);
+    const Vec3 x = rng.point(0.6);
+    const sg::ClosestPair exact = sg::triangle_point(t, x);
+    const double bound = sg::triangle_point_bound(t, f, x);
+    ASSERT_LE(bound, exact.distance) << "case " << k;
+    const bool at_corner = exact.p == t.a || exact.p == t.b || exact.p == t.c;
+    if (!at_corner) {
+      ASSERT_NEAR(bound, exact.distance, 2e-9) << "case " << k;
+      ++exact_cases;
+    }
+  }
+  EXPECT_GT(exact_cases, 5000);
 }
 
 TEST(TriangleAabb, AnalyticCases) {

@@ -11,6 +11,8 @@
 
 #include <Eigen/Core>
 
+#include <array>
+
 namespace selfmotion::geometry {
 
 using Vec3 = Eigen::Vector3d;
@@ -75,6 +77,25 @@ bool triangle_aabb_overlap(const Triangle& t, const Aabb& box) noexcept;
 ClosestPair triangle_aabb(const Triangle& t, const Aabb& box) noexcept;
 // The same for a triangle known to have area (is_degenerate false).
 ClosestPair triangle_aabb_regular(const Triangle& t, const Aabb& box) noexcept;
+
+// What the tests of one triangle with area share, for a caller that tests it against many
+// points or boxes: its unit normal and, in its plane, its edges' unit normals pointing out
+// (edges ab, bc, ca) with their offsets: edge_normal[e].dot(x) > edge_offset[e] when x lies
+// beyond edge e's line.
+struct TriangleFrame {
+  Vec3 normal = Vec3::Zero();
+  std::array<Vec3, 3> edge_normal{};
+  std::array<double, 3> edge_offset{};
+};
+TriangleFrame triangle_frame(const Triangle& t) noexcept;  // t with area
+// A lower bound of triangle_point(t, x).distance at a fraction of its cost: x's distance to the
+// plane and, in the plane, how far x lies beyond the farthest edge line; exact where x's nearest
+// triangle point is on the face or an edge, low in the corners' regions; less 1e-9 m, so that
+// rounding never lifts it over the true distance.
+double triangle_point_bound(const Triangle& t, const TriangleFrame& f, const Vec3& x) noexcept;
+// triangle_aabb_regular(t, box), bit for bit, with t's frame given; it also skips an edge whose
+// distance from the box, measured across the plane and across the edge's line, cannot win.
+ClosestPair triangle_aabb_regular(const Triangle& t, const TriangleFrame& f, const Aabb& box) noexcept;
 
 // Squared distance from a point to a box (no closest point), the cheapest bound there is.
 inline double point_aabb_squared(const Vec3& p, const Aabb& box) noexcept {
