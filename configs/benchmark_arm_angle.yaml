@@ -46,7 +46,10 @@ nodes:
       nullspace_avoidance:
         approach_lead_ms: 200
         max_joint_acceleration_ratio: 1.5
+  # The recorder drains its six queues once a cycle, on the cycle's last sample (the command),
+  # instead of on each of the six: the same rows, 12 takes a cycle instead of some 40.
   recorder:
+    trigger: [command]
     dispatch: inline
     params:
       output_dir: recordings/benchmark_arm_angle
