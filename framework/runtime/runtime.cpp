@@ -8,17 +8,18 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
-#include <semaphore>
 #include <stdexcept>
 #include <thread>
 
 #include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/runtime/dds.hpp"
+#include "wakeup.hpp"
 
 namespace selfmotion {
 
@@ -120,8 +121,7 @@ struct NodeRunner {
   std::thread thread;
   std::atomic<bool> active{false};       // steps may run
   std::atomic<int> inline_pending{0};    // inline dispatch: requests seen by the running step
-  std::atomic<bool> signalled{false};    // thread dispatch: a wake-up is pending
-  std::counting_semaphore<> wake{0};
+  detail::Wakeup wake;  // thread dispatch: a trigger, or stop()
   bool configured = false;
   bool activated = false;
 
@@ -255,8 +255,8 @@ void NodeRunner::notify() {
       seen = inline_pending.load(std::memory_order_acquire);
       if (active.load(std::memory_order_acquire)) run_step(0);
     } while (inline_pending.fetch_sub(seen, std::memory_order_acq_rel) != seen);
-  } else if (!signalled.exchange(true, std::memory_order_acq_rel)) {
-    wake.release();
+  } else {
+    wake.notify();
   }
 }
 
@@ -269,10 +269,9 @@ void NodeRunner::periodic_loop() {
     // A period longer than a millisecond waits on `wake` up to its last millisecond: stop()
     // releases it and need not wait for the period to end (sleeping in 100 ms slices, a 1 Hz
     // node held every stop for up to 100 ms). The last millisecond sleeps to the exact release.
-    // (try_acquire_for: libstdc++ 12's try_acquire_until sees a release only some 15 ms late.)
     constexpr std::int64_t kExactSleep = 1000000;
     for (std::int64_t left = next - monotonic_ns(); left > kExactSleep; left = next - monotonic_ns()) {
-      (void)wake.try_acquire_for(std::chrono::nanoseconds(left - kExactSleep));
+      (void)wake.wait_for(left - kExactSleep);
       if (!runtime->running.load(std::memory_order_acquire)) return;
     }
     const timespec deadline = to_timespec(next);
@@ -293,14 +292,11 @@ void NodeRunner::periodic_loop() {
 void NodeRunner::triggered_loop() {
   if (auto w = apply_realtime(spec().realtime); !w.empty()) logger->warn("{}", w);
   // Without timeout_ms the thread still wakes every 100 ms to notice stop().
-  const auto timeout = spec().timeout_s > 0 ? std::chrono::duration<double>(spec().timeout_s)
-                                             : std::chrono::duration<double>(0.1);
-  const auto wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout);
+  const std::int64_t wait_ns = std::llround(1e9 * (spec().timeout_s > 0 ? spec().timeout_s : 0.1));
   while (runtime->running.load(std::memory_order_acquire)) {
-    const bool woken = wake.try_acquire_for(wait);
+    const bool woken = wake.wait_for(wait_ns);
     if (!runtime->running.load(std::memory_order_acquire) || !active.load(std::memory_order_acquire)) break;
     if (woken) {
-      signalled.store(false, std::memory_order_release);
       run_step(0);
     } else if (spec().timeout_s > 0) {
       run_step(0, true);
@@ -508,7 +504,7 @@ void Runtime::stop() {
   for (auto& n : I.nodes) n->active.store(false, std::memory_order_release);
   for (auto it = I.nodes.rbegin(); it != I.nodes.rend(); ++it) {
     auto& n = **it;
-    n.wake.release();
+    n.wake.notify();
     if (n.thread.joinable()) n.thread.join();
     // An inline step may still be running on a DDS thread: let it finish.
     while (n.inline_pending.load(std::memory_order_acquire) != 0) std::this_thread::sleep_for(std::chrono::microseconds(100));
