@@ -66,7 +66,7 @@ class TypedLog final : public PortLog {
     decimation_ = static_cast<std::uint64_t>(decimation);
     file_ = std::fopen(path_.c_str(), "w");
     if (!file_) return "cannot open '" + path_.string() + "' for writing: " + std::strerror(errno);
-    buffer_ = std::make_unique<char[]>(kFileBuffer);
+    buffer_ = std::make_unique_for_overwrite<char[]>(kFileBuffer);  // not zeroed: its pages stay untouched until written
     std::setvbuf(file_, buffer_.get(), _IOFBF, kFileBuffer);
     header_written_ = false;  // with the first sample: a ControllerStatus names columns after it
     return {};

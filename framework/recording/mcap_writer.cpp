@@ -32,7 +32,7 @@ std::string McapWriter::open(const std::string& path, std::string_view profile, 
   path_ = path;
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) return "cannot open '" + path + "' for writing: " + std::strerror(errno);
-  buffer_ = std::make_unique<char[]>(kFileBuffer);
+  buffer_ = std::make_unique_for_overwrite<char[]>(kFileBuffer);  // not zeroed: its pages stay untouched until written
   std::setvbuf(file_, buffer_.get(), _IOFBF, kFileBuffer);
   std::fwrite(kMagic, 1, sizeof(kMagic), file_);
   offset_ = sizeof(kMagic);
