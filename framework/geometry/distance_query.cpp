@@ -72,6 +72,7 @@ DistanceQuery::DistanceQuery(std::shared_ptr<const VoxelObstacles> voxels, std::
   const std::size_t clusters = voxels_ ? voxels_->cluster_count() : 0;
   best_.assign(clusters + known_.size(), Best{kInf, INT_MAX, {}});
   touched_.reserve(best_.size());
+  upper_.assign(clusters, kInf);
   candidates_.resize(voxels_ ? (kMaxCapsules + 1) * voxels_->block_count() : 0);
 }
 
@@ -112,15 +113,20 @@ void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double 
   Aabb range = core.bounds();
   range.lo -= Vec3::Constant(reach);
   range.hi += Vec3::Constant(reach);
+  // Cheap bounds first (settle_candidates makes them exact where they matter): below every voxel
+  // of the block, the centre's distance less the block's half diagonal; above the nearest voxel of
+  // the obstacle the block's first voxel belongs to, that voxel's centre distance.
   auto add = [&](std::uint32_t idx) {
-    const Aabb& box = v.blocks()[idx].box;
+    const VoxelObstacles::Block& blk = v.blocks()[idx];
+    const Aabb& box = blk.box;
     if ((box.lo.array() > range.hi.array()).any() || (box.hi.array() < range.lo.array()).any()) return;
-    double bound;
-    if (core.triangle)
-      bound = core.to_point(box.center()).distance - box.half_extent().norm() - core.radius;
-    else
-      bound = segment_aabb(core.seg, box).distance - core.radius;
-    if (bound < d_max) candidates_[n++] = {bound, part, idx};
+    const Vec3 centre = box.center();
+    const double to_centre = core.triangle && core.regular ? core.face_bound(centre) : core.to_point(centre).distance;
+    const double lower = to_centre - box.half_extent().norm() - core.radius;
+    if (!(lower < d_max)) return;
+    double& upper = upper_[v.cluster_of(blk.voxel_begin)];
+    upper = std::min(upper, std::max(0.0, core.to_point(v.center(blk.voxel_begin)).distance - core.radius));
+    candidates_[n++] = {lower, part, idx};
   };
   const double edge = v.super_edge();
   const std::int32_t x0 = floor_div(range.lo.x(), edge), x1 = floor_div(range.hi.x(), edge);
@@ -138,6 +144,31 @@ void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double 
       for (std::int32_t x = x0; x <= x1; ++x)
         if (v.find_super(x, y, z, first, last))
           for (std::uint32_t idx = first; idx < last; ++idx) add(idx);
+}
+
+// Keeps the candidates that can matter, each with its exact bound (the order visit_block and
+// smooth_witnesses take them in). A block none of whose obstacles' nearest (below upper_) it can
+// come within `band` of, by its cheap lower bound, can neither hold a nearest voxel nor one of the
+// witness band: it is dropped before its exact bound is computed. Dropping a block that cannot win
+// leaves every answer as it was, bit for bit.
+std::size_t DistanceQuery::settle_candidates(const Core* cores, std::size_t n, double d_max, double band) noexcept {
+  constexpr double kMargin = 1e-6;  // [m] far more than kTie and the bounds' rounding
+  const VoxelObstacles& v = *voxels_;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Candidate c = candidates_[i];
+    const VoxelObstacles::Block& blk = v.blocks()[c.block];
+    double threshold = -kInf;
+    for (std::uint32_t k = blk.cluster_begin; k < blk.cluster_end; ++k)
+      threshold = std::max(threshold, upper_[v.block_clusters()[k]]);
+    if (!(c.bound < threshold + band + kMargin)) continue;
+    const Core& core = cores[c.part];
+    const double bound = core.triangle
+                             ? core.to_point(blk.box.center()).distance - blk.box.half_extent().norm() - core.radius
+                             : segment_aabb(core.seg, blk.box).distance - core.radius;
+    if (bound < d_max) candidates_[kept++] = {bound, c.part, c.block};
+  }
+  return kept;
 }
 
 void DistanceQuery::visit_block(const Core& core, const Candidate& c, double d_max) noexcept {
@@ -249,9 +280,16 @@ void DistanceQuery::run(const ArmPose& pose, const DistanceOptions& options, Dis
   std::size_t candidates = 0;
   if (voxels_ && voxels_->voxel_count() > 0) {
     std::size_t n = 0;
+    std::fill(upper_.begin(), upper_.end(), kInf);
     for (std::uint32_t p = 0; p < parts; ++p) collect_blocks(cores[p], p, d_max, n);
+    const double band = options.witness_band_voxels > 0 ? options.witness_band_voxels * voxels_->resolution() : 0.0;
+    n = settle_candidates(cores.data(), n, d_max, band);
+    // Ties in the bound go by part and block: the order does not depend on which were dropped.
     std::sort(candidates_.begin(), candidates_.begin() + static_cast<std::ptrdiff_t>(n),
-              [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
+              [](const Candidate& a, const Candidate& b) {
+                if (a.bound != b.bound) return a.bound < b.bound;
+                return a.part != b.part ? a.part < b.part : a.block < b.block;
+              });
     for (std::size_t i = 0; i < n; ++i) visit_block(cores[candidates_[i].part], candidates_[i], d_max);
     candidates = n;
   }

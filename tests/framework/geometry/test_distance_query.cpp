@@ -576,6 +576,32 @@ TEST(DistanceQuery, OneWitnessPerObstacleNearestFirstAtMostK) {
   EXPECT_EQ(r.min_distance, 0.05);
 }
 
+// Where two parts are exactly as near (the upper arm and the forearm, both nearest at the
+// elbow), the one listed first takes the witness, whatever the number of candidate blocks (here
+// well over std::sort's small-range threshold) and whichever part is listed first.
+TEST(DistanceQuery, AnExactTieGoesToThePartListedFirst) {
+  std::vector<sg::VoxelKey> sheet;  // x = 0.45 m, y in [-0.5, 0), z in [-0.25, 0.25)
+  for (int y = -50; y < 0; ++y)
+    for (int z = -25; z < 25; ++z) sheet.push_back({45, y, z});
+  auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, sheet);
+  sg::DistanceQuery query(voxels, {});
+  const Vec3 s(0, 0, 0), e(0.3, 0, 0), w(0.3, 0.3, 0);  // a right angle at the elbow
+  for (const bool upper_first : {true, false}) {
+    sg::ArmPose pose;
+    pose.capsule_count = 2;
+    const sg::PosedCapsule upper{{s, e}, 0.04, sg::ArmPart::kUpperArm}, fore{{e, w}, 0.04, sg::ArmPart::kForearm};
+    pose.capsules[0] = upper_first ? upper : fore;
+    pose.capsules[1] = upper_first ? fore : upper;
+    sg::DistanceResult r;
+    sg::DistanceOptions options{0.3, 8};
+    options.witness_band_voxels = 2.0;
+    query.run(pose, options, r);
+    ASSERT_EQ(r.count, 1);
+    EXPECT_NEAR(r.witnesses[0].distance, 0.15 - 0.04, 1e-12);
+    EXPECT_EQ(r.witnesses[0].part, upper_first ? sg::ArmPart::kUpperArm : sg::ArmPart::kForearm);
+  }
+}
+
 TEST(VoxelObstacles, ClusterReachJoinsOrSplitsAcrossAGap) {
   std::vector<sg::VoxelKey> two;  // two bars with a one-voxel gap between them
   for (int x = 0; x < 5; ++x) two.push_back({x, 0, 0});

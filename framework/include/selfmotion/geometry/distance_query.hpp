@@ -113,6 +113,7 @@ class DistanceQuery {
   void consider(std::uint32_t slot, const Core& core, const ClosestPair& pair, const Vec3& obstacle_centre,
                 double obstacle_radius, std::uint32_t obstacle_id, double d_max) noexcept;
   void collect_blocks(const Core& core, std::uint32_t part, double d_max, std::size_t& n) noexcept;
+  std::size_t settle_candidates(const Core* cores, std::size_t n, double d_max, double band) noexcept;
   void visit_block(const Core& core, const Candidate& c, double d_max) noexcept;
   void run_known(const Core& core, double d_max) noexcept;
   void smooth_witnesses(const Core* cores, std::size_t candidates, double band, DistanceResult& result) noexcept;
@@ -122,6 +123,7 @@ class DistanceQuery {
   std::vector<Best> best_;                // per obstacle: voxel clusters, then known obstacles
   std::vector<std::uint32_t> touched_;    // obstacles with a finite best this run
   std::vector<Candidate> candidates_;
+  std::vector<double> upper_;             // per voxel cluster: a bound its nearest is below, this run
   std::size_t narrow_count_ = 0;
 };
 
