@@ -133,6 +133,7 @@ class DepthSensor final : public Component {
       const sim::RobotDescription robot = sim::load_robot(path_param(ctx, "urdf"), scene, geometry);
       sim::ModelOptions mo;
       mo.link_radius = p.get_double("link_radius");
+      mo.kinematics_only = true;  // posed and ray-cast, never stepped
       std::size_t cameras = 0;
       if (const Status s = camera_count(p, cameras); !s.ok()) return s;
       const std::shared_ptr<const sim::SimModel> model = sim::build_model(robot, scene, mo);

@@ -48,7 +48,9 @@ std::string urdf_for_mujoco(const std::string& xml) {
   if (end == std::string::npos) throw std::runtime_error("the URDF's <robot> tag is not closed");
   std::ostringstream ext;
   ext << "<mujoco><compiler discardvisual=\"true\" fusestatic=\"false\" balanceinertia=\"false\" "
-      << "boundmass=\"" << kBoundMass << "\" boundinertia=\"" << kBoundInertia << "\"/></mujoco>";
+      << "boundmass=\"" << kBoundMass << "\" boundinertia=\"" << kBoundInertia << "\"/>"
+      // Read for its tree only, never stepped: little room for contacts, a quick mjData.
+      << "<size njmax=\"1\" nconmax=\"1\" nstack=\"10000\"/></mujoco>";
   std::string out = xml;
   out.insert(end + 1, ext.str());
   return out;
@@ -317,7 +319,7 @@ std::shared_ptr<const SimModel> SimModel::build(const std::string& urdf_xml, con
     << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
     << "  <option timestep=\"" << num(options.timestep) << "\" integrator=\"" << integrator << "\" gravity=\""
     << (options.gravity ? "0 0 -9.81" : "0 0 0") << "\"/>\n"
-    << "  <size njmax=\"400\" nconmax=\"100\"/>\n"
+    << (options.kinematics_only ? "  <size njmax=\"1\" nconmax=\"1\" nstack=\"10000\"/>\n" : "  <size njmax=\"400\" nconmax=\"100\"/>\n")
     << "  <default>\n"
     << "    <default class=\"arm\"><geom contype=\"1\" conaffinity=\"2\" group=\"1\" rgba=\"0.8 0.5 0.2 1\"/></default>\n"
     << "    <default class=\"obstacle\"><geom contype=\"2\" conaffinity=\"1\" group=\"2\" rgba=\"0.3 0.4 0.8 1\"/></default>\n"

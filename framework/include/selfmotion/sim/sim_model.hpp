@@ -53,6 +53,9 @@ struct ModelOptions {
   std::vector<CapsuleSpec> capsules;
   double link_radius = 0.04;  // [m]
   double hard_stop_margin = 0.05;  // [rad] mechanical stops this far beyond the URDF limits
+  // A model only posed and ray-cast, never stepped (a simulated camera's): no room for contacts
+  // or constraints, so its mjData is small and quick to make. The geoms are the same.
+  bool kinematics_only = false;
 };
 
 // Indices into the compiled model.
