@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -36,7 +37,8 @@ std::string describe(const UdpEndpoint& endpoint) {
 UdpTransport::UdpTransport(const UdpTransportConfig& config) {
   const sockaddr_in local = to_socket_address(config.local, "local");
   set_peer(config.peer);
-  fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  // A blocking socket: every call but receive()'s long wait passes MSG_DONTWAIT.
+  fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd_ < 0) {
     throw std::system_error(errno, std::generic_category(), "ppseco udp: cannot create a socket");
   }
@@ -92,12 +94,28 @@ SendResult UdpTransport::send(std::span<const std::uint8_t> frame) noexcept {
 ReceiveResult UdpTransport::receive(std::span<std::uint8_t> buffer,
                                     std::chrono::microseconds timeout) noexcept {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
+  // A long wait (the lockstep answer, awaited with a timeout of many cycles) is one blocking
+  // recvfrom with the socket's receive timeout, not a recvfrom, a ppoll and a recvfrom: two
+  // system calls fewer a cycle on each end of the bus. The blocking part ends 20 ms or more
+  // before the deadline (the kernel rounds the timeout up to its tick), and is set in 10 ms steps
+  // so that a steady caller sets it once; the rest of the wait is the precise path below.
+  constexpr std::int64_t kMarginMs = 20, kStepMs = 10;
+  const std::int64_t block_ms = (timeout.count() / 1000 - kMarginMs) / kStepMs * kStepMs;
+  int flags = MSG_DONTWAIT;
+  if (block_ms > 0) {
+    if (block_ms != blocking_wait_ms_) {
+      const timeval wait{static_cast<time_t>(block_ms / 1000), static_cast<suseconds_t>(block_ms % 1000 * 1000)};
+      if (setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &wait, sizeof wait) == 0) blocking_wait_ms_ = block_ms;
+    }
+    if (block_ms == blocking_wait_ms_) flags = 0;
+  }
   for (;;) {
     sockaddr_in sender{};
     socklen_t sender_size = sizeof sender;
     // MSG_TRUNC makes recvfrom report the datagram's real size, so oversize frames are seen.
-    const ssize_t size = recvfrom(fd_, buffer.data(), buffer.size(), MSG_DONTWAIT | MSG_TRUNC,
+    const ssize_t size = recvfrom(fd_, buffer.data(), buffer.size(), flags | MSG_TRUNC,
                                   reinterpret_cast<sockaddr*>(&sender), &sender_size);
+    flags = MSG_DONTWAIT;  // blocks at most once: after it, the precise path
     if (size >= 0) {
       if (sender.sin_addr.s_addr != peer_address_ || sender.sin_port != peer_port_) {
         ++foreign_datagrams_;

@@ -46,6 +46,7 @@ class UdpTransport final : public Transport {
   std::uint32_t peer_address_ = 0;  // network byte order
   std::uint16_t peer_port_ = 0;     // network byte order
   std::uint64_t foreign_datagrams_ = 0;
+  std::int64_t blocking_wait_ms_ = -1;  // the socket's SO_RCVTIMEO as last set (-1: never)
 };
 
 }  // namespace selfmotion::ppseco
