@@ -267,7 +267,7 @@ void NodeRunner::periodic_loop() {
   while (runtime->running.load(std::memory_order_acquire)) {
     next += period;
     // A period longer than a millisecond waits on `wake` up to its last millisecond: stop()
-    // releases it and need not wait for the period to end (sleeping in 100 ms slices, a 1 Hz
+    // notifies it and need not wait for the period to end (sleeping in 100 ms slices, a 1 Hz
     // node held every stop for up to 100 ms). The last millisecond sleeps to the exact release.
     constexpr std::int64_t kExactSleep = 1000000;
     for (std::int64_t left = next - monotonic_ns(); left > kExactSleep; left = next - monotonic_ns()) {

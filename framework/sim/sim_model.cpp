@@ -25,6 +25,10 @@ std::atomic<long> g_warnings{0};
 void count_warning(const char*) { g_warnings.fetch_add(1, std::memory_order_relaxed); }
 
 // The URDF with visual and collision elements discarded and fixed links kept as bodies.
+// The size of a model that is posed but never stepped (read for its tree, or a camera's): room
+// for one contact, so that its mjData (zeroed in every compile and every mj_makeData) is small.
+constexpr const char* kUnsteppedSize = "<size njmax=\"1\" nconmax=\"1\" nstack=\"10000\"/>";
+
 std::string urdf_for_mujoco(const std::string& xml) {
   if (xml.find("<mujoco") != std::string::npos) {
     throw std::runtime_error("the URDF has its own <mujoco> element; the simulator writes that element itself, remove it");
@@ -49,8 +53,7 @@ std::string urdf_for_mujoco(const std::string& xml) {
   std::ostringstream ext;
   ext << "<mujoco><compiler discardvisual=\"true\" fusestatic=\"false\" balanceinertia=\"false\" "
       << "boundmass=\"" << kBoundMass << "\" boundinertia=\"" << kBoundInertia << "\"/>"
-      // Read for its tree only, never stepped: little room for contacts, a quick mjData.
-      << "<size njmax=\"1\" nconmax=\"1\" nstack=\"10000\"/></mujoco>";
+      << kUnsteppedSize << "</mujoco>";  // read for its tree only
   std::string out = xml;
   out.insert(end + 1, ext.str());
   return out;
@@ -319,7 +322,7 @@ std::shared_ptr<const SimModel> SimModel::build(const std::string& urdf_xml, con
     << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
     << "  <option timestep=\"" << num(options.timestep) << "\" integrator=\"" << integrator << "\" gravity=\""
     << (options.gravity ? "0 0 -9.81" : "0 0 0") << "\"/>\n"
-    << (options.kinematics_only ? "  <size njmax=\"1\" nconmax=\"1\" nstack=\"10000\"/>\n" : "  <size njmax=\"400\" nconmax=\"100\"/>\n")
+    << "  " << (options.kinematics_only ? kUnsteppedSize : "<size njmax=\"400\" nconmax=\"100\"/>") << "\n"
     << "  <default>\n"
     << "    <default class=\"arm\"><geom contype=\"1\" conaffinity=\"2\" group=\"1\" rgba=\"0.8 0.5 0.2 1\"/></default>\n"
     << "    <default class=\"obstacle\"><geom contype=\"2\" conaffinity=\"1\" group=\"2\" rgba=\"0.3 0.4 0.8 1\"/></default>\n"
