@@ -141,7 +141,10 @@ InsertStats ScanInserter::insert(octomap::OcTree& tree, const Eigen::Vector3d& o
 // Every occupied voxel of the tree, once (a prior map's among them); kept up to date by
 // update_leaf from then on. A pruned occupied node stands for all the voxels below it.
 void ScanInserter::index_occupied(octomap::OcTree& tree) {
-  occupied_.clear();
+  occupied_codes_.clear();
+  occupied_centres_.clear();
+  occupied_place_.clear();
+  views_.clear();
   constexpr unsigned kDepth = 16;
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
     if (!tree.isNodeOccupied(*it)) continue;
@@ -151,11 +154,71 @@ void ScanInserter::index_occupied(octomap::OcTree& tree) {
     for (unsigned x = 0; x < side; ++x)
       for (unsigned y = 0; y < side; ++y)
         for (unsigned z = 0; z < side; ++z)
-          occupied_.insert(morton_code(octomap::OcTreeKey(static_cast<octomap::key_type>(base[0] + x),
-                                                          static_cast<octomap::key_type>(base[1] + y),
-                                                          static_cast<octomap::key_type>(base[2] + z))));
+          mark_occupied(tree, morton_code(octomap::OcTreeKey(static_cast<octomap::key_type>(base[0] + x),
+                                                             static_cast<octomap::key_type>(base[1] + y),
+                                                             static_cast<octomap::key_type>(base[2] + z))));
   }
   occupied_indexed_ = true;
+}
+
+void ScanInserter::mark_occupied(octomap::OcTree& tree, std::uint64_t code) {
+  const auto [it, added] = occupied_place_.try_emplace(code, static_cast<std::uint32_t>(occupied_codes_.size()));
+  if (!added) return;
+  const octomap::point3d c = tree.keyToCoord(morton_key(code));
+  occupied_codes_.push_back(code);
+  occupied_centres_.emplace_back(c.x(), c.y(), c.z());
+  for (View& v : views_) {
+    v.bin.push_back(View::kStale);
+    v.range.push_back(0.0f);
+  }
+}
+
+void ScanInserter::mark_free(std::uint64_t code) {
+  const auto it = occupied_place_.find(code);
+  if (it == occupied_place_.end()) return;
+  // The last voxel takes the freed place, in every array.
+  const std::size_t place = it->second, last = occupied_codes_.size() - 1;
+  occupied_place_.erase(it);
+  if (place != last) {
+    occupied_codes_[place] = occupied_codes_[last];
+    occupied_centres_[place] = occupied_centres_[last];
+    occupied_place_[occupied_codes_[place]] = static_cast<std::uint32_t>(place);
+    for (View& v : views_) {
+      v.bin[place] = v.bin[last];
+      v.range[place] = v.range[last];
+    }
+  }
+  occupied_codes_.pop_back();
+  occupied_centres_.pop_back();
+  for (View& v : views_) {
+    v.bin.pop_back();
+    v.range.pop_back();
+  }
+}
+
+ScanInserter::View& ScanInserter::view_for(const Eigen::Vector3f& origin_B, const Eigen::Matrix3f& R_SB,
+                                           double bin_rad) {
+  ++scans_;
+  for (View& v : views_) {
+    if (v.bin_rad == bin_rad && v.origin_B == origin_B && v.R_SB == R_SB) {
+      v.last_used = scans_;
+      return v;
+    }
+  }
+  View* v = nullptr;
+  if (views_.size() < kMaxViews) {
+    v = &views_.emplace_back();
+  } else {
+    v = &*std::min_element(views_.begin(), views_.end(),
+                           [](const View& a, const View& b) { return a.last_used < b.last_used; });
+  }
+  v->origin_B = origin_B;
+  v->R_SB = R_SB;
+  v->bin_rad = bin_rad;
+  v->last_used = scans_;
+  v->bin.assign(occupied_codes_.size(), View::kStale);
+  v->range.assign(occupied_codes_.size(), 0.0f);
+  return *v;
 }
 
 namespace {
@@ -257,17 +320,23 @@ std::size_t ScanInserter::seen_through_cells(octomap::OcTree& tree, const Eigen:
     const float r = ray_ranges_[k];
     if (nearest < 0.0f || r < nearest) nearest = r;
   }
+  // Each occupied voxel's bin and range from this pose: projected once, while the sensor stays.
+  View& view = view_for(o, st.R_SB, st.bin_rad);
+  for (std::size_t k = 0; k < occupied_codes_.size(); ++k) {
+    if (view.bin[k] != View::kStale) continue;
+    const Eigen::Vector3f d = st.R_SB * (occupied_centres_[k] - o);
+    view.bin[k] = index(d);
+    view.range[k] = d.norm();
+  }
   std::size_t cleared = 0;
-  for (const std::uint64_t code : occupied_) {
-    const octomap::point3d c = tree.keyToCoord(morton_key(code));
-    const Eigen::Vector3f d = st.R_SB * (Eigen::Vector3f(c.x(), c.y(), c.z()) - o);
-    const std::int32_t i = index(d);
+  for (std::size_t k = 0; k < occupied_codes_.size(); ++k) {
+    const std::int32_t i = view.bin[k];
     if (i < 0) continue;
     const int u = i & 0xffff, v = i >> 16;
     if (u < u0 || u > u1 || v < v0 || v > v1) continue;  // no ray there
     const float nearest = bins_[slot(i)];
-    if (nearest < 0.0f || nearest <= d.norm() + static_cast<float>(st.margin)) continue;
-    cells_.push_back(code);
+    if (nearest < 0.0f || nearest <= view.range[k] + static_cast<float>(st.margin)) continue;
+    cells_.push_back(occupied_codes_[k]);
     ++cleared;
   }
   return cleared;
@@ -281,8 +350,8 @@ void ScanInserter::update_leaf(octomap::OcTree& tree, octomap::OcTreeNode* leaf,
   if (before == after) return;
   if (track_changes_) changed_.insert(code);
   if (occupied_indexed_) {
-    if (after) occupied_.insert(code);
-    else occupied_.erase(code);
+    if (after) mark_occupied(tree, code);
+    else mark_free(code);
   }
 }
 
@@ -319,7 +388,7 @@ void ScanInserter::apply(octomap::OcTree& tree, InsertStats& stats) {
   if (!tree.getRoot()) {  // only OctoMap can create the root
     tree.updateNode(morton_key(code), update, true);
     if (track_changes_) changed_.insert(code);
-    if (occupied_indexed_ && update > 0) occupied_.insert(code);
+    if (occupied_indexed_ && update > 0) mark_occupied(tree, code);
     fresh_root = true;
     if (!next(code, update)) {
       tree.updateInnerOccupancy();

@@ -45,7 +45,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <unordered_set>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -131,6 +131,23 @@ class ScanInserter {
                                  std::span<const Eigen::Vector3f> points_B, const SeenThrough& st);
   void index_occupied(octomap::OcTree& tree);
   void update_leaf(octomap::OcTree& tree, octomap::OcTreeNode* leaf, bool created, std::uint64_t code, float update);
+  void mark_occupied(octomap::OcTree& tree, std::uint64_t code);
+  void mark_free(std::uint64_t code);
+
+  // One sensor pose the seen-through test projected the occupied voxels from, and for each (in
+  // the order of occupied_codes_) its direction bin (u | v << 16; -1: outside every bin; kStale:
+  // not projected yet) and range. A still camera's scans then test each voxel with a look-up.
+  struct View {
+    static constexpr std::int32_t kStale = -2;
+    Eigen::Vector3f origin_B;
+    Eigen::Matrix3f R_SB;
+    double bin_rad = 0;
+    std::uint64_t last_used = 0;
+    std::vector<std::int32_t> bin;
+    std::vector<float> range;
+  };
+  static constexpr std::size_t kMaxViews = 4;  // a rig's still cameras; a moving one takes the oldest
+  View& view_for(const Eigen::Vector3f& origin_B, const Eigen::Matrix3f& R_SB, double bin_rad);
 
   geometry::KeyIndex hits_, ends_;      // distinct endpoint voxels (packed keys)
   std::vector<std::uint64_t> hit_codes_, cells_;  // Morton codes
@@ -140,9 +157,14 @@ class ScanInserter {
   octomap::KeyRay ray_;
   bool track_changes_ = false;
   geometry::KeyIndex changed_;  // Morton codes
-  // Seen-through clearing: the occupied voxels (Morton codes), and the bins' nearest ranges.
+  // Seen-through clearing: the occupied voxels (Morton codes and centres, in step; a code's place
+  // in them), their projections from recent sensor poses, and the bins' nearest ranges.
   bool occupied_indexed_ = false;
-  std::unordered_set<std::uint64_t> occupied_;
+  std::vector<std::uint64_t> occupied_codes_;
+  std::vector<Eigen::Vector3f> occupied_centres_;
+  std::unordered_map<std::uint64_t, std::uint32_t> occupied_place_;
+  std::vector<View> views_;
+  std::uint64_t scans_ = 0;
   std::unique_ptr<DirectionBins> directions_;
   std::vector<float> bins_;          // nearest range per bin of the window below (-1: no ray)
   std::vector<std::int32_t> ray_bins_;  // per ray of the scan: its bin (u | v << 16), or -1
