@@ -41,6 +41,14 @@ struct DistanceQuery::Core {
   // A lower bound of to_point(x).distance, cheaper than it, for a triangle with area.
   double face_bound(const Vec3& x) const { return triangle_point_bound(tri, frame, x); }
   Aabb bounds() const { return triangle ? bounds_of(tri) : bounds_of(seg); }
+  // collect_blocks' box test: the box meets the bounds widened by the radius and reach.
+  bool reaches(const Aabb& box, double reach) const {
+    const double r = radius + reach;
+    Aabb range = bounds();
+    range.lo -= Vec3::Constant(r);
+    range.hi += Vec3::Constant(r);
+    return !((box.lo.array() > range.hi.array()).any() || (box.hi.array() < range.lo.array()).any());
+  }
   Core moved(const Eigen::Isometry3d& X) const {
     Core c = *this;
     c.seg = {X * seg.a, X * seg.b};
@@ -74,6 +82,7 @@ DistanceQuery::DistanceQuery(std::shared_ptr<const VoxelObstacles> voxels, std::
   touched_.reserve(best_.size());
   upper_.assign(clusters, kInf);
   candidates_.resize(voxels_ ? (kMaxCapsules + 1) * voxels_->block_count() : 0);
+  near_blocks_.resize(candidates_.size());
 }
 
 void DistanceQuery::consider(std::uint32_t slot, const Core& core, const ClosestPair& pair,
@@ -107,9 +116,13 @@ void DistanceQuery::consider(std::uint32_t slot, const Core& core, const Closest
   b = {d, core.priority, w};
 }
 
-void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double d_max, std::size_t& n) noexcept {
+// The blocks within reach of one part and below d_max by their cheap bound, appended to
+// candidates_ with that bound: from the map's block hash, or those of `only` when it is given.
+// extra > 0 widens both (for the block lists).
+void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double d_max, double extra,
+                                   const std::uint32_t* only, std::size_t only_count, std::size_t& n) noexcept {
   const VoxelObstacles& v = *voxels_;
-  const double reach = core.radius + d_max;
+  const double reach = core.radius + (d_max + extra);
   Aabb range = core.bounds();
   range.lo -= Vec3::Constant(reach);
   range.hi += Vec3::Constant(reach);
@@ -123,11 +136,15 @@ void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double 
     const Vec3 centre = box.center();
     const double to_centre = core.triangle && core.regular ? core.face_bound(centre) : core.to_point(centre).distance;
     const double lower = to_centre - box.half_extent().norm() - core.radius;
-    if (!(lower < d_max)) return;
+    if (!(lower < d_max + extra)) return;
     double& upper = upper_[v.cluster_of(blk.voxel_begin)];
     upper = std::min(upper, std::max(0.0, core.to_point(v.center(blk.voxel_begin)).distance - core.radius));
     candidates_[n++] = {lower, part, idx};
   };
+  if (only) {
+    for (std::size_t i = 0; i < only_count; ++i) add(only[i]);
+    return;
+  }
   const double edge = v.super_edge();
   const std::int32_t x0 = floor_div(range.lo.x(), edge), x1 = floor_div(range.hi.x(), edge);
   const std::int32_t y0 = floor_div(range.lo.y(), edge), y1 = floor_div(range.hi.y(), edge);
@@ -144,6 +161,65 @@ void DistanceQuery::collect_blocks(const Core& core, std::uint32_t part, double 
       for (std::int32_t x = x0; x <= x1; ++x)
         if (v.find_super(x, y, z, first, last))
           for (std::uint32_t idx = first; idx < last; ++idx) add(idx);
+}
+
+// Candidates and upper_ of this run, from the block lists while they hold, else from the whole
+// map (and the lists made again). A block left out of a part's list is one whose cheap bound at
+// the lists' pose (a lower bound of its voxels' distance, which moves by no more than the part's
+// vertices do) was kSlack * 2 or more past every upper bound of its obstacles there (each rises
+// by no more than kSlack) plus the band: wherever the parts are within kSlack, no voxel of it
+// can be an obstacle's nearest or in its band, and settle_candidates would have dropped it.
+// Fewer blocks can only loosen upper_, which keeps more candidates, never fewer.
+std::size_t DistanceQuery::collect_near(const Core* cores, std::uint32_t parts, double d_max, double band) noexcept {
+  constexpr double kMargin = 1e-6;  // [m] as settle_candidates'
+  const VoxelObstacles& v = *voxels_;
+  auto vertices = [](const Core& c) {
+    return c.triangle ? std::array<Vec3, 3>{c.tri.a, c.tri.b, c.tri.c} : std::array<Vec3, 3>{c.seg.a, c.seg.b, c.seg.b};
+  };
+  bool hold = near_valid_ && near_parts_ == parts && near_d_max_ == d_max && near_band_ == band;
+  for (std::uint32_t p = 0; p < parts && hold; ++p) {
+    const NearPart& at = near_at_[p];
+    hold = at.triangle == cores[p].triangle && at.radius == cores[p].radius;
+    const std::array<Vec3, 3> now = vertices(cores[p]);
+    for (int k = 0; k < 3 && hold; ++k) hold = (now[k] - at.vertex[k]).squaredNorm() <= kSlack * kSlack;
+  }
+  std::fill(upper_.begin(), upper_.end(), kInf);
+  std::size_t n = 0;
+  if (hold) {
+    for (std::uint32_t p = 0; p < parts; ++p)
+      collect_blocks(cores[p], p, d_max, 0.0, near_blocks_.data() + near_begin_[p], near_begin_[p + 1] - near_begin_[p], n);
+    return n;
+  }
+  // The whole map, widened by what a move of kSlack and the band could bring within reach.
+  const double extra = band + kMargin + kSlack;
+  for (std::uint32_t p = 0; p < parts; ++p) collect_blocks(cores[p], p, d_max, extra, nullptr, 0, n);
+  std::uint32_t listed = 0;
+  for (std::uint32_t p = 0; p < parts; ++p) {
+    near_begin_[p] = listed;
+    near_at_[p] = {cores[p].triangle, vertices(cores[p]), cores[p].radius};
+    for (std::size_t i = 0; i < n; ++i) {
+      const Candidate& c = candidates_[i];
+      if (c.part != p) continue;
+      const VoxelObstacles::Block& blk = v.blocks()[c.block];
+      double threshold = -kInf;
+      for (std::uint32_t k = blk.cluster_begin; k < blk.cluster_end; ++k)
+        threshold = std::max(threshold, upper_[v.block_clusters()[k]]);
+      if (c.bound < threshold + band + kMargin + 2 * kSlack) near_blocks_[listed++] = c.block;
+    }
+  }
+  near_begin_[parts] = listed;
+  near_parts_ = parts;
+  near_d_max_ = d_max;
+  near_band_ = band;
+  near_valid_ = true;
+  // This run's candidates: those the plain broad phase finds (upper_ from the wider set is lower
+  // or the same: fine, as above).
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Candidate c = candidates_[i];
+    if (c.bound < d_max && cores[c.part].reaches(v.blocks()[c.block].box, d_max)) candidates_[kept++] = c;
+  }
+  return kept;
 }
 
 // Keeps the candidates that can matter, each with its exact bound (the order visit_block and
@@ -279,10 +355,8 @@ void DistanceQuery::run(const ArmPose& pose, const DistanceOptions& options, Dis
 
   std::size_t candidates = 0;
   if (voxels_ && voxels_->voxel_count() > 0) {
-    std::size_t n = 0;
-    std::fill(upper_.begin(), upper_.end(), kInf);
-    for (std::uint32_t p = 0; p < parts; ++p) collect_blocks(cores[p], p, d_max, n);
     const double band = options.witness_band_voxels > 0 ? options.witness_band_voxels * voxels_->resolution() : 0.0;
+    std::size_t n = collect_near(cores.data(), parts, d_max, band);
     n = settle_candidates(cores.data(), n, d_max, band);
     // Ties in the bound go by part and block: the order does not depend on which were dropped.
     std::sort(candidates_.begin(), candidates_.begin() + static_cast<std::ptrdiff_t>(n),

@@ -602,6 +602,70 @@ TEST(DistanceQuery, AnExactTieGoesToThePartListedFirst) {
   }
 }
 
+// One query run along an arm path keeps block lists from run to run (DistanceQuery::kSlack); a
+// fresh query per pose has none. Along paths of steps below and above kSlack, near obstacles and
+// with the witness band on and off, the two answer the same, bit for bit; and the nearest is
+// brute force's.
+TEST(DistanceQuery, ARunAlongAPathAnswersAsAFreshQueryAtEachPose) {
+  const sg::ArmGeometry geometry = sg::parse_arm_geometry(kGeometry, "test", model());
+  sa::ArmData data(model());
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double d_max = 0.15;
+  int runs = 0, near_runs = 0, oracle_checks = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    sa::Vector7 q;
+    random_q(gen, q);
+    sa::forward_kinematics(model(), data, q);
+    sg::ArmPose pose;
+    sg::pose_arm(geometry, data, pose);
+    const Vec3 around = (pose.plane.a + pose.plane.b + pose.plane.c) / 3.0;
+    std::vector<sg::VoxelKey> all;
+    for (const Obstacle& o : random_map(gen, around, 10)) all.insert(all.end(), o.voxels.begin(), o.voxels.end());
+    auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, all);
+    sg::DistanceQuery reused(voxels, {});
+    sa::Vector7 dq;
+    for (int i = 0; i < 7; ++i) dq[i] = u(gen);
+    // Joint steps of 0.5 to 20 mrad: link ends move some 0.2 to 8 mm a step.
+    const double step = trial % 2 ? 0.0005 : 0.004 * (1 + trial);
+    for (int k = 0; k < 120; ++k) {
+      q += step * dq;
+      if (k == 60) q += 0.3 * dq;  // and a jump
+      sa::forward_kinematics(model(), data, q);
+      sg::pose_arm(geometry, data, pose);
+      sg::DistanceOptions options{d_max, 8};
+      options.witness_band_voxels = (k / 20) % 2 ? 0.0 : 2.0;
+      sg::DistanceResult a, b;
+      reused.run(pose, options, a);
+      sg::DistanceQuery fresh(voxels, {});
+      fresh.run(pose, options, b);
+      ++runs;
+      near_runs += a.count > 0;
+      ASSERT_EQ(a.min_distance, b.min_distance) << "trial " << trial << " step " << k;
+      ASSERT_EQ(a.count, b.count) << "trial " << trial << " step " << k;
+      for (int i = 0; i < a.count; ++i) {
+        const sg::Witness &x = a.witnesses[i], &y = b.witnesses[i];
+        ASSERT_EQ(x.distance, y.distance) << "trial " << trial << " step " << k << " witness " << i;
+        ASSERT_EQ(x.part, y.part);
+        ASSERT_EQ(x.obstacle_id, y.obstacle_id);
+        ASSERT_TRUE(x.p_arm == y.p_arm && x.p_obstacle == y.p_obstacle)
+            << "trial " << trial << " step " << k << " witness " << i;
+      }
+      if (k % 15 == 0) {  // the nearest, by brute force
+        double truth = d_max;
+        for (const Part& part : parts_of(pose))
+          for (const sg::VoxelKey& key : all)
+            if (rough_distance(part, key) < truth) truth = std::min(truth, oracle_distance(part, key));
+        ASSERT_NEAR(a.min_distance, truth, 2e-6) << "trial " << trial << " step " << k;
+        ++oracle_checks;
+      }
+    }
+  }
+  EXPECT_EQ(runs, 720);
+  EXPECT_GT(near_runs, 400) << "most poses should have obstacles in range";
+  EXPECT_EQ(oracle_checks, 48);
+}
+
 TEST(VoxelObstacles, ClusterReachJoinsOrSplitsAcrossAGap) {
   std::vector<sg::VoxelKey> two;  // two bars with a one-voxel gap between them
   for (int x = 0; x < 5; ++x) two.push_back({x, 0, 0});

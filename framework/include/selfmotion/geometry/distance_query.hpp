@@ -11,6 +11,12 @@
 // witness per obstacle (the part and points of its minimum; a link wins over the arm plane on
 // a tie), the K nearest reported in increasing distance.
 //
+// From one run to the next (an arm moves little in a cycle) the broad phase keeps, per part, the
+// blocks that could matter (a Verlet list): every block that could hold an obstacle's nearest
+// voxel or one of its witness band while no vertex of any part is farther than kSlack from where
+// it was when the lists were made. Until then a run looks only at those; the answer is the one a
+// fresh query gives, bit for bit (the blocks left out could not have changed it).
+//
 // Witness points: p_arm on the arm's surface and p_obstacle on the obstacle, so
 // (p_arm - p_obstacle) / distance points away from the obstacle. Touching or penetrating
 // (distance 0): p_arm is the point on the part's axis (segment or triangle) and p_obstacle the
@@ -93,6 +99,9 @@ class DistanceQuery {
 
   void run(const ArmPose& pose, const DistanceOptions& options, DistanceResult& result) noexcept;
 
+  // How far a part's vertex may move before the block lists are made again.
+  static constexpr double kSlack = 0.005;  // [m]
+
   const VoxelObstacles* voxels() const noexcept { return voxels_.get(); }
   const std::vector<KnownObstacle>& known() const noexcept { return known_; }
   // Voxels whose cube was measured exactly in the last run (for benchmarks).
@@ -112,7 +121,9 @@ class DistanceQuery {
   };
   void consider(std::uint32_t slot, const Core& core, const ClosestPair& pair, const Vec3& obstacle_centre,
                 double obstacle_radius, std::uint32_t obstacle_id, double d_max) noexcept;
-  void collect_blocks(const Core& core, std::uint32_t part, double d_max, std::size_t& n) noexcept;
+  void collect_blocks(const Core& core, std::uint32_t part, double d_max, double extra, const std::uint32_t* only,
+                      std::size_t only_count, std::size_t& n) noexcept;
+  std::size_t collect_near(const Core* cores, std::uint32_t parts, double d_max, double band) noexcept;
   std::size_t settle_candidates(const Core* cores, std::size_t n, double d_max, double band) noexcept;
   void visit_block(const Core& core, const Candidate& c, double d_max) noexcept;
   void run_known(const Core& core, double d_max) noexcept;
@@ -124,6 +135,19 @@ class DistanceQuery {
   std::vector<std::uint32_t> touched_;    // obstacles with a finite best this run
   std::vector<Candidate> candidates_;
   std::vector<double> upper_;             // per voxel cluster: a bound its nearest is below, this run
+  // The block lists: made at these vertices (segment a, b or triangle a, b, c per part), radii
+  // and options; part p's blocks are near_blocks_[near_begin_[p] .. near_begin_[p + 1]).
+  struct NearPart {
+    bool triangle = false;
+    std::array<Vec3, 3> vertex;
+    double radius = 0.0;
+  };
+  bool near_valid_ = false;
+  std::uint32_t near_parts_ = 0;
+  double near_d_max_ = 0.0, near_band_ = 0.0;
+  std::array<NearPart, kMaxCapsules + 1> near_at_;
+  std::array<std::uint32_t, kMaxCapsules + 2> near_begin_{};
+  std::vector<std::uint32_t> near_blocks_;
   std::size_t narrow_count_ = 0;
 };
 
