@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <vector>
 
 namespace selfmotion::sim {
 
@@ -17,6 +18,19 @@ ArmPlant::ArmPlant(std::shared_ptr<const SimModel> model) : sim_(std::move(model
   for (std::size_t i = 0; i < sim_->obstacles().size(); ++i) {
     primitives_[i] = Primitive::from(sim_->obstacles()[i].obstacle);
   }
+  // The contact search may be skipped only if the plant's distances cover every pair MuJoCo
+  // could collide: an arm capsule and an obstacle (the models SimModel writes have no other).
+  std::vector<int> kind(static_cast<std::size_t>(model_->ngeom), 0);  // 1 arm capsule, 2 obstacle
+  for (const ArmCapsule& c : sim_->capsules()) kind[static_cast<std::size_t>(c.geom)] = 1;
+  for (const ObstacleGeom& o : sim_->obstacles()) kind[static_cast<std::size_t>(o.geom)] = 2;
+  checkable_ = true;
+  for (int a = 0; a < model_->ngeom; ++a)
+    for (int b = a + 1; b < model_->ngeom; ++b) {
+      const bool pairs = (model_->geom_contype[a] & model_->geom_conaffinity[b]) ||
+                         (model_->geom_contype[b] & model_->geom_conaffinity[a]);
+      const int ka = kind[static_cast<std::size_t>(a)], kb = kind[static_cast<std::size_t>(b)];
+      if (pairs && !(ka != 0 && kb != 0 && ka != kb)) checkable_ = false;
+    }
   reset(Vector7::Zero());
 }
 
@@ -33,6 +47,8 @@ void ArmPlant::reset(const Vector7& q0, const Vector7& q_dot0) noexcept {
     unlock(j);
   }
   steps_ = 0;
+  contact_searches_ = 0;
+  checked_at_ = ~std::uint64_t{0};
   pose_obstacles(*sim_, data_, 0.0);
   mj_forward(model_, data_);
 }
@@ -44,8 +60,22 @@ void ArmPlant::apply(const Vector7& tau) noexcept {
 void ArmPlant::step(const Vector7& tau) noexcept {
   apply(tau);
   pose_obstacles(*sim_, data_, data_->time);  // the world at the step's start, as its contacts
+  // A search already off (a test's choice) stays off; one this step does not need is off for it.
+  const bool skip = !(model_->opt.disableflags & mjDSBL_CONTACT) && !may_touch();
+  if (skip) model_->opt.disableflags |= mjDSBL_CONTACT;
+  else ++contact_searches_;
   mj_step(model_, data_);
+  if (skip) model_->opt.disableflags &= ~mjDSBL_CONTACT;
   ++steps_;
+}
+
+bool ArmPlant::may_touch() noexcept {
+  if (!checkable_) return true;
+  if (checked_at_ == steps_) return !checked_clear_;
+  mj_kinematics(model_, data_);  // the geoms at this state (mj_step computes the same again)
+  bool all_present = false;
+  const double d = obstacle_distances(scratch_, all_present);
+  return !(all_present && d > kContactWatch);
 }
 
 void ArmPlant::forward(const Vector7& tau) noexcept {
@@ -94,11 +124,9 @@ Vector7 ArmPlant::qacc() const noexcept {
   return v;
 }
 
-void ArmPlant::compute_truth(Truth& out) noexcept {
-  // Geom poses at the integrated state and the world at its time, not the step's start.
-  pose_obstacles(*sim_, data_, data_->time);
-  mj_kinematics(model_, data_);
+double ArmPlant::obstacle_distances(Truth& out, bool& all_present) noexcept {
   const auto& obstacles = sim_->obstacles();
+  all_present = true;
   out.count = static_cast<int>(obstacles.size());
   out.min_distance = std::numeric_limits<double>::infinity();
   for (int i = 0; i < out.count; ++i) {
@@ -107,6 +135,7 @@ void ArmPlant::compute_truth(Truth& out) noexcept {
     if (o.motion.changes()) {
       if (!scene::present_at(o, data_->time)) {
         out.obstacle_distance[i] = d;  // not in the world
+        all_present = false;
         continue;
       }
       primitives_[i].X_OW = scene::pose_at(o, data_->time).inverse();
@@ -123,6 +152,17 @@ void ArmPlant::compute_truth(Truth& out) noexcept {
     out.obstacle_distance[i] = d;
     out.min_distance = std::min(out.min_distance, d);
   }
+  return out.min_distance;
+}
+
+void ArmPlant::compute_truth(Truth& out) noexcept {
+  // Geom poses at the integrated state and the world at its time, not the step's start.
+  pose_obstacles(*sim_, data_, data_->time);
+  mj_kinematics(model_, data_);
+  bool all_present = false;
+  obstacle_distances(out, all_present);
+  checked_at_ = steps_;
+  checked_clear_ = all_present && out.min_distance > kContactWatch;
   out.contacts = 0;
   out.in_contact = false;
   for (int k = 0; k < data_->ncon; ++k) {

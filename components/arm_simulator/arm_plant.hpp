@@ -6,6 +6,11 @@
 // joint-side position hold turn one on with a target and a time constant; the constraint
 // solver holds the joint there, implicitly, so a stiff lock is stable at 1 ms.
 //
+// Contacts: MuJoCo's collision detection runs in a step only when the arm may touch something,
+// by the plant's own exact distances at the step's start: a step that starts with every capsule
+// more than kContactWatch from every obstacle (all of them in the world) finds no contact, so it
+// skips the search (a sixth of a step's time) and every number stays as it was.
+//
 // Owns a private copy of the model (locks write model fields) and its mjData. step(),
 // compute_truth() and the accessors are real-time safe: no allocation, no locks, no
 // exceptions. Not thread-safe: one thread drives one plant.
@@ -71,6 +76,13 @@ class ArmPlant {
   // arm-obstacle contacts of the last step.
   void compute_truth(Truth& out) noexcept;
 
+  // [m] Closer than this to an obstacle, a step searches for contacts. Far above what the arm or
+  // an obstacle moves in a step.
+  static constexpr double kContactWatch = 0.02;
+  // Steps that searched for contacts, and those that did not need to.
+  std::uint64_t contact_searches() const noexcept { return contact_searches_; }
+  std::uint64_t contact_searches_skipped() const noexcept { return steps_ - contact_searches_; }
+
   const SimModel& sim_model() const { return *sim_; }
   // The plant's own model copy and data, for tests and benchmarks that change options.
   mjModel* model() noexcept { return model_; }
@@ -78,12 +90,23 @@ class ArmPlant {
 
  private:
   void apply(const Vector7& tau) noexcept;
+  // Obstacle distances at the current geom poses (mj_kinematics done) and world time; returns
+  // the least; `all_present`: no obstacle is out of the world.
+  double obstacle_distances(Truth& out, bool& all_present) noexcept;
+  // Whether the step about to start may find a contact.
+  bool may_touch() noexcept;
 
   std::shared_ptr<const SimModel> sim_;
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
   std::array<Primitive, kMaxTruthObstacles> primitives_{};
   std::uint64_t steps_ = 0;
+  bool checkable_ = false;  // every geom that can collide is an arm capsule or an obstacle
+  // compute_truth's verdict for the state after step clear_checked_at_ (reused by the next step).
+  std::uint64_t checked_at_ = ~std::uint64_t{0};
+  bool checked_clear_ = false;
+  std::uint64_t contact_searches_ = 0;
+  Truth scratch_;
 };
 
 }  // namespace selfmotion::sim

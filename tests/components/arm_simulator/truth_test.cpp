@@ -187,4 +187,54 @@ obstacles:
   EXPECT_TRUE(touched);  // at 1 s the ball's centre is 5 cm from the axis: 4 cm inside the arm
 }
 
+// Far from everything a step skips MuJoCo's contact search (ArmPlant::kContactWatch), which
+// would have found nothing: the arm falls under gravity onto a floor past a ball that flies
+// through, and at every step its state is, bit for bit, that of MuJoCo stepped plainly (the
+// search in every step) on the same model.
+TEST(Truth, SkippingTheContactSearchFarAwayChangesNoNumber) {
+  const scene::Scene s = scene::load_scene_string(R"(
+obstacles:
+  - {name: floor, type: plane, position: [0, 0, -0.7]}
+  - name: ball
+    type: sphere
+    radius: 0.05
+    position: [0.6, 0.3, -0.3]
+    motion:
+      interpolation: linear
+      waypoints:
+        - {t: 0.0, position: [0.6, 0.3, -0.3]}
+        - {t: 1.2, position: [-0.6, 0.3, -0.3]}
+)");
+  const auto model = model_in(s);
+  sim::ArmPlant plant(model);
+  Vector7 q0 = Vector7::Zero();
+  q0[1] = 1.2;  // the upper arm up to the side: it falls towards the floor
+  plant.reset(q0);
+  // The plain reference: the same model, locks off, MuJoCo's own step.
+  mjModel* m = mj_copyModel(nullptr, model->model());
+  for (int j = 0; j < 7; ++j) m->eq_active[model->lock_equality()[j]] = 0;
+  mjData* d = mj_makeData(m);
+  for (int j = 0; j < 7; ++j) d->qpos[model->qpos_address()[j]] = q0[j];
+  sim::pose_obstacles(*model, d, 0.0);
+  mj_forward(m, d);
+  int contact_steps = 0, mismatches = 0;
+  sim::Truth t;
+  for (int k = 0; k < 2500; ++k) {
+    plant.step(Vector7::Zero());
+    sim::pose_obstacles(*model, d, d->time);
+    mj_step(m, d);
+    if (k % 2 == 0) plant.compute_truth(t);  // the verdict of every other step is reused
+    for (int i = 0; i < m->nq; ++i) mismatches += plant.data()->qpos[i] != d->qpos[i];
+    for (int i = 0; i < m->nv; ++i) mismatches += plant.data()->qvel[i] != d->qvel[i];
+    contact_steps += d->ncon > 0;
+    ASSERT_EQ(plant.data()->ncon, d->ncon) << "step " << k;
+  }
+  mj_deleteData(d);
+  mj_deleteModel(m);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(contact_steps, 500) << "the arm should end on the floor";
+  EXPECT_GT(plant.contact_searches_skipped(), 100u) << "the fall should start far from everything";
+  EXPECT_GT(plant.contact_searches(), 500u);
+}
+
 }  // namespace
