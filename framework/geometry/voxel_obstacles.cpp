@@ -123,52 +123,55 @@ VoxelObstacles::VoxelObstacles(double resolution, std::span<const VoxelKey> occu
   }
 
   // Obstacles: connected components, found row by row. A row is the sorted voxels of one (z, y),
-  // and the rows too are sorted by (z, y). Each row is joined with itself and with the rows
-  // "after" it within the reach: for each dz in 0..r those of plane z + dz with y in
-  // [y - r, y + r] (y + 1 on for dz = 0), a contiguous run of rows whose start only moves on
-  // from one row to the next. Two rows are joined by a sweep along x. The union-find runs over
-  // the sorted positions.
+  // and the rows too are sorted by (z, y). A row splits into runs: voxels with gaps of at most r
+  // between them, connected among themselves. Each row is joined with the rows "after" it within
+  // the reach: for each dz in 0..r those of plane z + dz with y in [y - r, y + r] (y + 1 on for
+  // dz = 0), a contiguous run of rows whose start only moves on from one row to the next. Run A
+  // (first and last x a0, a1) and run C of such a row are connected exactly when C has a voxel
+  // in [a0 - r, a1 + r], which (C's gaps being at most r, that window at least 2r + 1 wide) is
+  // when C's span meets the window: a sweep over both rows' runs. The union-find runs over runs.
   const int r = options.cluster_reach;
-  std::vector<std::int32_t> xs(n);
   // (z + 2^20) * 2^22 + (y + 2^20): ordered as (z, y), and y +- r never reaches another plane.
   std::vector<std::int64_t> row_key;
-  std::vector<std::uint32_t> row_begin;
+  std::vector<std::uint32_t> row_runs;  // row a's runs: [row_runs[a], row_runs[a + 1])
+  std::vector<std::int32_t> run_lo, run_hi;
+  std::vector<std::uint32_t> run_of(n);  // per sorted position
   row_key.reserve(n / 2 + 1);
-  row_begin.reserve(n / 2 + 2);
+  row_runs.reserve(n / 2 + 2);
+  run_lo.reserve(n);
+  run_hi.reserve(n);
   for (std::size_t s = 0; s < n; ++s) {
     const VoxelKey& k = occupied[by_zyx[s]];
-    const std::int32_t x = k.x, y = k.y, z = k.z;
-    xs[s] = x;
-    const std::int64_t rk = ((static_cast<std::int64_t>(z) + (1 << 20)) << 22) + (y + (1 << 20));
-    if (row_key.empty() || rk != row_key.back()) {
+    const std::int64_t rk = ((static_cast<std::int64_t>(k.z) + (1 << 20)) << 22) + (k.y + (1 << 20));
+    const bool new_row = row_key.empty() || rk != row_key.back();
+    if (new_row) {
       row_key.push_back(rk);
-      row_begin.push_back(static_cast<std::uint32_t>(s));
+      row_runs.push_back(static_cast<std::uint32_t>(run_lo.size()));
     }
+    if (new_row || k.x - run_hi.back() > r) {
+      run_lo.push_back(k.x);
+      run_hi.push_back(k.x);
+    } else {
+      run_hi.back() = k.x;
+    }
+    run_of[s] = static_cast<std::uint32_t>(run_lo.size() - 1);
   }
   const std::size_t row_count = row_key.size();
-  row_begin.push_back(static_cast<std::uint32_t>(n));
-  DisjointSets sets(n);
+  row_runs.push_back(static_cast<std::uint32_t>(run_lo.size()));
+  DisjointSets sets(run_lo.size());
   std::uint32_t next_row[5] = {0, 0, 0, 0, 0};  // per dz: the first row not below the run
-  // Within a row: neighbours in x order within the reach, so that a row's runs (voxels with
-  // gaps of at most r between them) are joined first and a voxel of another row needs joining
-  // with one voxel per run only.
-  for (std::uint32_t a = 0; a < row_count; ++a)
-    for (std::uint32_t s = row_begin[a] + 1; s < row_begin[a + 1]; ++s)
-      if (xs[s] - xs[s - 1] <= r) sets.unite(s - 1, s);
   for (std::uint32_t a = 0; a < row_count; ++a) {
-    const std::uint32_t a0 = row_begin[a], a1 = row_begin[a + 1];
     for (int dz = 0; dz <= r; ++dz) {
       const std::int64_t plane = row_key[a] + (static_cast<std::int64_t>(dz) << 22);
       const std::int64_t from = dz == 0 ? plane + 1 : plane - r, to = plane + r;
       std::uint32_t& first = next_row[dz];
       while (first < row_count && row_key[first] < from) ++first;
       for (std::uint32_t c = first; c < row_count && row_key[c] <= to; ++c) {
-        const std::uint32_t c1 = row_begin[c + 1];
-        std::uint32_t t0 = row_begin[c];
-        for (std::uint32_t s = a0; s < a1 && t0 < c1; ++s) {
-          while (t0 < c1 && xs[t0] < xs[s] - r) ++t0;
-          for (std::uint32_t t = t0; t < c1 && xs[t] <= xs[s] + r; ++t)
-            if (t == t0 || xs[t] - xs[t - 1] > r) sets.unite(s, t);
+        std::uint32_t j = row_runs[c];
+        const std::uint32_t j1 = row_runs[c + 1];
+        for (std::uint32_t i = row_runs[a]; i < row_runs[a + 1] && j < j1; ++i) {
+          while (j < j1 && run_hi[j] < run_lo[i] - r) ++j;  // spans wholly below this run's window
+          for (std::uint32_t t = j; t < j1 && run_lo[t] <= run_hi[i] + r; ++t) sets.unite(i, t);
         }
       }
     }
@@ -178,7 +181,7 @@ VoxelObstacles::VoxelObstacles(double resolution, std::span<const VoxelKey> occu
   // Obstacles are numbered in the order their first voxel comes in the input.
   std::vector<std::uint32_t> label(n, KeyIndex::kNotFound), cluster(n);
   for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t root = sets.find(sorted_of[i]);
+    const std::uint32_t root = sets.find(run_of[sorted_of[i]]);
     if (label[root] == KeyIndex::kNotFound) label[root] = static_cast<std::uint32_t>(cluster_count_++);
     cluster[i] = label[root];
   }
