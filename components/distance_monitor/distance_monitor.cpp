@@ -32,7 +32,6 @@
 #include <cmath>
 #include <memory>
 #include <thread>
-#include <tuple>
 
 #include "selfmotion/arm/kinematics.hpp"
 #include "selfmotion/geometry/distance_query.hpp"
@@ -207,7 +206,10 @@ class DistanceMonitor final : public Component {
     map_thread_.join();
     while (Snapshot* s = ready_.pop()) delete s;
     while (Snapshot* s = retired_.pop()) delete s;
-    if (in_lockstep_) ctx_->report(ctx_->node_name() + ".map_wait_max_ms", 1e-6 * static_cast<double>(wait_max_ns_));
+    if (in_lockstep_) {
+      ctx_->report(ctx_->node_name() + ".map_wait_max_ms", 1e-6 * static_cast<double>(wait_max_ns_));
+      ctx_->report(ctx_->node_name() + ".map_wait_total_ms", 1e-6 * static_cast<double>(wait_total_ns_));
+    }
     return Status::Ok();
   }
 
@@ -291,7 +293,9 @@ class DistanceMonitor final : public Component {
       }
       std::this_thread::sleep_for(std::chrono::microseconds(50));
     }
-    wait_max_ns_ = std::max(wait_max_ns_, monotonic_ns() - t0);
+    const std::int64_t waited = monotonic_ns() - t0;
+    wait_max_ns_ = std::max(wait_max_ns_, waited);
+    wait_total_ns_ += waited;
     return true;
   }
 
@@ -357,13 +361,10 @@ class DistanceMonitor final : public Component {
       if (last_voxels_ && map_.version() == last_version_) {
         voxels = last_voxels_;
       } else {
-        map_.keys(keys);
-        geometry::drop_voxels_of_known(keys, map_.resolution(), known_);
-        // In one order whatever the map's history (full maps or changes): the same voxels give
-        // the same obstacles, numbered alike, and the same sums.
-        std::sort(keys.begin(), keys.end(), [](const geometry::VoxelKey& a, const geometry::VoxelKey& b) {
-          return std::tie(a.z, a.y, a.x) < std::tie(b.z, b.y, b.x);
-        });
+        // In one order, (z, y, x), whatever the map's history (full maps or changes): the same
+        // voxels give the same obstacles, numbered alike, and the same sums.
+        map_.sorted_keys(keys, key_scratch_);
+        geometry::drop_voxels_of_known(keys, map_.resolution(), known_);  // keeps the order
         voxels = std::make_shared<const geometry::VoxelObstacles>(map_.resolution(), keys, voxel_options_);
         last_voxels_ = voxels;
         last_version_ = map_.version();
@@ -410,6 +411,8 @@ class DistanceMonitor final : public Component {
   Context* ctx_ = nullptr;
   bool in_lockstep_ = false, wait_faulted_ = false;
   std::int64_t latency_ns_ = 100'000'000, map_wait_ns_ = 30'000'000'000, wait_max_ns_ = 0;
+  std::int64_t wait_total_ns_ = 0;  // lockstep: the loop's time waiting for maps
+  std::vector<std::uint64_t> key_scratch_;  // map thread
   std::atomic<bool> stop_{false};
   std::atomic<dds_entity_t> waitset_{0};  // the map thread's, while it runs (lockstep)
   std::thread map_thread_;

@@ -175,6 +175,16 @@ std::string OccupiedMap::apply(std::span<const std::uint8_t> stream, double reso
   return {};
 }
 
+void OccupiedMap::sorted_keys(std::vector<VoxelKey>& out, std::vector<std::uint64_t>& scratch) const {
+  // pack_key puts z in the high bits and x in the low ones (each offset to be unsigned): the
+  // packed keys sort as (z, y, x), and a sort of integers is several times one of triples.
+  scratch.assign(occupied_.begin(), occupied_.end());
+  std::sort(scratch.begin(), scratch.end());
+  out.clear();
+  out.reserve(scratch.size());
+  for (const std::uint64_t p : scratch) out.push_back(voxel_of(p));
+}
+
 void OccupiedMap::keys(std::vector<VoxelKey>& out) const {
   out.clear();
   out.reserve(occupied_.size());

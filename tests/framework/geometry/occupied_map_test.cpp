@@ -12,6 +12,7 @@
 #include <memory>
 #include <random>
 #include <sstream>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -92,6 +93,19 @@ std::vector<Voxel> map_voxels(const OccupiedMap& map) {
   return out;
 }
 
+// sorted_keys(): the oracle's voxels in (z, y, x) order, by a comparison of triples.
+void expect_sorted_keys(const OccupiedMap& map, std::vector<Voxel> expected, const std::string& where) {
+  std::sort(expected.begin(), expected.end(), [](const Voxel& a, const Voxel& b) {
+    return std::tie(std::get<2>(a), std::get<1>(a), std::get<0>(a)) < std::tie(std::get<2>(b), std::get<1>(b), std::get<0>(b));
+  });
+  std::vector<VoxelKey> keys;
+  std::vector<std::uint64_t> scratch;
+  map.sorted_keys(keys, scratch);
+  std::vector<Voxel> got;
+  for (const auto& k : keys) got.emplace_back(k.x, k.y, k.z);
+  EXPECT_EQ(got, expected) << where;
+}
+
 TEST(OccupiedMap, EveryLeafOfTheStreamIsALeafOfOctomapsOwnReading) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const std::vector<std::uint8_t> bytes = bytes_of(random_tree(seed, 0.05));
@@ -148,6 +162,7 @@ TEST(OccupiedMap, FullAndIncrementalUpdatesGiveTheSendersVoxels) {
     if (step % 2) delta.prune();  // coarse leaves as well as finest ones
     ASSERT_EQ(map.apply(bytes_of(delta), res, false), "");
     EXPECT_EQ(map_voxels(map), tree_voxels(sender)) << "after incremental update " << step;
+    expect_sorted_keys(map, tree_voxels(sender), "sorted keys after incremental update " + std::to_string(step));
   }
   EXPECT_EQ(map.updates(), 9u);
   // A free leaf larger than the whole set clears what it covers (the scan over the set).

@@ -59,6 +59,8 @@ class OccupiedMap {
   bool truncated() const { return truncated_; }
   // Every occupied voxel, in no particular order.
   void keys(std::vector<VoxelKey>& out) const;
+  // Every occupied voxel, ordered by (z, y, x); `scratch` keeps its memory between calls.
+  void sorted_keys(std::vector<VoxelKey>& out, std::vector<std::uint64_t>& scratch) const;
 
  private:
   std::unordered_set<std::uint64_t> occupied_;  // pack_key of each voxel
