@@ -1,6 +1,8 @@
 #include "selfmotion/geometry/occupied_map.hpp"
 
 #include <algorithm>
+#include <array>
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <string_view>
@@ -176,13 +178,53 @@ std::string OccupiedMap::apply(std::span<const std::uint8_t> stream, double reso
 }
 
 void OccupiedMap::sorted_keys(std::vector<VoxelKey>& out, std::vector<std::uint64_t>& scratch) const {
-  // pack_key puts z in the high bits and x in the low ones (each offset to be unsigned): the
-  // packed keys sort as (z, y, x), and a sort of integers is several times one of triples.
-  scratch.assign(occupied_.begin(), occupied_.end());
-  std::sort(scratch.begin(), scratch.end());
+  // The keys relative to their least corner, z y x from the high bits down in as few bits as
+  // the map's extent needs (a few tens: an integer order that is the (z, y, x) order), sorted by
+  // a least-significant-digit radix sort of 11-bit digits: two or three passes over the keys
+  // instead of a comparison sort's dozen.
+  const std::size_t n = occupied_.size();
   out.clear();
-  out.reserve(scratch.size());
-  for (const std::uint64_t p : scratch) out.push_back(voxel_of(p));
+  if (n == 0) return;
+  std::int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX}, hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
+  for (const std::uint64_t p : occupied_) {
+    std::int32_t c[3];
+    unpack_key(p, c[0], c[1], c[2]);
+    for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], c[d]), hi[d] = std::max(hi[d], c[d]);
+  }
+  int bits[3] = {0, 0, 0};
+  for (int d = 0; d < 3; ++d)
+    while ((static_cast<std::int64_t>(hi[d]) - lo[d]) >> bits[d]) ++bits[d];
+  const int shift_y = bits[0], shift_z = bits[0] + bits[1], total = shift_z + bits[2];
+  scratch.resize(2 * n);
+  std::uint64_t* keys = scratch.data();
+  std::uint64_t* other = keys + n;
+  std::size_t i = 0;
+  for (const std::uint64_t p : occupied_) {
+    std::int32_t x, y, z;
+    unpack_key(p, x, y, z);
+    keys[i++] = static_cast<std::uint64_t>(x - lo[0]) | (static_cast<std::uint64_t>(y - lo[1]) << shift_y) |
+                (static_cast<std::uint64_t>(z - lo[2]) << shift_z);
+  }
+  constexpr int kDigit = 11;
+  std::array<std::uint32_t, 1u << kDigit> count;
+  for (int shift = 0; shift < total; shift += kDigit) {
+    count.fill(0);
+    for (std::size_t k = 0; k < n; ++k) ++count[(keys[k] >> shift) & ((1u << kDigit) - 1)];
+    std::uint32_t sum = 0;
+    for (std::uint32_t& c : count) {
+      const std::uint32_t here = c;
+      c = sum;
+      sum += here;
+    }
+    for (std::size_t k = 0; k < n; ++k) other[count[(keys[k] >> shift) & ((1u << kDigit) - 1)]++] = keys[k];
+    std::swap(keys, other);
+  }
+  out.reserve(n);
+  const std::uint64_t mask_x = (std::uint64_t{1} << bits[0]) - 1, mask_y = (std::uint64_t{1} << bits[1]) - 1;
+  for (std::size_t k = 0; k < n; ++k)
+    out.push_back({lo[0] + static_cast<std::int32_t>(keys[k] & mask_x),
+                   lo[1] + static_cast<std::int32_t>((keys[k] >> shift_y) & mask_y),
+                   lo[2] + static_cast<std::int32_t>(keys[k] >> shift_z)});
 }
 
 void OccupiedMap::keys(std::vector<VoxelKey>& out) const {

@@ -181,6 +181,25 @@ TEST(OccupiedMap, FullAndIncrementalUpdatesGiveTheSendersVoxels) {
   EXPECT_EQ(map_voxels(map), tree_voxels(sender));
 }
 
+// sorted_keys() over the whole key range (16 bits an axis: a radix pass more than a room-sized
+// map needs), on voxels drawn across it and at its ends.
+TEST(OccupiedMap, SortedKeysAcrossTheWholeKeyRange) {
+  const double res = 0.05;
+  std::mt19937_64 gen(21);
+  std::uniform_int_distribution<int> any(-32768, 32767);
+  for (int trial = 0; trial < 3; ++trial) {
+    octomap::OcTree tree(res);
+    set(tree, key_at(-32768, -32768, -32768), true);
+    set(tree, key_at(32767, 32767, 32767), true);
+    for (int i = 0; i < 500; ++i) set(tree, key_at(any(gen), trial == 0 ? 3 : any(gen), any(gen)), true);
+    tree.updateInnerOccupancy();
+    OccupiedMap map;
+    ASSERT_EQ(map.apply(bytes_of(tree), res, true), "");
+    ASSERT_GT(map.size(), 400u);
+    expect_sorted_keys(map, tree_voxels(tree), "trial " + std::to_string(trial));
+  }
+}
+
 // version() moves exactly when the voxels do: after each update of a random run (full maps of
 // the same voxels or not, incremental ones that change nothing, a voxel or many) it is compared
 // with the oracle, the voxel sets before and after.
