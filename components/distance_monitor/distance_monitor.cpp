@@ -40,6 +40,7 @@
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/component.hpp"
+#include "selfmotion/runtime/wakeup.hpp"
 #include "selfmotion/scene/scene.hpp"
 
 namespace selfmotion::components {
@@ -291,7 +292,8 @@ class DistanceMonitor final : public Component {
         }
         return false;
       }
-      std::this_thread::sleep_for(std::chrono::microseconds(50));
+      // Until the map thread hands over a snapshot (or 1 ms, to look at stopping and the limit).
+      map_ready_.wait_for(1'000'000);
     }
     const std::int64_t waited = monotonic_ns() - t0;
     wait_max_ns_ = std::max(wait_max_ns_, waited);
@@ -377,6 +379,7 @@ class DistanceMonitor final : public Component {
         }
         std::this_thread::sleep_for(poll_);
       }
+      map_ready_.notify();  // a lockstep step may be waiting for it
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       log_->debug("map {}: {} voxels, {} obstacles, {} blocks, built in {:.1f} ms", map_.updates(),
                   voxels->voxel_count(), voxels->cluster_count(), voxels->block_count(), ms);
@@ -413,6 +416,7 @@ class DistanceMonitor final : public Component {
   std::int64_t latency_ns_ = 100'000'000, map_wait_ns_ = 30'000'000'000, wait_max_ns_ = 0;
   std::int64_t wait_total_ns_ = 0;  // lockstep: the loop's time waiting for maps
   std::vector<std::uint64_t> key_scratch_;  // map thread
+  detail::Wakeup map_ready_;                 // map thread to step: a snapshot is ready
   std::atomic<bool> stop_{false};
   std::atomic<dds_entity_t> waitset_{0};  // the map thread's, while it runs (lockstep)
   std::thread map_thread_;

@@ -19,7 +19,7 @@
 #include "selfmotion/runtime/clock.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/runtime/dds.hpp"
-#include "wakeup.hpp"
+#include "selfmotion/runtime/wakeup.hpp"
 
 namespace selfmotion {
 

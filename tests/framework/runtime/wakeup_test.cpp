@@ -1,4 +1,4 @@
-// The runtime's wake-up signal (framework/runtime/wakeup.hpp): a notify before the wait is kept,
+// The runtime's wake-up signal (selfmotion/runtime/wakeup.hpp): a notify before the wait is kept,
 // notifies coalesce into one, a wait without one times out, and a notify from another thread
 // wakes a sleeping waiter. Nothing here waits on a wall-clock window to pass or fail: the timeouts
 // are either met at once or far longer than any scheduling delay (and then not reached).
@@ -7,7 +7,7 @@
 #include <atomic>
 #include <thread>
 
-#include "wakeup.hpp"  // framework/runtime, internal
+#include "selfmotion/runtime/wakeup.hpp"
 
 using selfmotion::detail::Wakeup;
 

@@ -1,5 +1,5 @@
 // A binary wake-up signal from any number of notifying threads to one waiting thread (a node's
-// thread), on a Linux futex. Internal to the runtime.
+// thread, or a component's own thread handing work to its step), on a Linux futex.
 //
 // notify() makes a system call only when the waiter sleeps. A node whose own step triggers it
 // again (the lockstep driver: its command comes back inline on its own thread) or that is still
