@@ -93,7 +93,7 @@ VoxelObstacles::VoxelObstacles(double resolution, std::span<const VoxelKey> occu
                                 static_cast<std::uint64_t>(k.x - lo[0]);
       words[i] = key << 32 | i;
     }
-    std::sort(words.begin(), words.end());
+    if (!std::is_sorted(words.begin(), words.end())) std::sort(words.begin(), words.end());  // (z, y, x) input is
     for (std::size_t s = 0; s < m; ++s)
       if (s == 0 || (words[s] >> 32) != (words[s - 1] >> 32)) by_zyx.push_back(static_cast<std::uint32_t>(words[s]));
   } else {
