@@ -52,6 +52,31 @@ void radix_sort48(std::vector<std::uint64_t>& v, std::vector<std::uint64_t>& scr
   }
 }
 
+// Sorts distinct-or-not codes that share their high bits (a scan's endpoint voxels: a region a
+// few hundred voxels across): LSD radix passes of 11 bits over the bits that differ only, two
+// or three where a comparison sort makes a dozen mispredicted passes.
+void sort_local_codes(std::vector<std::uint64_t>& v, std::vector<std::uint64_t>& scratch) {
+  if (v.size() < 2) return;
+  std::uint64_t differ = 0;
+  for (const std::uint64_t x : v) differ |= x ^ v.front();
+  const int bits = 64 - __builtin_clzll(differ | 1);
+  constexpr int kDigit = 11;
+  std::array<std::uint32_t, 1u << kDigit> count;
+  scratch.resize(v.size());
+  for (int shift = 0; shift < bits; shift += kDigit) {
+    count.fill(0);
+    for (const std::uint64_t x : v) ++count[(x >> shift) & ((1u << kDigit) - 1)];
+    std::uint32_t sum = 0;
+    for (std::uint32_t& c : count) {
+      const std::uint32_t here = c;
+      c = sum;
+      sum += here;
+    }
+    for (const std::uint64_t x : v) scratch[count[(x >> shift) & ((1u << kDigit) - 1)]++] = x;
+    v.swap(scratch);
+  }
+}
+
 }  // namespace
 
 std::uint64_t morton_code(const octomap::OcTreeKey& k) noexcept {
@@ -110,7 +135,7 @@ InsertStats ScanInserter::insert(octomap::OcTree& tree, const Eigen::Vector3d& o
   for (const std::uint64_t k : hits_.keys()) classify(k, true);
   for (const std::uint64_t k : ends_.keys())
     if (!hits_.contains(k)) classify(k, false);
-  std::sort(hit_codes_.begin(), hit_codes_.end());  // neighbouring rays one after the other
+  sort_local_codes(hit_codes_, sort_scratch_);  // neighbouring rays one after the other
 
   // One ray per endpoint voxel, to its centre (OctoMap's discretised update).
   cells_.clear();
@@ -296,29 +321,37 @@ std::size_t ScanInserter::seen_through_cells(octomap::OcTree& tree, const Eigen:
     if (std::abs(tu) > kMaxTan || std::abs(tv) > kMaxTan) return -1;
     return bins.bin(tu) | bins.bin(tv) << 16;
   };
-  ray_bins_.clear();
-  ray_ranges_.clear();
+  // Every ray's bin and range (into arrays sized once: one loop without calls or growth checks).
+  const std::size_t rays = points_B.size() + st.clear_points.size();
+  if (ray_bins_.size() < rays) {
+    ray_bins_.resize(rays);
+    ray_ranges_.resize(rays);
+  }
+  std::int32_t* ray_bin = ray_bins_.data();
+  float* ray_range = ray_ranges_.data();
+  std::size_t kept = 0;
   int u0 = bins.count(), u1 = -1, v0 = bins.count(), v1 = -1;
-  auto add = [&](const Eigen::Vector3f& p_B) {
-    if (!p_B.allFinite()) return;
-    const Eigen::Vector3f d = st.R_SB * (p_B - o);
-    const std::int32_t i = index(d);
-    if (i < 0) return;
-    const int u = i & 0xffff, v = i >> 16;
-    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-    ray_bins_.push_back(i);
-    ray_ranges_.push_back(d.norm());
-  };
-  for (const Eigen::Vector3f& p : points_B) add(p);
-  for (const Eigen::Vector3f& p : st.clear_points) add(p);
-  if (ray_bins_.empty()) return 0;
+  for (const std::span<const Eigen::Vector3f> points : {points_B, st.clear_points}) {
+    for (const Eigen::Vector3f& p_B : points) {
+      if (!p_B.allFinite()) continue;
+      const Eigen::Vector3f d = st.R_SB * (p_B - o);
+      const std::int32_t i = index(d);
+      if (i < 0) continue;
+      const int u = i & 0xffff, v = i >> 16;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+      ray_bin[kept] = i;
+      ray_range[kept++] = d.norm();
+    }
+  }
+  if (kept == 0) return 0;
   const int w = u1 - u0 + 1;
-  bins_.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(v1 - v0 + 1), -1.0f);  // -1: no ray
+  constexpr float kNoRay = std::numeric_limits<float>::infinity();
+  bins_.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(v1 - v0 + 1), kNoRay);
   auto slot = [&](std::int32_t i) { return static_cast<std::size_t>(((i >> 16) - v0) * w + ((i & 0xffff) - u0)); };
-  for (std::size_t k = 0; k < ray_bins_.size(); ++k) {
-    float& nearest = bins_[slot(ray_bins_[k])];
-    const float r = ray_ranges_[k];
-    if (nearest < 0.0f || r < nearest) nearest = r;
+  for (std::size_t k = 0; k < kept; ++k) {
+    float& nearest = bins_[slot(ray_bin[k])];
+    const float r = ray_range[k];
+    nearest = std::min(nearest, r);  // a minss: no branch to mispredict
   }
   // Each occupied voxel's bin and range from this pose: projected once, while the sensor stays.
   View& view = view_for(o, st.R_SB, st.bin_rad);
@@ -335,7 +368,7 @@ std::size_t ScanInserter::seen_through_cells(octomap::OcTree& tree, const Eigen:
     const int u = i & 0xffff, v = i >> 16;
     if (u < u0 || u > u1 || v < v0 || v > v1) continue;  // no ray there
     const float nearest = bins_[slot(i)];
-    if (nearest < 0.0f || nearest <= view.range[k] + static_cast<float>(st.margin)) continue;
+    if (nearest == kNoRay || nearest <= view.range[k] + static_cast<float>(st.margin)) continue;
     cells_.push_back(occupied_codes_[k]);
     ++cleared;
   }

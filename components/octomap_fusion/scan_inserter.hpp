@@ -95,7 +95,7 @@ class DirectionBins {
   }
 
  private:
-  static constexpr int kCellsPerUnit = 2048;  // table cells per unit of t: finer than a bin
+  static constexpr int kCellsPerUnit = 512;  // table cells per unit of t: finer than a bin, 12 KB in all
   struct Cell {
     std::int32_t bin;  // reference_bin at the cell's lower edge
     float step1, step2;  // the least t of the next bin and of the one after
@@ -166,7 +166,7 @@ class ScanInserter {
   std::vector<View> views_;
   std::uint64_t scans_ = 0;
   std::unique_ptr<DirectionBins> directions_;
-  std::vector<float> bins_;          // nearest range per bin of the window below (-1: no ray)
+  std::vector<float> bins_;          // nearest range per bin of the window below (infinity: no ray)
   std::vector<std::int32_t> ray_bins_;  // per ray of the scan: its bin (u | v << 16), or -1
   std::vector<float> ray_ranges_;
 };

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <map>
+#include <utility>
+#include <vector>
 #include <random>
 
 #include "map_codec.hpp"
@@ -11,6 +14,8 @@
 #include "scan_inserter.hpp"
 
 #include <sstream>
+
+#include <Eigen/Geometry>
 
 namespace sp = selfmotion::perception;
 
@@ -113,6 +118,98 @@ TEST(ScanInserter, ReportsExactlyTheVoxelsWhoseStateChanged) {
     EXPECT_EQ(got, expected) << "round " << round;
     EXPECT_FALSE(expected.empty());
   }
+}
+
+// The seen-through test against its rule evaluated by brute force before each scan: every
+// occupied voxel of the tree (OctoMap's own leaves), its direction bin by the arc tangent
+// (DirectionBins::reference_bin, not the table), and every ray of the scan. Sensors at five
+// poses in turn (more than the inserter keeps projections for), a ball that moves between scans
+// (voxels in and out of the occupied set) in front of a wall, rays without a return as well.
+TEST(ScanInserter, SeenThroughClearsExactlyWhatItsRuleSays) {
+  std::mt19937_64 gen(9);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  octomap::OcTree tree(0.02);
+  configure(tree);
+  sp::ScanInserter inserter;
+  const sp::DirectionBins bins(0.01);
+  struct Pose {
+    Eigen::Vector3f origin;
+    Eigen::Matrix3f R_BS;  // the sensor's axes in the tree's frame, z along the optical axis
+  };
+  std::vector<Pose> poses;
+  for (int i = 0; i < 5; ++i) {
+    const Eigen::Vector3f look = Eigen::Vector3f(1.0f, 0.3f * u(gen), 0.2f * u(gen)).normalized();
+    const Eigen::Vector3f side = look.cross(Eigen::Vector3f::UnitZ()).normalized();
+    Eigen::Matrix3f R;
+    R.col(0) = side;
+    R.col(1) = look.cross(side);
+    R.col(2) = look;
+    poses.push_back({Eigen::Vector3f(0.0f, 0.1f * u(gen), 0.05f * u(gen)), R});
+  }
+  const int order[] = {0, 1, 0, 1, 2, 3, 4, 0, 1, 2, 0, 3, 4, 4, 1, 0, 2, 3};
+  std::size_t cleared = 0;
+  int scan = 0;
+  for (const int which : order) {
+    const Pose& pose = poses[static_cast<std::size_t>(which)];
+    // The wall at x = 1, a ball that moves along y scan by scan, rays without a return.
+    std::vector<Eigen::Vector3f> hits, clears;
+    const Eigen::Vector3f ball(0.6f, -0.3f + 0.05f * static_cast<float>(scan), 0.0f);
+    for (int i = 0; i < 3000; ++i) {
+      const Eigen::Vector3f dir = (pose.R_BS * Eigen::Vector3f(0.4f * u(gen), 0.3f * u(gen), 1.0f)).normalized();
+      const float t_ball = (ball - pose.origin).dot(dir);
+      const Eigen::Vector3f closest = pose.origin + t_ball * dir;
+      if ((closest - ball).norm() < 0.08f) hits.push_back(closest - 0.05f * dir);
+      else if (i % 7 == 0) clears.push_back(pose.origin + 1.5f * dir);
+      else hits.push_back(pose.origin + (1.0f - pose.origin.x()) / dir.x() * dir);
+    }
+    sp::SeenThrough st;
+    st.R_SB = pose.R_BS.transpose();
+    st.bin_rad = 0.01;
+    st.margin = std::sqrt(3.0) * 0.02;
+    st.clear_points = clears;
+    st.cast_rays = false;
+    // The rule: the nearest range per bin over every ray; an occupied voxel in a bin with a ray
+    // is seen through when that nearest range is past its own by more than the margin.
+    std::map<std::pair<int, int>, float> nearest;
+    auto project = [&](const Eigen::Vector3f& p, std::pair<int, int>& bin, float& range) {
+      const Eigen::Vector3f d = st.R_SB * (p - pose.origin);
+      if (!(d.z() > 0.0f)) return false;
+      const float tu = d.x() / d.z(), tv = d.y() / d.z();
+      if (std::abs(tu) > sp::DirectionBins::kMaxTan || std::abs(tv) > sp::DirectionBins::kMaxTan) return false;
+      bin = {bins.reference_bin(tu), bins.reference_bin(tv)};
+      range = d.norm();
+      return true;
+    };
+    for (const auto* points : {&hits, &clears})
+      for (const Eigen::Vector3f& p : *points) {
+        std::pair<int, int> bin;
+        float range;
+        if (!project(p, bin, range)) continue;
+        const auto [it, added] = nearest.try_emplace(bin, range);
+        if (!added) it->second = std::min(it->second, range);
+      }
+    std::size_t expected = 0;
+    for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+      if (!tree.isNodeOccupied(*it)) continue;
+      const octomap::OcTreeKey k0 = it.getIndexKey();
+      const int m = 1 << (tree.getTreeDepth() - it.getDepth());
+      for (int dz = 0; dz < m; ++dz)
+        for (int dy = 0; dy < m; ++dy)
+          for (int dx = 0; dx < m; ++dx) {
+            const octomap::point3d c = tree.keyToCoord(octomap::OcTreeKey(k0[0] + dx, k0[1] + dy, k0[2] + dz));
+            std::pair<int, int> bin;
+            float range;
+            if (!project(Eigen::Vector3f(c.x(), c.y(), c.z()), bin, range)) continue;
+            const auto n = nearest.find(bin);
+            if (n != nearest.end() && n->second > range + static_cast<float>(st.margin)) ++expected;
+          }
+    }
+    const sp::InsertStats stats = inserter.insert(tree, pose.origin.cast<double>(), hits, {}, 0.0, &st);
+    ASSERT_EQ(stats.seen_through, expected) << "scan " << scan << " from pose " << which;
+    cleared += stats.seen_through;
+    ++scan;
+  }
+  EXPECT_GT(cleared, 200u) << "the moving ball should leave voxels to see through";
 }
 
 TEST(ScanInserter, RayOnlyPointsClearButDoNotHit) {
