@@ -37,6 +37,7 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <chrono>
@@ -358,13 +359,28 @@ class OctomapFusion final : public Component {
       hi = hi.cwiseMax(cap.axis.a.cwiseMax(cap.axis.b) + Eigen::Vector3d::Constant(r));
     }
     const Eigen::Vector3f lo_f = lo.cast<float>(), hi_f = hi.cast<float>();
+    // Then each capsule's own box (a nanometre wider than the capsule and the padding: a point
+    // outside it is farther than the padding, rounding included) before its distance; the first
+    // capsule within the padding settles the point.
+    std::array<Eigen::AlignedBox3d, geometry::kMaxCapsules> boxes;
+    for (int c = 0; c < pose_.capsule_count; ++c) {
+      const auto& cap = pose_.capsules[c];
+      const Eigen::Vector3d r = Eigen::Vector3d::Constant(cap.radius + padding_ + 1e-9);
+      boxes[c] = Eigen::AlignedBox3d(cap.axis.a.cwiseMin(cap.axis.b) - r, cap.axis.a.cwiseMax(cap.axis.b) + r);
+    }
     std::size_t filtered = 0;
     for (std::size_t i = 0; i < points_.size(); ++i) {
       const Eigen::Vector3f& p = points_[i];
       if ((p.array() < lo_f.array()).any() || (p.array() > hi_f.array()).any()) continue;
-      if (geometry::distance_to_capsules(pose_, p.cast<double>()) < padding_) {
-        hit_[i] = 0;
-        ++filtered;
+      const Eigen::Vector3d x = p.cast<double>();
+      for (int c = 0; c < pose_.capsule_count; ++c) {
+        if (!boxes[c].contains(x)) continue;
+        const auto& cap = pose_.capsules[c];
+        if (geometry::segment_point(cap.axis, x).distance - cap.radius < padding_) {
+          hit_[i] = 0;
+          ++filtered;
+          break;
+        }
       }
     }
     return filtered;
