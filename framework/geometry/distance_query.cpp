@@ -426,8 +426,11 @@ void DistanceQuery::smooth_witnesses(const Core* cores, std::size_t candidates, 
       if (!sum) continue;
       const Witness& w = result.witnesses[sum->witness];
       const double limit = w.distance + band;
-      if (plane && core.face_bound(v.center(i)) - core.radius - half_diagonal >= limit) continue;
-      if (core.to_point(v.center(i)).distance - core.radius - half_diagonal >= limit) continue;
+      // The arm plane's cheap bound only: its exact point distance, a link's prefilter, would turn
+      // away few of the voxels this close and cost a third of the box distance that follows.
+      if (plane ? core.face_bound(v.center(i)) - core.radius - half_diagonal >= limit
+                : core.to_point(v.center(i)).distance - core.radius - half_diagonal >= limit)
+        continue;
       const ClosestPair pair = core.to_box(v.voxel_box(i));
       if (!(pair.distance > core.radius + kTouching)) continue;
       const double d = pair.distance - core.radius;
