@@ -20,14 +20,16 @@ nodes:
     params:
       rate_hz: 30
       clear_range: 1.5
-  # Fusion sends the voxels that changed (a full map every tenth): most scans of a still world
-  # change nothing, and the monitor's map is the same voxel for voxel. Changes must not be lost:
-  # the map connection below keeps every one.
+  # Fusion sends the voxels that changed (a full map every hundredth: each costs an encoding and
+  # a decoding of the whole tree): most scans of a still world change nothing, and the monitor's
+  # map is the same voxel for voxel. Changes must not be lost: the map connection below keeps
+  # every one.
   fusion:
     params:
       cast_rays: false
       seen_through_bin_mrad: 10.0
       incremental: true
+      full_every: 100
   monitor:
     params:
       map_latency_ms: 34
