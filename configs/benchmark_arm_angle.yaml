@@ -48,13 +48,15 @@ nodes:
       nullspace_avoidance:
         approach_lead_ms: 200
         max_joint_acceleration_ratio: 1.5
-  # The recorder drains its six queues once a cycle, on the cycle's last sample (the command),
-  # instead of on each of the six: the same rows, 12 takes a cycle instead of some 40.
+  # The recorder drains its six queues once every ten cycles, on the cycle's last sample (the
+  # command), instead of on each of the six every cycle: the same rows, some 7 takes a cycle
+  # instead of some 40 (its connections keep 2000 samples).
   recorder:
     trigger: [command]
     dispatch: inline
     params:
       output_dir: recordings/benchmark_arm_angle
       decimation: 10
+      drain_every: 10
 connections:
   - {from: fusion.map, to: monitor.map, qos: {depth: 50}}

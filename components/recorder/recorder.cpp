@@ -163,6 +163,9 @@ class Recorder final : public Component {
                       "folder of the CSV files, created if missing, relative to the working directory; files in it "
                       "are overwritten")
         .param_int("decimation", 1, 1, 1000000, "write every Nth sample of each port (1: all)")
+        .param_int("drain_every", 1, 1, 1000,
+                   "take the waiting samples every Nth step (1: every step); the connections must keep N "
+                   "steps' samples")
         .param_bool("mcap", false, "also write <output_dir>/recording.mcap (ROS /joint_states and /tf, every port as CDR)")
         .param_string("urdf", "", {},
                       "the arm, for the MCAP file's joint names and /tf (relative: to the graph's folder; validate "
@@ -194,6 +197,7 @@ class Recorder final : public Component {
     }
     std::filesystem::create_directories(dir, ec);
     if (ec) return Status::Invalid("output_dir '" + dir.string() + "': cannot create: " + ec.message());
+    drain_every_ = static_cast<std::uint64_t>(ctx.params().get_int("drain_every"));
     for (auto& log : logs_) {
       if (std::string e = log->open(dir, ctx.params().get_int("decimation")); !e.empty()) {
         return Status::Invalid("output_dir: " + e);
@@ -207,6 +211,9 @@ class Recorder final : public Component {
   }
 
   StepResult step(const StepInfo&) override {
+    // Every Nth step: the same samples, in the same order, in fewer takes (each take of a
+    // queue ends with one that finds it empty).
+    if (++steps_ % drain_every_ != 0) return StepResult::kOk;
     for (auto& log : logs_) log->drain();
     return StepResult::kOk;
   }
@@ -281,6 +288,7 @@ class Recorder final : public Component {
 
   Context* ctx_ = nullptr;
   std::vector<std::unique_ptr<PortLog>> logs_;
+  std::uint64_t drain_every_ = 1, steps_ = 0;
   std::unique_ptr<recorder::McapRecording> mcap_;  // the logs write into it (mcap: true)
   std::shared_ptr<spdlog::logger> logger_;
 };

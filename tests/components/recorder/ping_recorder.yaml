@@ -1,4 +1,5 @@
-# Recorder test graph: a 1 kHz JointState source recorded twice, every sample and every 10th.
+# Recorder test graph: a 1 kHz JointState source recorded twice, every sample and every 10th. The
+# first takes its queue every 7th step only (drain_every): still every sample, in order.
 graph: ping_recorder
 nodes:
   ping:
@@ -9,7 +10,7 @@ nodes:
     plugin: recorder
     trigger: [joint_state]
     dispatch: thread
-    params: {output_dir: recordings/ping}
+    params: {output_dir: recordings/ping, drain_every: 7}
   recorder_every_10th:
     plugin: recorder
     trigger: [joint_state]

@@ -1,6 +1,6 @@
 // The recorder in a real graph run by the CLI (domain 21): ping at 1 kHz -> recorder for 1.5 s.
 // Every sample lands in the CSV (consecutive cycles from the first on, at least 50 rows whatever
-// the machine's load), values parse and match the source's signal, decimation keeps every 10th
+// the machine's load, the queue taken every 7th step only), values parse and match the source's signal, decimation keeps every 10th
 // of the full recording's cycles, and a folder that cannot be created fails configure by name.
 #include <gtest/gtest.h>
 
