@@ -19,9 +19,10 @@ set(FIXTURE_TARGETS fixture_status_sink fixture_throws_on_configure fixture_twin
 selfmotion_add_test(runtime_parameters_test SOURCES parameters_test.cpp LIBRARIES selfmotion::runtime)
 
 selfmotion_add_test(runtime_duration_histogram_test SOURCES duration_histogram_test.cpp LIBRARIES selfmotion::runtime)
-# The node threads' wake-up signal, a header internal to the runtime.
+# The node threads' wake-up signal (selfmotion/runtime/wakeup.hpp).
 selfmotion_add_test(runtime_wakeup_test SOURCES wakeup_test.cpp LIBRARIES selfmotion::runtime)
-target_include_directories(runtime_wakeup_test PRIVATE ${PROJECT_SOURCE_DIR}/framework/runtime)
+# InputPort's takes on real readers.
+selfmotion_add_test(runtime_ports_test SOURCES ports_test.cpp LIBRARIES selfmotion::runtime)
 
 selfmotion_add_test(runtime_plugin_loader_test SOURCES plugin_loader_test.cpp LIBRARIES selfmotion::runtime)
 target_compile_definitions(runtime_plugin_loader_test PRIVATE FIXTURE_PLUGIN_DIR="${FIXTURES}")

@@ -19,7 +19,7 @@ namespace selfmotion {
 
 class InputPortBase {
  public:
-  InputPortBase(const PortSpec& spec, dds_entity_t reader) : spec_(spec), reader_(reader) {}
+  InputPortBase(const PortSpec& spec, dds_entity_t reader);
   virtual ~InputPortBase() = default;
   const PortSpec& spec() const { return spec_; }
   bool connected() const { return reader_ > 0; }
@@ -32,6 +32,9 @@ class InputPortBase {
   int take_newest(void* sample);
   const PortSpec& spec_;
   dds_entity_t reader_;
+  // The reader keeps one sample at most (KEEP_LAST 1, and the topics have no keys): one take
+  // empties it, without a second to find it empty.
+  bool keeps_one_ = false;
   std::atomic<std::uint64_t> received_{0};
 };
 
@@ -60,10 +63,12 @@ class InputPort : public InputPortBase {
     void* ptr = &scratch;
     dds_sample_info_t info;
     while (reader_ > 0 && dds_take(reader_, &ptr, &info, 1, 1) > 0) {
-      if (!info.valid_data) continue;
-      received_.fetch_add(1, std::memory_order_relaxed);
-      f(static_cast<const T&>(scratch));
-      ++n;
+      if (info.valid_data) {
+        received_.fetch_add(1, std::memory_order_relaxed);
+        f(static_cast<const T&>(scratch));
+        ++n;
+      }
+      if (keeps_one_) break;
     }
     return n;
   }
