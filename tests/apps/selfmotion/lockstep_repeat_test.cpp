@@ -59,7 +59,8 @@ bool machine_dependent(const std::string& key) {
                                                 "sim.steps",      "sim.torque_frames", "fusion.clouds_fused",
                                                 "controller.frames_used"};
   return kCounts.count(key) > 0 || key.find("step_time") != std::string::npos ||
-         key.find("wait_max_ms") != std::string::npos || key.find("solve_ms") != std::string::npos;
+         key.find("wait_max_ms") != std::string::npos || key.find("wait_total_ms") != std::string::npos ||
+         key.find("solve_ms") != std::string::npos;
 }
 
 std::vector<std::string> lines(const std::string& path) {
