@@ -29,7 +29,9 @@
 // only the occupied voxels it saw through, at the cost of the hits and one projection per
 // occupied voxel instead of one tree update per voxel every ray crosses (some 340k a 160 x 120
 // scan at 5 mm). The tree then knows what is occupied, not what is free: fine for every reader
-// that takes only its occupied voxels (geometry::OccupiedMap: the monitor, the planner).
+// that takes only its occupied voxels (geometry::OccupiedMap: the monitor, the planner). A
+// voxel's projection from a sensor pose (its bin and range) is kept for the last four poses, so
+// a still camera projects each voxel once, when it becomes occupied.
 //
 // Change tracking (for incremental map updates): every voxel whose state (unknown, free,
 // occupied) changed is remembered until take_changes().
