@@ -17,5 +17,5 @@ nodes:
     dispatch: thread
     params: {output_dir: recordings/ping_10, decimation: 10}
 connections:
-  - {from: ping.out, to: recorder.joint_state, qos: {depth: 1000}}
+  - {from: ping.out, to: recorder.joint_state, qos: {depth: 7000}}  # the whole run: a late step loses nothing
   - {from: ping.out, to: recorder_every_10th.joint_state, qos: {depth: 1000}}
