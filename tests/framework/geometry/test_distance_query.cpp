@@ -139,6 +139,20 @@ void random_q(std::mt19937_64& gen, sa::Vector7& q) {
   for (int i = 0; i < 7; ++i) q[i] = u(gen);
 }
 
+// The arm's parts at q.
+sg::ArmPose posed_at(const sg::ArmGeometry& geometry, sa::ArmData& data, const sa::Vector7& q) {
+  sa::forward_kinematics(model(), data, q);
+  sg::ArmPose pose;
+  sg::pose_arm(geometry, data, pose);
+  return pose;
+}
+
+std::vector<sg::VoxelKey> voxels_of(const std::vector<Obstacle>& obstacles) {
+  std::vector<sg::VoxelKey> all;
+  for (const Obstacle& o : obstacles) all.insert(all.end(), o.voxels.begin(), o.voxels.end());
+  return all;
+}
+
 }  // namespace
 
 TEST(DistanceQuery, MatchesBruteForceOnRandomMapsAndPoses) {
@@ -151,13 +165,10 @@ TEST(DistanceQuery, MatchesBruteForceOnRandomMapsAndPoses) {
   for (int trial = 0; trial < 24; ++trial) {
     sa::Vector7 q;
     random_q(gen, q);
-    sa::forward_kinematics(model(), data, q);
-    sg::ArmPose pose;
-    sg::pose_arm(geometry, data, pose);
+    const sg::ArmPose pose = posed_at(geometry, data, q);
     const Vec3 around = (pose.plane.a + pose.plane.b + pose.plane.c) / 3.0;
     const std::vector<Obstacle> obstacles = random_map(gen, around, 10);
-    std::vector<sg::VoxelKey> all;
-    for (const Obstacle& o : obstacles) all.insert(all.end(), o.voxels.begin(), o.voxels.end());
+    const std::vector<sg::VoxelKey> all = voxels_of(obstacles);
     auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, all);
     ASSERT_EQ(voxels->cluster_count(), obstacles.size());
     sg::DistanceQuery query(voxels, {});
@@ -616,12 +627,9 @@ TEST(DistanceQuery, ARunAlongAPathAnswersAsAFreshQueryAtEachPose) {
   for (int trial = 0; trial < 6; ++trial) {
     sa::Vector7 q;
     random_q(gen, q);
-    sa::forward_kinematics(model(), data, q);
-    sg::ArmPose pose;
-    sg::pose_arm(geometry, data, pose);
+    sg::ArmPose pose = posed_at(geometry, data, q);
     const Vec3 around = (pose.plane.a + pose.plane.b + pose.plane.c) / 3.0;
-    std::vector<sg::VoxelKey> all;
-    for (const Obstacle& o : random_map(gen, around, 10)) all.insert(all.end(), o.voxels.begin(), o.voxels.end());
+    const std::vector<sg::VoxelKey> all = voxels_of(random_map(gen, around, 10));
     auto voxels = std::make_shared<const sg::VoxelObstacles>(kRes, all);
     sg::DistanceQuery reused(voxels, {});
     sa::Vector7 dq;
@@ -631,8 +639,7 @@ TEST(DistanceQuery, ARunAlongAPathAnswersAsAFreshQueryAtEachPose) {
     for (int k = 0; k < 120; ++k) {
       q += step * dq;
       if (k == 60) q += 0.3 * dq;  // and a jump
-      sa::forward_kinematics(model(), data, q);
-      sg::pose_arm(geometry, data, pose);
+      pose = posed_at(geometry, data, q);
       sg::DistanceOptions options{d_max, 8};
       options.witness_band_voxels = (k / 20) % 2 ? 0.0 : 2.0;
       sg::DistanceResult a, b;
