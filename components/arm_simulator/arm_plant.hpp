@@ -84,9 +84,18 @@ class ArmPlant {
   std::uint64_t contact_searches_skipped() const noexcept { return steps_ - contact_searches_; }
 
   const SimModel& sim_model() const { return *sim_; }
-  // The plant's own model copy and data, for tests and benchmarks that change options.
-  mjModel* model() noexcept { return model_; }
-  mjData* data() noexcept { return data_; }
+  // The plant's own model copy and data, for tests and benchmarks that change options. Writable
+  // access forgets compute_truth's verdict on contacts: the next step measures again.
+  mjModel* model() noexcept {
+    checked_at_ = ~std::uint64_t{0};
+    return model_;
+  }
+  mjData* data() noexcept {
+    checked_at_ = ~std::uint64_t{0};
+    return data_;
+  }
+  const mjModel* model() const noexcept { return model_; }
+  const mjData* data() const noexcept { return data_; }
 
  private:
   void apply(const Vector7& tau) noexcept;
@@ -102,7 +111,7 @@ class ArmPlant {
   std::array<Primitive, kMaxTruthObstacles> primitives_{};
   std::uint64_t steps_ = 0;
   bool checkable_ = false;  // every geom that can collide is an arm capsule or an obstacle
-  // compute_truth's verdict for the state after step clear_checked_at_ (reused by the next step).
+  // compute_truth's verdict on contacts for the state after step checked_at_ (the next step reuses it).
   std::uint64_t checked_at_ = ~std::uint64_t{0};
   bool checked_clear_ = false;
   std::uint64_t contact_searches_ = 0;

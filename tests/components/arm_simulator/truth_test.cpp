@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <utility>
 
 #include "arm_plant.hpp"
 #include "distance.hpp"
@@ -224,10 +225,11 @@ obstacles:
     sim::pose_obstacles(*model, d, d->time);
     mj_step(m, d);
     if (k % 2 == 0) plant.compute_truth(t);  // the verdict of every other step is reused
-    for (int i = 0; i < m->nq; ++i) mismatches += plant.data()->qpos[i] != d->qpos[i];
-    for (int i = 0; i < m->nv; ++i) mismatches += plant.data()->qvel[i] != d->qvel[i];
+    const mjData* ours = std::as_const(plant).data();  // read only: the reused verdict stays
+    for (int i = 0; i < m->nq; ++i) mismatches += ours->qpos[i] != d->qpos[i];
+    for (int i = 0; i < m->nv; ++i) mismatches += ours->qvel[i] != d->qvel[i];
     contact_steps += d->ncon > 0;
-    ASSERT_EQ(plant.data()->ncon, d->ncon) << "step " << k;
+    ASSERT_EQ(ours->ncon, d->ncon) << "step " << k;
   }
   mj_deleteData(d);
   mj_deleteModel(m);
