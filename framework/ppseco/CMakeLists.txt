@@ -1,5 +1,5 @@
 # selfmotion_ppseco: the PPSeCo bus between host and joints (docs/PPSECO.md): frame codec,
-# CRC-32C, transports (UDP, character device), link counters and the driver's state machine.
+# CRC-32C, transports (UDP, character device, in-process), link counters and the driver's state machine.
 # Standard library and POSIX only, so the simulator and the driver can both link it.
 add_library(selfmotion_ppseco SHARED
   command_builder.cpp
@@ -9,6 +9,7 @@ add_library(selfmotion_ppseco SHARED
   driver_state_machine.cpp
   enumeration_codec.cpp
   frame_header.cpp
+  in_process_link.cpp
   link_counters.cpp
   status_codec.cpp
   transport.cpp

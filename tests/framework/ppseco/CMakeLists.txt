@@ -5,7 +5,7 @@ selfmotion_add_test(ppseco_codec_test
   LABELS ppseco
   TIMEOUT 60)
 selfmotion_add_test(ppseco_transport_test
-  SOURCES udp_transport_test.cpp device_transport_test.cpp
+  SOURCES udp_transport_test.cpp device_transport_test.cpp in_process_link_test.cpp
   LIBRARIES selfmotion::ppseco
   LABELS ppseco
   TIMEOUT 60)

@@ -13,6 +13,7 @@
 #include "selfmotion/ppseco/command_builder.hpp"
 #include "selfmotion/ppseco/device_transport.hpp"
 #include "selfmotion/ppseco/driver_state_machine.hpp"
+#include "selfmotion/ppseco/in_process_link.hpp"
 #include "selfmotion/ppseco/link_counters.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
 
@@ -107,6 +108,15 @@ TEST(Realtime, TransportsAllocateNothingOnceOpen) {
   std::array<std::uint8_t, kMaxFrameSize> wire{};
   std::array<std::uint8_t, kMaxFrameSize> received{};
   const std::size_t size = encode(EnumerationRequest{1, 2}, wire);
+  const auto link = InProcessLink::named("realtime_test");
+  const auto in_process_host = link->host_end();
+  const auto in_process_joints = link->joint_end();
+  struct Answer final : FrameHandler {
+    Transport* joints = nullptr;
+    void on_frame(std::span<const std::uint8_t> frame) noexcept override { joints->send(frame); }
+  } answer;
+  answer.joints = in_process_joints.get();
+  ASSERT_TRUE(link->attach(&answer));
 
   int failures = 0;  // counted, not asserted, inside the guard: a failing assertion allocates
   AllocationGuard guard;
@@ -117,7 +127,12 @@ TEST(Realtime, TransportsAllocateNothingOnceOpen) {
     failures += device_joints.receive(received, 2s).status != TransportStatus::ok;
   }
   failures += joints.receive(received, 0us).status != TransportStatus::timeout;
+  // The in-process link: the host's send runs the handler, which answers through the joints' end.
+  failures += in_process_host->send(std::span(wire).first(size)).status != TransportStatus::ok;
+  failures += in_process_host->receive(received, 0us).status != TransportStatus::ok;
+  failures += in_process_host->receive(received, 0us).status != TransportStatus::timeout;
   const int allocations = guard.allocations();
+  link->detach(&answer);
   EXPECT_EQ(failures, 0);
   EXPECT_EQ(allocations, 0);
 }
