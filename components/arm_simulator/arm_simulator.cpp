@@ -1,22 +1,25 @@
 // arm_simulator: the physical arm on the PPSeCo bus, simulated with MuJoCo (docs/components/
-// arm_simulator.md). The joints' controllers answer the driver's UDP frames on 127.0.0.1; the
-// ground truth goes out on DDS.
+// arm_simulator.md). The joints' controllers answer the driver's UDP frames on 127.0.0.1 (or, in
+// lockstep, its frames handed over in the process: transport in_process); the ground truth goes
+// out on DDS.
 //
 // Ports:   truth             (SimTruth)    true distance from the arm's capsules to each scene
 //                                          obstacle, least distance, contacts; every truth_every
 //                                          physics steps
 //          joint_state_truth (JointState)  the simulated joints (q, q_dot, torque, status bits),
 //                                          same rate; for tests and recorders, not for control
-// Params:  urdf, scene, geometry (relative to the graph file's folder), link_radius, q0_deg, local_port, peer_port, timestep,
+// Params:  urdf, scene, geometry (relative to the graph file's folder), link_radius, q0_deg, transport, local_port,
+//          peer_port, link, timestep,
 //          integrator, gravity, mass_scale, inertia_scale, viscous_friction, coulomb_friction,
 //          armature, enforce_limits, hold_timeconst, watchdog_cycles, the fault injection
 //          (command_/status_ drop, corrupt, delay probabilities, status_delay_cycles,
 //          fault_seed, silent_joint, silent_after_cycles, silent_mode), truth_every
 // Activity: the bus runs on the component's own thread, started in activate(): in lockstep
 //          graphs it blocks on the socket and steps once per host cycle; in realtime graphs it
-//          keeps its own 1 kHz clock. The graph's `rate:` (10 Hz is plenty) only drives a
-//          supervising step that reports the link counters. The node's `realtime:` priority
-//          and CPU apply to the bus thread as well.
+//          keeps its own 1 kHz clock. With transport in_process (lockstep only) there is no bus
+//          thread: the driver's thread runs the joints' side inside its send. The graph's
+//          `rate:` (10 Hz is plenty) only drives a supervising step that reports the link
+//          counters. The node's `realtime:` priority and CPU apply to the bus thread as well.
 // Real-time: the bus thread allocates nothing, takes no locks of its own and never throws;
 //          configure() builds the MuJoCo model (not real-time).
 #include <pthread.h>
@@ -30,6 +33,7 @@
 
 #include "bus_simulator.hpp"
 #include "selfmotion/arm/limits.hpp"
+#include "selfmotion/ppseco/in_process_link.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/runtime/clock.hpp"
@@ -64,7 +68,7 @@ std::string path_param(const Context& ctx, const char* name) {
 
 }  // namespace
 
-class ArmSimulator final : public Component, private sim::StepObserver {
+class ArmSimulator final : public Component, private sim::StepObserver, private ppseco::FrameHandler {
  public:
   static PluginManifest manifest() {
     return ManifestBuilder("arm_simulator", PluginKind::kComponent,
@@ -90,8 +94,13 @@ class ArmSimulator final : public Component, private sim::StepObserver {
                       "to each child link's origin)")
         .param_doubles("q0_deg", std::vector<double>(7, 0.0), 7, -360, 360, "deg", "initial joint positions")
         .from_section("robot.q0_deg")
-        .param_int("local_port", ppseco::kDefaultJointPort, 1, 65535, "UDP port of the joints on 127.0.0.1")
-        .param_int("peer_port", ppseco::kDefaultHostPort, 1, 65535, "UDP port of the driver on 127.0.0.1")
+        .param_string("transport", "udp", {"udp", "in_process"},
+                      "udp: the driver's frames as datagrams on 127.0.0.1, answered on the bus thread; in_process "
+                      "(lockstep only): a driver in this process hands its frames over on its own thread "
+                      "(docs/PPSECO.md, Transports)")
+        .param_int("local_port", ppseco::kDefaultJointPort, 1, 65535, "udp: port of the joints on 127.0.0.1")
+        .param_int("peer_port", ppseco::kDefaultHostPort, 1, 65535, "udp: port of the driver on 127.0.0.1")
+        .param_string("link", "ppseco", {}, "in_process: the link's name, the driver's `link`")
         .param_double("timestep", 0.001, 1e-4, 0.01, "s", "integration step = one bus cycle = one joint tick")
         .param_string("integrator", "rk4", {"euler", "rk4", "implicit"},
                       "MuJoCo integrator: euler (MuJoCo's semi-implicit, damping implicit), rk4, implicit")
@@ -182,19 +191,35 @@ class ArmSimulator final : public Component, private sim::StepObserver {
       f.silent_after_cycles = static_cast<std::uint64_t>(p.get_int("silent_after_cycles"));
       f.silent_mode = p.get_string("silent_mode") == "frozen" ? sim::SilentMode::kFrozen : sim::SilentMode::kInternalFault;
 
-      ppseco::UdpTransportConfig uc;
-      uc.local = {"127.0.0.1", static_cast<std::uint16_t>(p.get_int("local_port"))};
-      uc.peer = {"127.0.0.1", static_cast<std::uint16_t>(p.get_int("peer_port"))};
-      transport_ = std::make_unique<ppseco::UdpTransport>(uc);
+      std::string joints_on;
+      if (p.get_string("transport") == "in_process") {
+        // The joints' side would run on the driver's thread and on the 1 kHz clock's at once.
+        if (!lockstep_) return Status::Invalid("parameter 'transport' (in_process): needs clock: lockstep");
+        link_ = ppseco::InProcessLink::named(p.get_string("link"));
+        transport_ = link_->joint_end();
+        joints_on = "in-process link '" + link_->name() + "'";
+      } else {
+        ppseco::UdpTransportConfig uc;
+        uc.local = {"127.0.0.1", static_cast<std::uint16_t>(p.get_int("local_port"))};
+        uc.peer = {"127.0.0.1", static_cast<std::uint16_t>(p.get_int("peer_port"))};
+        auto udp = std::make_unique<ppseco::UdpTransport>(uc);
+        joints_on = "127.0.0.1:" + std::to_string(udp->local_port());
+        transport_ = std::move(udp);
+      }
       bus_ = std::make_unique<sim::BusSimulator>(*plant_, *joints_, *transport_, f,
                                                  lockstep_ ? sim::Clocking::kLockstep : sim::Clocking::kRealtime);
       bus_->reset(q0_);
       if (const std::string e = contact_at_start(); !e.empty()) return Status::Invalid("q0_deg: " + e);
       bus_->set_observer(this);
-      logger_->info("{} in scene '{}' ({} obstacles), {} capsules{}, {} clock, joints on 127.0.0.1:{}",
-                    robot.arm->name(), scene.name, scene.obstacles.size(), plant_->sim_model().capsules().size(),
+      // Claimed at configure, so that a driver's activate finds its joints whatever the nodes' order.
+      if (link_ && !link_->attach(this)) {
+        return Status::Invalid("parameter 'link' (" + link_->name() +
+                               "): another arm_simulator in this process serves that link");
+      }
+      logger_->info("{} in scene '{}' ({} obstacles), {} capsules{}, {} clock, joints on {}", robot.arm->name(),
+                    scene.name, scene.obstacles.size(), plant_->sim_model().capsules().size(),
                     robot.geometry_path.empty() ? "" : " from " + robot.geometry_path,
-                    lockstep_ ? "lockstep" : "realtime", transport_->local_port());
+                    lockstep_ ? "lockstep" : "realtime", joints_on);
     } catch (const std::exception& e) {
       return Status::Error(e.what());
     }
@@ -203,6 +228,13 @@ class ArmSimulator final : public Component, private sim::StepObserver {
 
   Status activate() override {
     running_.store(true);
+    if (link_) {
+      // The driver's thread runs the joints' side; after a deactivate they listen again.
+      if (!link_->attach(this)) {
+        return Status::Error("parameter 'link' (" + link_->name() + "): another arm_simulator in this process serves that link");
+      }
+      return Status::Ok();
+    }
     thread_ = std::thread([this] {
       // The joints are hardware of their own: a node's `realtime:` settings go to the bus
       // thread too, so that the host's load does not delay the arm's answers.
@@ -234,6 +266,7 @@ class ArmSimulator final : public Component, private sim::StepObserver {
   Status deactivate() override {
     running_.store(false);
     if (thread_.joinable()) thread_.join();
+    if (link_) link_->detach(this);  // the joints stop listening, as the bus thread's end does
     if (!bus_) return Status::Ok();
     const sim::BusCounters c = bus_->counters();
     const std::string n = ctx_->node_name() + ".";
@@ -260,8 +293,10 @@ class ArmSimulator final : public Component, private sim::StepObserver {
                     plant_->time(), c.steps, c.rx_commands, c.rx_enumerations, c.rx_invalid, c.rx_dropped,
                     c.tx_dropped, c.rx_corrupted, c.tx_corrupted, c.tx_delayed);
     }
+    if (link_) link_->detach(this);
     bus_.reset();
     transport_.reset();
+    link_.reset();
     joints_.reset();
     plant_.reset();
     return Status::Ok();
@@ -312,7 +347,10 @@ class ArmSimulator final : public Component, private sim::StepObserver {
     return {};
   }
 
-  // Bus thread, after every physics step.
+  // In-process link: a frame from the driver, on the driver's thread.
+  void on_frame(std::span<const std::uint8_t> frame) noexcept override { bus_->on_datagram(frame); }
+
+  // Bus thread (in-process: the driver's), after every physics step.
   void on_step(std::uint64_t host_cycle, std::int64_t sim_time_ns) noexcept override {
     if (++steps_since_truth_ < truth_every_) return;
     steps_since_truth_ = 0;
@@ -347,7 +385,8 @@ class ArmSimulator final : public Component, private sim::StepObserver {
   OutputPort<msg::JointState>* joints_out_ = nullptr;
   std::unique_ptr<sim::ArmPlant> plant_;
   std::unique_ptr<sim::JointSide> joints_;
-  std::unique_ptr<ppseco::UdpTransport> transport_;
+  std::shared_ptr<ppseco::InProcessLink> link_;  // transport in_process
+  std::unique_ptr<ppseco::Transport> transport_;
   std::unique_ptr<sim::BusSimulator> bus_;
   sim::Vector7 q0_ = sim::Vector7::Zero();
   sim::Truth truth_;

@@ -11,6 +11,7 @@
 #include "selfmotion/arm/model.hpp"
 #include "selfmotion/geometry/file_rules.hpp"
 #include "selfmotion/ppseco/device_transport.hpp"
+#include "selfmotion/ppseco/in_process_link.hpp"
 #include "selfmotion/ppseco/udp_transport.hpp"
 #include "selfmotion/runtime/clock.hpp"
 
@@ -50,10 +51,12 @@ PluginManifest PpsecoDriver::manifest() {
                                 false)
       .output<msg::JointState>("joint_state", "q, q_dot, measured torque, status bits, driver state; every cycle")
       .output<msg::Health>("health", "bus counters and the driver state, at health_rate_hz")
-      .param_string("transport", std::string("udp"), {"udp", "device"},
-                    "udp: the simulator on 127.0.0.1; device: the joints' device (hardware)")
+      .param_string("transport", std::string("udp"), {"udp", "in_process", "device"},
+                    "udp: the simulator on 127.0.0.1; in_process (lockstep only): a simulator in this process, "
+                    "run on this node's thread (docs/PPSECO.md, Transports); device: the joints' device (hardware)")
       .param_int("local_port", 47101, 0, 65535, "udp: the driver's port on 127.0.0.1 (0: any free port)")
       .param_int("peer_port", 47102, 1, 65535, "udp: the joints' (simulator's) port on 127.0.0.1")
+      .param_string("link", std::string("ppseco"), {}, "in_process: the link's name, the simulator's `link`")
       .param_string("device", std::string("/dev/ppseco0"), {},
                     "device: path of the joints' device (a packet device, or a byte stream such as a pty)")
       .param_string("urdf", std::string(), {},
@@ -161,6 +164,12 @@ Status PpsecoDriver::configure(Context& ctx) {
       auto t = std::make_unique<ppseco::UdpTransport>(udp);
       log_->info("PPSeCo over UDP: 127.0.0.1:{} <-> 127.0.0.1:{}", t->local_port(), udp.peer.port);
       transport = std::move(t);
+    } else if (kind == "in_process") {
+      // The realtime loop's timing (status_wait_us) means nothing when the joints answer inside send.
+      if (!lockstep_) return Status::Invalid("parameter 'transport' (in_process): needs clock: lockstep");
+      in_process_ = ppseco::InProcessLink::named(p.get_string("link"));
+      transport = in_process_->host_end();
+      log_->info("PPSeCo over the in-process link '{}'", in_process_->name());
     } else {
       transport = std::make_unique<ppseco::DeviceTransport>(p.get_string("device"));
       log_->info("PPSeCo over device {}", p.get_string("device"));
@@ -173,6 +182,13 @@ Status PpsecoDriver::configure(Context& ctx) {
 }
 
 Status PpsecoDriver::activate() {
+  // Every node is configured before any is activated: a simulator of this process has claimed
+  // the link by now, or none will.
+  if (in_process_ && !in_process_->attached()) {
+    return Status::Invalid("parameter 'link' (" + in_process_->name() +
+                           "): no arm_simulator in this process serves that link (transport in_process needs the "
+                           "simulator on the driver's host, with the same link)");
+  }
   link_->reset();
   kept_ = {};
   published_.fill({});
@@ -214,6 +230,7 @@ Status PpsecoDriver::deactivate() {
 
 Status PpsecoDriver::cleanup() {
   link_.reset();
+  in_process_.reset();
   return Status::Ok();
 }
 

@@ -1,5 +1,6 @@
 // ppseco_driver: the host end of the PPSeCo bus (docs/PPSECO.md). Wires a transport (UDP on
-// loopback to the arm simulator, or the joints' device) and the graph's ports to
+// loopback to the arm simulator, an in-process link to a simulator in the same process, or the
+// joints' device) and the graph's ports to
 // ppseco::DriverStateMachine, which makes every decision; this component does the I/O and the
 // checks around it. Behaviour in words: docs/components/ppseco_driver.md.
 //
@@ -10,7 +11,7 @@
 //                                          stamp.cycle = the status frame's cycle
 //             health        Health        at health_rate_hz: crc_errors, dropped (sequence
 //                                          gaps), timeouts, rejected (commands), state
-// Params      transport (udp | device), local_port, peer_port, device, urdf / effort_limits,
+// Params      transport (udp | in_process | device), local_port, peer_port, link, device, urdf / effort_limits,
 //             max_state_age_cycles (K), command_timeout_cycles, link_loss_cycles,
 //             enable_timeout_cycles, fault_clear_cycles, watchdog_cycles, period_us,
 //             status_wait_us, lockstep_wait_ms, health_rate_hz, log_throttle_s
@@ -66,6 +67,7 @@
 
 #include "bus_link.hpp"
 #include "command_check.hpp"
+#include "selfmotion/ppseco/in_process_link.hpp"
 #include "selfmotion/runtime/component.hpp"
 #include "selfmotion/runtime/duration_histogram.hpp"
 
@@ -143,6 +145,7 @@ class PpsecoDriver final : public Component {
   std::uint32_t startup_cycles_ = 264;
   ppseco_driver::CommandLimits limits_;
   std::unique_ptr<ppseco_driver::BusLink> link_;
+  std::shared_ptr<ppseco::InProcessLink> in_process_;  // transport in_process: to check its joints are there
 
   // Loop state (step thread only).
   ppseco::ControllerSetpoint kept_;

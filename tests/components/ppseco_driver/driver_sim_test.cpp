@@ -6,7 +6,9 @@
 //  - a joint of the simulator that falls silent (frozen status) brings the driver to safe hold,
 //    naming the joint;
 //  - lockstep runs give the same recorded trajectory (a swinging arm), bit for bit, on an idle
-//    machine and on one loaded with busy loops.
+//    machine and on one loaded with busy loops;
+//  - the in-process link gives the UDP run's trajectory bit for bit, accounts for every injected
+//    loss of an answer exactly, and is refused where it cannot work.
 // The tip position is the project's forward kinematics of the simulator's true joint angles.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -244,6 +246,84 @@ TEST(PpsecoDriverWithSimulator, LockstepGivesTheSameTrajectoryOnAnIdleAndOnALoad
                                    [](std::uint64_t c, std::int64_t) { return c >= kFirstTorqueCycle; });
   EXPECT_GT(swing.max_drift_m, 0.05) << "the compared trajectory should move";
   std::printf("the compared trajectory: tip moved up to %.3f m\n", swing.max_drift_m);
+}
+
+// The rows of one recording file of two runs, cycles 1..last, compared line by line.
+void expect_same_rows(const std::string& dir_a, const std::string& dir_b, const char* file, std::uint64_t last) {
+  const auto a = rows_up_to(read_csv(dir_a + file), last);
+  const auto b = rows_up_to(read_csv(dir_b + file), last);
+  ASSERT_GE(a.size(), last - 5) << file;
+  ASSERT_EQ(a.size(), b.size()) << file;
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differing += a[i] == b[i] ? 0 : 1;
+  EXPECT_EQ(differing, 0u) << file << ": first rows " << a.front() << " / " << b.front();
+}
+
+const std::vector<std::string> kInProcess = {"sim.transport=in_process", "driver.transport=in_process"};
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+TEST(PpsecoDriverWithSimulator, TheInProcessLinkGivesTheUdpRunBitForBit) {
+  const GraphRun udp = run_lockstep("/tmp/ppseco_driver_sim_udp", kSwingingRun);
+  ASSERT_EQ(udp.process.exit_code, 0) << udp.process.out;
+  const GraphRun in_process = run_lockstep("/tmp/ppseco_driver_sim_in_process", with(kSwingingRun, kInProcess));
+  ASSERT_EQ(in_process.process.exit_code, 0) << in_process.process.out;
+  EXPECT_NE(in_process.process.out.find("in-process link 'ppseco'"), std::string::npos) << in_process.process.out;
+  for (const char* file : {"/state/joint_state.csv", "/truth/joint_state.csv"})
+    expect_same_rows("/tmp/ppseco_driver_sim_udp", "/tmp/ppseco_driver_sim_in_process", file, kShortLast);
+  EXPECT_EQ(summary_int(in_process.summary, "driver.status_timeouts"), 0);
+}
+
+TEST(PpsecoDriverWithSimulator, OverTheInProcessLinkEveryLostAnswerIsOneTimeout) {
+  // Answers lost or corrupted on their way to the driver, from the simulator's seeded generator:
+  // no answer is ever late in-process, so each loss is one status timeout of the driver, and each
+  // corruption one CRC error. All but one: the answer to the frame that powers the joints down
+  // at the end is never read (how many cycles run before it varies with the stop, so which frame
+  // the generator's decisions fall on does too).
+  const std::string dir = "/tmp/ppseco_driver_sim_in_process_lossy";
+  const GraphRun r = run_lockstep(dir, with(with(kSwingingRun, kInProcess),
+                                            {"sim.status_drop_probability=0.003", "sim.status_corrupt_probability=0.003",
+                                             "sim.fault_seed=11"}));
+  ASSERT_EQ(r.process.exit_code, 0) << r.process.out;
+  const std::int64_t drops = summary_int(r.summary, "sim.injected_drops");
+  const std::int64_t corruptions = summary_int(r.summary, "sim.injected_corruptions");
+  EXPECT_GT(drops, 0);
+  EXPECT_GT(corruptions, 0);
+  const std::int64_t crc_errors = summary_int(r.summary, "driver.crc_errors");
+  const std::int64_t timeouts = summary_int(r.summary, "driver.status_timeouts");
+  EXPECT_TRUE(crc_errors == corruptions || crc_errors + 1 == corruptions) << crc_errors << " / " << corruptions;
+  EXPECT_TRUE(timeouts == drops + corruptions || timeouts + 1 == drops + corruptions)
+      << timeouts << " / " << drops << " + " << corruptions;
+  std::printf("in-process, lossy: %lld answers dropped, %lld corrupted; driver: %lld timeouts, %lld CRC errors\n",
+              static_cast<long long>(drops), static_cast<long long>(corruptions),
+              static_cast<long long>(summary_int(r.summary, "driver.status_timeouts")),
+              static_cast<long long>(summary_int(r.summary, "driver.crc_errors")));
+}
+
+TEST(PpsecoDriverWithSimulator, AnInProcessLinkNobodyServesIsRefusedBeforeAnyFrame) {
+  const std::string dir = "/tmp/ppseco_driver_sim_in_process_unserved";
+  const GraphRun r = run_lockstep(dir, with(kSwingingRun, {"sim.transport=in_process", "sim.link=left",
+                                                           "driver.transport=in_process", "driver.link=right"}));
+  EXPECT_EQ(r.process.exit_code, 2) << r.process.out;
+  EXPECT_NE(r.process.out.find("node 'driver' failed to activate: parameter 'link' (right): no arm_simulator in this "
+                               "process serves that link"),
+            std::string::npos)
+      << r.process.out;
+}
+
+TEST(PpsecoDriverWithSimulator, TheInProcessLinkIsRefusedInARealtimeGraph) {
+  const std::string dir = "/tmp/ppseco_driver_sim_in_process_realtime";
+  std::filesystem::remove_all(dir);
+  const GraphRun r = run_graph("sim_gravity_realtime.yaml", kDomain, with(bus_sets(dir), {"sim.transport=in_process"}),
+                               1.0, dir + "_summary.json", 60);
+  EXPECT_EQ(r.process.exit_code, 2) << r.process.out;
+  EXPECT_NE(r.process.out.find("node 'sim' failed to configure: parameter 'transport' (in_process): needs clock: "
+                               "lockstep"),
+            std::string::npos)
+      << r.process.out;
 }
 
 }  // namespace
