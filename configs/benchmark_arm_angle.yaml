@@ -8,14 +8,15 @@
 include: solar_panel_map_only.yaml
 graph: benchmark_arm_angle
 nodes:
+  # The bus without its socket: the driver hands each PPSeCo frame to the simulator in the same
+  # process, on its own thread (docs/PPSECO.md, "Transports"): the same frames and the same
+  # numbers as over UDP, two thread hand-offs a cycle fewer.
   sim:
     params:
-      local_port: 47322
-      peer_port: 47321
+      transport: in_process
   driver:
     params:
-      local_port: 47321
-      peer_port: 47322
+      transport: in_process
   camera:
     params:
       rate_hz: 30

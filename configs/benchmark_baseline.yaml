@@ -21,15 +21,14 @@ nodes:
       inertia_scale: 1.05
       viscous_friction: 0.5
       coulomb_friction: 0.3
-      local_port: 47312
-      peer_port: 47311
+      # The bus in the process, on the driver's thread (as benchmark_arm_angle.yaml).
+      transport: in_process
   driver:
     plugin: ppseco_driver
     trigger: [command]
     timeout_ms: 1000
     params:
-      local_port: 47311
-      peer_port: 47312
+      transport: in_process
   trajectory:
     plugin: trajectory
     trigger: [joint_state]
