@@ -165,7 +165,7 @@ class Recorder final : public Component {
         .param_int("decimation", 1, 1, 1000000, "write every Nth sample of each port (1: all)")
         .param_int("drain_every", 1, 1, 1000,
                    "take the waiting samples every Nth step (1: every step); the connections must keep N "
-                   "steps' samples")
+                   "steps' samples (configure refuses one that keeps fewer than N)")
         .param_bool("mcap", false, "also write <output_dir>/recording.mcap (ROS /joint_states and /tf, every port as CDR)")
         .param_string("urdf", "", {},
                       "the arm, for the MCAP file's joint names and /tf (relative: to the graph's folder; validate "
@@ -178,6 +178,8 @@ class Recorder final : public Component {
   Status configure(Context& ctx) override {
     ctx_ = &ctx;
     logger_ = ctx.logger();
+    drain_every_ = static_cast<std::uint64_t>(ctx.params().get_int("drain_every"));
+    too_shallow_.clear();
     add<msg::JointState>(ctx, "joint_state");
     add<msg::JointCommand>(ctx, "command");
     add<msg::CartesianReference>(ctx, "reference");
@@ -186,6 +188,7 @@ class Recorder final : public Component {
     add<msg::SimTruth>(ctx, "truth");
     add<msg::Health>(ctx, "health");
     if (logs_.empty()) logger_->warn("no input is connected: nothing to record");
+    if (!too_shallow_.empty()) return Status::Invalid(too_shallow_);
 
     // A folder that cannot be written is the graph's bad input (exit 2), found here before the
     // first cycle, not a failure of the run.
@@ -197,7 +200,6 @@ class Recorder final : public Component {
     }
     std::filesystem::create_directories(dir, ec);
     if (ec) return Status::Invalid("output_dir '" + dir.string() + "': cannot create: " + ec.message());
-    drain_every_ = static_cast<std::uint64_t>(ctx.params().get_int("drain_every"));
     for (auto& log : logs_) {
       if (std::string e = log->open(dir, ctx.params().get_int("decimation")); !e.empty()) {
         return Status::Invalid("output_dir: " + e);
@@ -241,7 +243,14 @@ class Recorder final : public Component {
   void add(Context& ctx, const std::string& name) {
     InputPort<T>* input = ctx.input<T>(name);
     if (!input->connected()) return;
-    if (const auto depth = history_depth(*input); depth && *depth < kWarnDepth) {
+    const auto depth = history_depth(*input);
+    // Taken every Nth step, a queue must hold at least N samples, or it overflows between takes.
+    if (depth && static_cast<std::uint64_t>(*depth) < drain_every_ && too_shallow_.empty()) {
+      too_shallow_ = "drain_every (" + std::to_string(drain_every_) + "): input '" + name + "' keeps only " +
+                     std::to_string(*depth) + " sample(s), fewer than one take's; wire it with qos: {depth: " +
+                     std::to_string(std::max<std::uint64_t>(1000, drain_every_)) + "}";
+    }
+    if (depth && *depth < kWarnDepth) {
       logger_->warn("input '{}' keeps only {} sample(s): a late wake-up loses samples; wire it with "
                     "qos: {{depth: 1000}}", name, *depth);
     }
@@ -289,6 +298,7 @@ class Recorder final : public Component {
   Context* ctx_ = nullptr;
   std::vector<std::unique_ptr<PortLog>> logs_;
   std::uint64_t drain_every_ = 1, steps_ = 0;
+  std::string too_shallow_;  // configure: the first input too shallow for drain_every
   std::unique_ptr<recorder::McapRecording> mcap_;  // the logs write into it (mcap: true)
   std::shared_ptr<spdlog::logger> logger_;
 };

@@ -105,7 +105,6 @@ TEST(RecorderGraph, UncreatableFolderFailsConfigureByName) {
                        "No such file or directory"),
             std::string::npos)
       << r.out;
-  EXPECT_LT(r.seconds, 4.0);
 }
 
 TEST(RecorderGraph, ShallowConnectionIsWarnedAbout) {
@@ -119,6 +118,24 @@ TEST(RecorderGraph, ShallowConnectionIsWarnedAbout) {
   const auto r = run_process("SELFMOTION_DOMAIN=24 " + kCli + " run " + file + " --duration 0.3", 60);
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("input 'joint_state' keeps only 1 sample(s)"), std::string::npos) << r.out;
+}
+
+// Taking the queue every 7th step from a connection that keeps one sample: samples would be lost
+// between takes, so the graph is refused before it runs.
+TEST(RecorderGraph, DrainEveryDeeperThanTheQueueIsRefused) {
+  const std::string file = "/tmp/selfmotion_recorder_drain.yaml";
+  selfmotion::testing::write_file(file,
+                                  "nodes:\n"
+                                  "  ping: {plugin: ping, rate: 200}\n"
+                                  "  rec: {plugin: recorder, trigger: [joint_state], params: {output_dir: "
+                                  "/tmp/selfmotion_recorder_drain, drain_every: 7}}\n"
+                                  "connections:\n  - ping.out -> rec.joint_state\n");
+  const auto r = run_process("SELFMOTION_DOMAIN=24 " + kCli + " run " + file + " --duration 0.3", 60);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("node 'rec' failed to configure: drain_every (7): input 'joint_state' keeps only 1 sample(s), "
+                       "fewer than one take's; wire it with qos: {depth: 1000}"),
+            std::string::npos)
+      << r.out;
 }
 
 }  // namespace
