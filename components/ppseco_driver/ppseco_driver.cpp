@@ -354,6 +354,7 @@ void PpsecoDriver::publish_state() {
   msg::JointState js{};
   js.stamp.cycle = f.cycle;
   js.stamp.time_ns = lockstep_ ? static_cast<std::int64_t>(f.cycle) * period_ns_ : n.received_ns;
+  static_assert(selfmotion_msgs_kDriverStateFault == static_cast<std::uint32_t>(DriverState::fault));
   js.driver_state = static_cast<std::uint32_t>(link_->machine().state());
   for (std::size_t i = 0; i < ppseco_driver::kJoints; ++i) {
     const ppseco::JointStatus& j = f.joints[i];

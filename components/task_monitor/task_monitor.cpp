@@ -21,6 +21,8 @@
 //                 run; in phase done, no progress for stall_s and settle_s stops the run (nothing
 //                 will move the tool any more)
 //   timed_out     max_duration_s of the run's time passed before the task was done (stops the run)
+//   (fault)       a joint state from a faulted driver (driver_state kDriverStateFault): the driver
+//                 ends the run; in lockstep, as after each verdict, nothing of a later cycle counts
 //
 // Ports (in)  status       ControllerStatus    required; triggers the step (dispatch: thread)
 //             joint_state  JointState          required; the measured arm: where the tool is
@@ -354,6 +356,13 @@ class TaskMonitor final : public Component {
   }
 
   void absorb_joint_state(const msg::JointState& j) {
+    // A fault ends the run (the driver reports it and the run stops, exit 1): in lockstep nothing
+    // after the first faulted state counts, so the figures do not depend on how many cycles the
+    // braked arm runs before the stop lands.
+    if (j.driver_state == selfmotion_msgs_kDriverStateFault && !fault_seen_) {
+      fault_seen_ = true;
+      end_at(j.stamp.cycle);
+    }
     arm::Vector7 q, q_dot;
     for (int i = 0; i < arm::kDof; ++i) {
       q[i] = j.q[i];
@@ -595,6 +604,7 @@ class TaskMonitor final : public Component {
   std::vector<ReferenceSample> reference_ring_;
   ReferenceSample newest_reference_;
   bool judged_ = false, settling_ = false, done_ = false, timed_out_ = false, stall_logged_ = false;
+  bool fault_seen_ = false;  // a joint state of a faulted driver arrived
   bool stop_sent_ = false;
   std::uint64_t judged_cycles_ = 0;
   double settle_from_ = 0.0, last_progress_t_ = 0.0, last_judged_t_ = 0.0, judged_progress_ = -1.0;

@@ -129,6 +129,10 @@ TEST(RunOutcome, AJointFaultEndsTheRunFaultedWithItsJointBitsCycleAndTime) {
   EXPECT_EQ(first_faulted, cycle);
   EXPECT_GE(cycle, 3000);
   EXPECT_LE(cycle, 3000 + first_cycle + 300);
+  // The fault ends the run's figures: every cycle from the first state to the faulted one is
+  // judged, none of those the braked arm runs until the stop lands (their number varies with
+  // timing; the recording goes on to the last of them).
+  EXPECT_EQ(s["ee_error_cycles"].get<std::int64_t>(), cycle - first_cycle + 1);
 }
 
 TEST(RunOutcome, ADurationShorterThanTheTaskStopsIt) {
