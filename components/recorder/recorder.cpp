@@ -134,17 +134,6 @@ class TypedLog final : public PortLog {
   std::uint16_t channels_[3] = {};
 };
 
-// The history depth of a connected input's reader, or nullopt when it keeps all.
-std::optional<std::int32_t> history_depth(const InputPortBase& port) {
-  dds_qos_t* qos = dds_create_qos();
-  dds_history_kind_t kind = DDS_HISTORY_KEEP_LAST;
-  std::int32_t depth = 1;
-  if (dds_get_qos(port.reader(), qos) < 0 || !dds_qget_history(qos, &kind, &depth)) depth = 1;
-  dds_delete_qos(qos);
-  if (kind == DDS_HISTORY_KEEP_ALL) return std::nullopt;
-  return depth;
-}
-
 }  // namespace
 
 class Recorder final : public Component {
@@ -243,7 +232,7 @@ class Recorder final : public Component {
   void add(Context& ctx, const std::string& name) {
     InputPort<T>* input = ctx.input<T>(name);
     if (!input->connected()) return;
-    const auto depth = history_depth(*input);
+    const auto depth = input->history_depth();
     // Taken every Nth step, a queue must hold at least N samples, or it overflows between takes.
     if (depth && static_cast<std::uint64_t>(*depth) < drain_every_ && too_shallow_.empty()) {
       too_shallow_ = "drain_every (" + std::to_string(drain_every_) + "): input '" + name + "' keeps only " +

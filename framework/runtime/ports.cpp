@@ -7,9 +7,12 @@ InputPortBase::InputPortBase(const PortSpec& spec, dds_entity_t reader) : spec_(
   dds_qos_t* qos = dds_create_qos();
   dds_history_kind_t kind = DDS_HISTORY_KEEP_ALL;
   std::int32_t depth = 0;
-  keeps_one_ = dds_get_qos(reader_, qos) == DDS_RETCODE_OK && dds_qget_history(qos, &kind, &depth) &&
-               kind == DDS_HISTORY_KEEP_LAST && depth == 1;
+  if (dds_get_qos(reader_, qos) == DDS_RETCODE_OK && dds_qget_history(qos, &kind, &depth) &&
+      kind == DDS_HISTORY_KEEP_LAST && depth > 0) {
+    depth_ = depth;
+  }
   dds_delete_qos(qos);
+  keeps_one_ = depth_ == 1;
 }
 
 int InputPortBase::take_newest(void* sample) {

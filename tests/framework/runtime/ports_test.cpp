@@ -1,6 +1,6 @@
 // InputPort's takes on real Cyclone readers: a KEEP_LAST 1 reader (the default connection) gives
 // the newest sample and then nothing, with one take; a deeper one gives every waiting sample in
-// order. Domain 207, loopback only; the writes are synchronous to the in-process readers.
+// order; each reports its depth. Domain 207, loopback only; the writes are synchronous to the in-process readers.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -45,6 +45,7 @@ TEST(InputPort, AKeepLastOneReaderGivesTheNewestThenNothing) {
   const Pair p = make_pair("ports_test_one", 1);
   ASSERT_GT(p.reader, 0);
   InputPort<msg::JointState> in(kSpec, p.reader);
+  EXPECT_EQ(in.history_depth(), 1);
   msg::JointState s{};
   EXPECT_FALSE(in.take(s));
   for (std::uint64_t c = 1; c <= 3; ++c) write_cycle(p.writer, c);
@@ -63,6 +64,7 @@ TEST(InputPort, ADeeperReaderGivesEveryWaitingSampleInOrder) {
   const Pair p = make_pair("ports_test_deep", 8);
   ASSERT_GT(p.reader, 0);
   InputPort<msg::JointState> in(kSpec, p.reader);
+  EXPECT_EQ(in.history_depth(), 8);
   msg::JointState s{};
   for (std::uint64_t c = 1; c <= 5; ++c) write_cycle(p.writer, c);
   std::vector<std::uint64_t> seen;
@@ -73,6 +75,17 @@ TEST(InputPort, ADeeperReaderGivesEveryWaitingSampleInOrder) {
   EXPECT_EQ(s.stamp.cycle, 8u);  // the newest of three, the older two taken with it
   EXPECT_FALSE(in.take(s));
   EXPECT_EQ(in.received(), 8u);
+}
+
+TEST(InputPort, AKeepAllReaderAndAnUnconnectedPortHaveNoDepth) {
+  const dds_entity_t topic = participant().topic("ports_test_all", &selfmotion_msgs_JointState_desc);
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  const dds_entity_t reader = dds_create_reader(participant().subscriber(), topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(reader, 0);
+  EXPECT_EQ(InputPort<msg::JointState>(kSpec, reader).history_depth(), std::nullopt);
+  EXPECT_EQ(InputPort<msg::JointState>(kSpec, 0).history_depth(), std::nullopt);
 }
 
 }  // namespace

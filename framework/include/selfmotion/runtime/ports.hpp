@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "selfmotion/runtime/manifest.hpp"
@@ -25,6 +26,9 @@ class InputPortBase {
   bool connected() const { return reader_ > 0; }
   dds_entity_t reader() const { return reader_; }
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
+  // How many samples the reader keeps (its KEEP_LAST depth); nullopt when it keeps all, or when
+  // the port is not connected.
+  std::optional<std::int32_t> history_depth() const { return depth_ > 0 ? std::optional<std::int32_t>(depth_) : std::nullopt; }
 
  protected:
   // Takes every waiting sample into `sample` in arrival order, leaving the newest; returns how
@@ -35,6 +39,7 @@ class InputPortBase {
   // The reader keeps one sample at most (KEEP_LAST 1, and the topics have no keys): one take
   // empties it, without a second to find it empty.
   bool keeps_one_ = false;
+  std::int32_t depth_ = 0;  // KEEP_LAST depth; 0: keeps all, or not connected
   std::atomic<std::uint64_t> received_{0};
 };
 
