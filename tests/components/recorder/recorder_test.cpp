@@ -107,15 +107,21 @@ TEST(RecorderGraph, UncreatableFolderFailsConfigureByName) {
       << r.out;
 }
 
-TEST(RecorderGraph, ShallowConnectionIsWarnedAbout) {
-  const std::string file = "/tmp/selfmotion_recorder_shallow.yaml";
+// A 200 Hz ping recorded by `rec` over a default connection (KEEP_LAST 1), with `params` added to
+// the recorder's; runs 0.3 s in domain 24.
+selfmotion::testing::ProcessResult run_over_a_shallow_connection(const std::string& name, const std::string& params) {
+  const std::string file = "/tmp/selfmotion_recorder_" + name + ".yaml";
   selfmotion::testing::write_file(file,
                                   "nodes:\n"
                                   "  ping: {plugin: ping, rate: 200}\n"
                                   "  rec: {plugin: recorder, trigger: [joint_state], params: {output_dir: "
-                                  "/tmp/selfmotion_recorder_shallow}}\n"
+                                  "/tmp/selfmotion_recorder_" + name + params + "}}\n"
                                   "connections:\n  - ping.out -> rec.joint_state\n");
-  const auto r = run_process("SELFMOTION_DOMAIN=24 " + kCli + " run " + file + " --duration 0.3", 60);
+  return run_process("SELFMOTION_DOMAIN=24 " + kCli + " run " + file + " --duration 0.3", 60);
+}
+
+TEST(RecorderGraph, ShallowConnectionIsWarnedAbout) {
+  const auto r = run_over_a_shallow_connection("shallow", "");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("input 'joint_state' keeps only 1 sample(s)"), std::string::npos) << r.out;
 }
@@ -123,14 +129,7 @@ TEST(RecorderGraph, ShallowConnectionIsWarnedAbout) {
 // Taking the queue every 7th step from a connection that keeps one sample: samples would be lost
 // between takes, so the graph is refused before it runs.
 TEST(RecorderGraph, DrainEveryDeeperThanTheQueueIsRefused) {
-  const std::string file = "/tmp/selfmotion_recorder_drain.yaml";
-  selfmotion::testing::write_file(file,
-                                  "nodes:\n"
-                                  "  ping: {plugin: ping, rate: 200}\n"
-                                  "  rec: {plugin: recorder, trigger: [joint_state], params: {output_dir: "
-                                  "/tmp/selfmotion_recorder_drain, drain_every: 7}}\n"
-                                  "connections:\n  - ping.out -> rec.joint_state\n");
-  const auto r = run_process("SELFMOTION_DOMAIN=24 " + kCli + " run " + file + " --duration 0.3", 60);
+  const auto r = run_over_a_shallow_connection("drain", ", drain_every: 7");
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("node 'rec' failed to configure: drain_every (7): input 'joint_state' keeps only 1 sample(s), "
                        "fewer than one take's; wire it with qos: {depth: 1000}"),
