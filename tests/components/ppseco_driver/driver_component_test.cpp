@@ -122,6 +122,17 @@ struct Rig {
     return fresh.size();
   }
 
+  // Stops the joints, then runs one more step once the health interval has passed for sure: every
+  // frame the joints sent is waiting in the driver's socket by then (a loopback send delivers
+  // before it returns), so that step takes them all and its health counts them.
+  void finish_realtime() {
+    peer->stop();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // >= 1 ms: health_rate_hz 1000
+    const auto now = std::chrono::steady_clock::now().time_since_epoch();
+    instance->step(StepInfo{std::chrono::duration_cast<std::chrono::nanoseconds>(now).count(), cycle++, 1000000, false});
+    collect_health();
+  }
+
   void collect_health() {
     const auto h = ctx->published<msg::Health>("health");
     healths.insert(healths.end(), h.begin(), h.end());
@@ -300,7 +311,9 @@ TEST(PpsecoDriverPlugin, CorruptedStatusFramesAreCountedAndIgnored) {
   Rig rig(o, {});
   rig.start();
   rig.run_realtime(1000);
-  rig.peer->set_drops(0, 0);
+  // The joints' last answers may still be on their way when the steps end (a loaded machine):
+  // the count is compared once the driver has taken every frame they sent.
+  rig.finish_realtime();
   EXPECT_GT(rig.peer->statuses_corrupted(), 20u);
   ASSERT_FALSE(rig.healths.empty());
   EXPECT_EQ(rig.healths.back().crc_errors, rig.peer->statuses_corrupted());
